@@ -1,0 +1,51 @@
+cmake_minimum_required(VERSION 3.25)
+project(safehands VERSION 0.1 LANGUAGES CXX)
+
+# ---- build options -------------------------------------------------------------------------
+option(SAFEHANDS_NATIVE "Compile for this machine's CPU (-march=native): AVX-512 lanes where present" ON)
+option(SAFEHANDS_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(SAFEHANDS_BUILD_BENCH "Build the Google Benchmark suite" ON)
+option(SAFEHANDS_WITH_MUJOCO "Cross-check physics against MuJoCo (libmujoco-dev) in tests and benchmarks" ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_CXX_FLAGS_RELEASE "-O3")
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+# Determinism: every arithmetic operation individually rounded, so the scalar and SIMD paths
+# agree bit for bit (batched_dynamics_notes: contraction changes 423 of 1536 values).
+# -fno-math-errno lets sqrt vectorize without changing any result. GCC 12's SLP vectorizer fuses
+# scalar a*b-c*d+... patterns into vfmaddsub even with contraction off (seen in the quaternion
+# product), so it is disabled: the SIMD path is explicit lanes and does not need it.
+add_compile_options(-Wall -Wextra -ffp-contract=off -fno-math-errno -fno-tree-slp-vectorize)
+# GCC 12 reports false positives from inlined libstdc++ and Eigen AVX-512 code (GCC bugs 105329,
+# 105562, 105593: -Wrestrict and -Wmaybe-uninitialized inside std::string and _mm512 intrinsics).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  add_compile_options(-Wno-restrict -Wno-maybe-uninitialized)
+endif()
+if(SAFEHANDS_NATIVE)
+  add_compile_options(-march=native)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(OpenMP REQUIRED)
+
+include(CTest)
+add_subdirectory(engine)
+add_subdirectory(robots)
+add_subdirectory(tools)
+if(SAFEHANDS_BUILD_TESTS AND BUILD_TESTING)
+  add_subdirectory(tests)
+endif()
+if(SAFEHANDS_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

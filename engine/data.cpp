@@ -1,0 +1,124 @@
+#include "engine/data.hpp"
+
+#include <algorithm>
+#include <stdexcept>
+#include <string>
+
+namespace safehands {
+
+namespace {
+void check_env(int env, int nenv) {
+  if (env < 0 || env >= nenv)
+    throw std::out_of_range("env " + std::to_string(env) + " out of range [0, " +
+                            std::to_string(nenv) + ")");
+}
+
+// Reference state of one lane; `env` may be a padding lane.
+template <class T>
+void reset_lane(const Model& m, Data<T>& d, int env) {
+  using S = lane_scalar_t<T>;
+  for (int i = 0; i < m.nq; ++i) d.qpos.set(env, i, static_cast<S>(m.qpos0[i]));
+  for (int i = 0; i < m.nv; ++i) {
+    d.qvel.set(env, i, S(0));
+    d.qfrc_applied.set(env, i, S(0));
+    d.qacc.set(env, i, S(0));
+  }
+  for (int u = 0; u < m.nu; ++u) {
+    const double q0 = m.qpos0[m.jnt_qposadr[m.actuator_jnt[u]]];
+    const auto& r = m.actuator_ctrlrange[u];
+    d.ctrl.set(env, u, static_cast<S>(std::clamp(q0, r[0], r[1])));
+    d.actuator_force.set(env, u, S(0));
+  }
+  for (int i = 0; i < m.nbody * 6; ++i) d.xfrc_applied.set(env, i, S(0));
+  d.time.set(env, 0, S(0));
+}
+}  // namespace
+
+template <class T>
+Data<T>::Data(const Model& m, int nenv_) : nenv(nenv_) {
+  if (nenv <= 0)
+    throw std::invalid_argument("Data: nenv must be positive, got " + std::to_string(nenv));
+  nblock = (nenv + W - 1) / W;
+  qpos.resize(nblock, m.nq);
+  qvel.resize(nblock, m.nv);
+  ctrl.resize(nblock, m.nu);
+  qfrc_applied.resize(nblock, m.nv);
+  xfrc_applied.resize(nblock, m.nbody * 6);
+  time.resize(nblock, 1);
+  xpos.resize(nblock, m.nbody * 3);
+  xmat.resize(nblock, m.nbody * 9);
+  xipos.resize(nblock, m.nbody * 3);
+  cinert.resize(nblock, m.nbody * 10);
+  cvel.resize(nblock, m.nbody * 6);
+  cdof.resize(nblock, m.nv * 6);
+  cdof_dot.resize(nblock, m.nv * 6);
+  qfrc_bias.resize(nblock, m.nv);
+  qfrc_actuator.resize(nblock, m.nv);
+  qfrc_smooth.resize(nblock, m.nv);
+  qM.resize(nblock, m.nM);
+  qH.resize(nblock, m.nM);
+  qacc.resize(nblock, m.nv);
+  actuator_force.resize(nblock, m.nu);
+  actuator_implicit.resize(nblock, m.nu);
+  crb.resize(nblock, m.nbody * 10);
+  cacc.resize(nblock, m.nbody * 6);
+  cfrc.resize(nblock, m.nbody * 6);
+  aba_IA.resize(nblock, m.nbody * 21);
+  aba_U.resize(nblock, m.nv * 6);
+  aba_D.resize(nblock, m.nv);
+  aba_u.resize(nblock, m.nv);
+  // every lane, padding included, starts at the reference state
+  for (int lane = 0; lane < nblock * W; ++lane) reset_lane(m, *this, lane);
+}
+
+template <class T>
+size_t Data<T>::bytes_per_env() const {
+  size_t values = 0;
+  for (const LaneArray<T>* f :
+       {&qpos, &qvel, &ctrl, &qfrc_applied, &xfrc_applied, &time, &xpos, &xmat, &xipos, &cinert,
+        &cvel, &cdof, &cdof_dot, &qfrc_bias, &qfrc_actuator, &qfrc_smooth, &qM, &qH, &qacc,
+        &actuator_force, &actuator_implicit, &crb, &cacc, &cfrc, &aba_IA, &aba_U, &aba_D, &aba_u})
+    values += static_cast<size_t>(f->count());
+  return values * sizeof(Scalar);
+}
+
+template <class T>
+EnvState get_state(const Model& m, const Data<T>& d, int env) {
+  check_env(env, d.nenv);
+  EnvState s;
+  for (int i = 0; i < m.nq; ++i) s.qpos.push_back(d.qpos.get(env, i));
+  for (int i = 0; i < m.nv; ++i) s.qvel.push_back(d.qvel.get(env, i));
+  for (int i = 0; i < m.nu; ++i) s.ctrl.push_back(d.ctrl.get(env, i));
+  s.time = d.time.get(env, 0);
+  return s;
+}
+
+template <class T>
+void set_state(const Model& m, Data<T>& d, int env, const EnvState& s) {
+  check_env(env, d.nenv);
+  if (static_cast<int>(s.qpos.size()) != m.nq || static_cast<int>(s.qvel.size()) != m.nv ||
+      static_cast<int>(s.ctrl.size()) != m.nu)
+    throw std::invalid_argument("set_state: expected qpos[" + std::to_string(m.nq) + "], qvel[" +
+                                std::to_string(m.nv) + "], ctrl[" + std::to_string(m.nu) + "]");
+  using S = lane_scalar_t<T>;
+  for (int i = 0; i < m.nq; ++i) d.qpos.set(env, i, static_cast<S>(s.qpos[i]));
+  for (int i = 0; i < m.nv; ++i) d.qvel.set(env, i, static_cast<S>(s.qvel[i]));
+  for (int i = 0; i < m.nu; ++i) d.ctrl.set(env, i, static_cast<S>(s.ctrl[i]));
+  d.time.set(env, 0, static_cast<S>(s.time));
+}
+
+template <class T>
+void reset_envs(const Model& m, Data<T>& d, std::span<const int> envs) {
+  for (int env : envs) check_env(env, d.nenv);
+  for (int env : envs) reset_lane(m, d, env);
+}
+
+#define SAFEHANDS_INSTANTIATE(T)                                          \
+  template struct Data<T>;                                                \
+  template EnvState get_state(const Model&, const Data<T>&, int);         \
+  template void set_state(const Model&, Data<T>&, int, const EnvState&);  \
+  template void reset_envs(const Model&, Data<T>&, std::span<const int>);
+SAFEHANDS_FOR_EACH_LANE_TYPE(SAFEHANDS_INSTANTIATE)
+#undef SAFEHANDS_INSTANTIATE
+
+}  // namespace safehands

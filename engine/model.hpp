@@ -1,0 +1,213 @@
+// The Model: everything about a scene that does not change while it is simulated, compiled once
+// by ModelBuilder and shared read-only by every env and thread (MuJoCo's mjModel, Pinocchio's
+// Model). Flat arrays in double precision, indexed by body, joint, DoF, actuator or geom.
+//
+// Conventions.
+// - Body 0 is the world. Bodies are in topological order (body_parent[b] < b). Every other body
+//   hangs from its parent by exactly one joint (possibly fixed); the joint frame is the child
+//   body frame and sits at body_pos / body_quat in the parent frame when q = 0 (URDF semantics).
+// - An articulation is a tree whose root is a child of the world; its root joint is fixed or free.
+// - Free joint: qpos = (position in world, unit quaternion w x y z), qvel = (linear velocity of the
+//   body origin in world coordinates, angular velocity in body coordinates), as in MuJoCo.
+// - Inertia: body_inertia is about the COM in body coordinates (xx, yy, zz, xy, xz, yz).
+#pragma once
+
+#include <array>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace safehands {
+
+// Thrown for an invalid model description; the message names the element and the problem.
+class ModelError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+enum class JointType { kFixed, kRevolute, kContinuous, kPrismatic, kFree };
+const char* joint_type_name(JointType t);
+int joint_nq(JointType t);
+int joint_nv(JointType t);
+
+enum class GeomType { kPlane, kSphere, kCapsule, kCylinder, kBox, kEllipsoid, kMesh };
+const char* geom_type_name(GeomType t);
+
+using Vec3d = std::array<double, 3>;
+using Quatd = std::array<double, 4>;  // (w, x, y, z)
+inline constexpr double kInf = std::numeric_limits<double>::infinity();
+
+struct JointSpec {
+  std::string name;
+  JointType type = JointType::kFixed;
+  Vec3d axis{0, 0, 1};          // in the joint (child) frame; normalized by the builder
+  bool limited = false;
+  double lower = -kInf, upper = kInf;
+  double damping = 0;           // N m s / rad (or N s / m); integrated implicitly
+  double armature = 0;          // kg m^2 added to the joint-space inertia diagonal
+  double friction = 0;          // dry friction (frictionloss), enforced by the constraint solver
+  double effort_limit = kInf;   // URDF limit effort; bounds actuator torque on this joint
+  double velocity_limit = kInf;
+};
+
+struct BodySpec {
+  std::string name;
+  int parent = 0;               // index of an already added body; 0 = world
+  Vec3d pos{0, 0, 0};           // joint frame in the parent frame at q = 0
+  Quatd quat{1, 0, 0, 0};
+  JointSpec joint;
+  double mass = 0;
+  Vec3d com{0, 0, 0};                       // in body frame
+  std::array<double, 6> inertia{0, 0, 0, 0, 0, 0};  // about COM, body frame: xx yy zz xy xz yz
+  bool gravity = true;          // false: the body feels no gravity (the hands, as the reference)
+  double linear_damping = 0;    // free joints only: dv/dt = -linear_damping * v (PhysX semantics)
+  double angular_damping = 0;
+};
+
+// Position servo on a 1-DoF joint: torque = clamp(kp (ctrl - q) - kd qdot, +-effort_limit),
+// integrated implicitly (see actuation.cpp).
+struct ActuatorSpec {
+  std::string name;
+  std::string joint;
+  double kp = 0, kd = 0;
+  double effort_limit = kInf;
+  double ctrl_lower = -kInf, ctrl_upper = kInf;  // ctrl is clamped to this range
+};
+
+// Linear coupling band between two 1-DoF joints: lower <= a*q_follower + b*q_leader <= upper.
+// URDF mimic (q_f = multiplier q_l + offset) is the equality case a = 1, b = -multiplier.
+// Stored here; enforced by the constraint solver.
+struct CouplingSpec {
+  std::string follower, leader;
+  double follower_coef = 1, leader_coef = -1;
+  double lower = 0, upper = 0;
+};
+
+struct MeshData {
+  std::string file;
+  std::vector<Vec3d> vertices;               // in mesh coordinates, already scaled
+  std::vector<std::array<int, 3>> faces;
+};
+
+struct GeomSpec {
+  std::string name;
+  std::string tag;              // free-form label kept on contacts ("handle", "fingertip", ...)
+  int body = 0;
+  GeomType type = GeomType::kSphere;
+  Vec3d pos{0, 0, 0};
+  Quatd quat{1, 0, 0, 0};
+  // sphere: (r); capsule, cylinder: (r, half-length of the cylinder part, along local z);
+  // box: half-extents; ellipsoid: semi-axes; plane: unused; mesh: scale.
+  Vec3d size{0, 0, 0};
+  int mesh = -1;                // index into Model::meshes for kMesh
+};
+
+struct Options {
+  double timestep = 1.0 / 120.0;
+  Vec3d gravity{0, 0, -9.81};
+};
+
+struct Model {
+  Options opt;
+  int nbody = 0, njnt = 0, nq = 0, nv = 0, nu = 0, ngeom = 0, ncoupling = 0;
+  int narticulation = 0;
+  int nM = 0;  // stored entries of the tree-sparse joint-space inertia (sum of DoF depths)
+
+  // bodies [nbody]
+  std::vector<std::string> body_name;
+  std::vector<int> body_parent, body_jnt, body_dofadr, body_dofnum, body_articulation;
+  std::vector<Vec3d> body_pos;
+  std::vector<Quatd> body_quat;
+  std::vector<std::array<double, 9>> body_rot;  // body_quat as a row-major rotation matrix
+  std::vector<double> body_mass;
+  std::vector<Vec3d> body_com;
+  std::vector<std::array<double, 6>> body_inertia;
+  std::vector<char> body_gravity;
+  std::vector<double> body_linear_damping, body_angular_damping;
+
+  // joints [njnt] (fixed joints are not listed; body_jnt is -1 for them)
+  std::vector<std::string> jnt_name;
+  std::vector<JointType> jnt_type;
+  std::vector<int> jnt_body, jnt_qposadr, jnt_dofadr;
+  std::vector<Vec3d> jnt_axis;
+  std::vector<char> jnt_limited;
+  std::vector<std::array<double, 2>> jnt_range;
+  std::vector<double> jnt_effort_limit, jnt_velocity_limit;
+
+  // DoFs [nv]
+  std::vector<int> dof_body, dof_jnt;
+  std::vector<int> dof_parent;  // previous DoF on the path to the root, -1 at a tree root
+  std::vector<int> dof_depth;   // number of ancestor DoFs (0 at a root)
+  std::vector<int> dof_Madr;    // row start in the sparse M: row i holds M(i, ancestor at depth k)
+  std::vector<double> dof_damping, dof_armature, dof_friction;
+
+  // actuators [nu]
+  std::vector<std::string> actuator_name;
+  std::vector<int> actuator_jnt, actuator_dof;
+  std::vector<double> actuator_kp, actuator_kd, actuator_effort_limit;
+  std::vector<std::array<double, 2>> actuator_ctrlrange;
+
+  // couplings [ncoupling]
+  std::vector<int> coupling_follower_dof, coupling_leader_dof;
+  std::vector<double> coupling_follower_coef, coupling_leader_coef, coupling_lower, coupling_upper;
+
+  // geoms [ngeom] and meshes
+  std::vector<GeomSpec> geoms;
+  std::vector<MeshData> meshes;
+
+  // articulations [narticulation]
+  std::vector<std::string> articulation_name;
+  std::vector<int> articulation_root;  // root body
+
+  std::vector<double> qpos0;  // [nq] reference configuration (identity quaternions, origins)
+
+  // index of M(i, j) for j an ancestor of i (or i itself)
+  int M_index(int i, int j) const { return dof_Madr[i] + dof_depth[i] - dof_depth[j]; }
+
+  // name lookups; -1 if absent
+  int body_id(const std::string& name) const;
+  int joint_id(const std::string& name) const;
+  int actuator_id(const std::string& name) const;
+};
+
+// Collects bodies, actuators, couplings and geoms, validates them with errors that name the
+// offending element, and compiles the flat Model.
+class ModelBuilder {
+ public:
+  ModelBuilder();
+  Options& options() { return opt_; }
+  // Starts a new articulation; bodies added with parent 0 afterwards become its roots.
+  int begin_articulation(const std::string& name);
+  int add_body(const BodySpec& spec);  // returns the body index
+  void add_actuator(const ActuatorSpec& spec);
+  void add_coupling(const CouplingSpec& spec);
+  int add_mesh(MeshData mesh);
+  void add_geom(const GeomSpec& spec);
+  int body_count() const { return static_cast<int>(bodies_.size()); }
+  const BodySpec& body(int i) const { return bodies_.at(i); }
+  int find_body(const std::string& name) const;
+  Model compile() const;
+
+ private:
+  Options opt_;
+  std::vector<BodySpec> bodies_;
+  std::vector<int> body_articulation_;
+  std::vector<std::string> articulations_;
+  bool articulation_has_root_ = false;  // the current articulation already has a root body
+  std::vector<ActuatorSpec> actuators_;
+  std::vector<CouplingSpec> couplings_;
+  std::vector<GeomSpec> geoms_;
+  std::vector<MeshData> meshes_;
+};
+
+// Checks that a body's mass properties are physical; throws ModelError naming `where`.
+void validate_mass_properties(const std::string& where, double mass,
+                              const std::array<double, 6>& inertia);
+
+// Rotation helpers on double quaternions (w, x, y, z).
+std::array<double, 9> quat_to_matrix(const Quatd& q);
+Quatd quat_multiply(const Quatd& a, const Quatd& b);
+Quatd rpy_to_quat(double roll, double pitch, double yaw);  // URDF: R = Rz(yaw) Ry(pitch) Rx(roll)
+
+}  // namespace safehands

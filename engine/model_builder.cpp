@@ -1,0 +1,323 @@
+#include <Eigen/Dense>
+#include <cmath>
+#include <sstream>
+
+#include "engine/model.hpp"
+
+namespace safehands {
+
+const char* joint_type_name(JointType t) {
+  switch (t) {
+    case JointType::kFixed: return "fixed";
+    case JointType::kRevolute: return "revolute";
+    case JointType::kContinuous: return "continuous";
+    case JointType::kPrismatic: return "prismatic";
+    case JointType::kFree: return "floating";
+  }
+  return "?";
+}
+int joint_nq(JointType t) { return t == JointType::kFixed ? 0 : t == JointType::kFree ? 7 : 1; }
+int joint_nv(JointType t) { return t == JointType::kFixed ? 0 : t == JointType::kFree ? 6 : 1; }
+
+const char* geom_type_name(GeomType t) {
+  switch (t) {
+    case GeomType::kPlane: return "plane";
+    case GeomType::kSphere: return "sphere";
+    case GeomType::kCapsule: return "capsule";
+    case GeomType::kCylinder: return "cylinder";
+    case GeomType::kBox: return "box";
+    case GeomType::kEllipsoid: return "ellipsoid";
+    case GeomType::kMesh: return "mesh";
+  }
+  return "?";
+}
+
+std::array<double, 9> quat_to_matrix(const Quatd& q) {
+  const double w = q[0], x = q[1], y = q[2], z = q[3];
+  return {1 - 2 * (y * y + z * z), 2 * (x * y - w * z),     2 * (x * z + w * y),
+          2 * (x * y + w * z),     1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
+          2 * (x * z - w * y),     2 * (y * z + w * x),     1 - 2 * (x * x + y * y)};
+}
+
+Quatd quat_multiply(const Quatd& a, const Quatd& b) {
+  return {a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3],
+          a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2],
+          a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1],
+          a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0]};
+}
+
+Quatd rpy_to_quat(double roll, double pitch, double yaw) {
+  const Quatd qx{std::cos(roll / 2), std::sin(roll / 2), 0, 0};
+  const Quatd qy{std::cos(pitch / 2), 0, std::sin(pitch / 2), 0};
+  const Quatd qz{std::cos(yaw / 2), 0, 0, std::sin(yaw / 2)};
+  return quat_multiply(qz, quat_multiply(qy, qx));
+}
+
+void validate_mass_properties(const std::string& where, double mass,
+                              const std::array<double, 6>& inertia) {
+  auto fail = [&](const std::string& what) { throw ModelError(where + ": " + what); };
+  if (!std::isfinite(mass)) fail("mass is not finite");
+  if (mass < 0) fail("negative mass " + std::to_string(mass));
+  for (double v : inertia)
+    if (!std::isfinite(v)) fail("inertia has a non-finite entry");
+  Eigen::Matrix3d I;
+  I << inertia[0], inertia[3], inertia[4], inertia[3], inertia[1], inertia[5], inertia[4],
+      inertia[5], inertia[2];
+  if (mass == 0) {
+    if (I.cwiseAbs().maxCoeff() != 0) fail("zero mass with nonzero inertia");
+    return;
+  }
+  const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(I).eigenvalues();
+  const double scale = ev.cwiseAbs().maxCoeff();
+  if (!(ev.minCoeff() > 1e-12 * scale) || scale == 0) {
+    std::ostringstream os;
+    os << "inertia is not positive definite (eigenvalues " << ev(0) << ", " << ev(1) << ", "
+       << ev(2) << ")";
+    fail(os.str());
+  }
+  // principal moments of a rigid body satisfy the triangle inequality a + b >= c
+  const double tol = 1e-9 * scale;
+  if (ev(0) + ev(1) < ev(2) - tol) {
+    std::ostringstream os;
+    os << "inertia violates the triangle inequality (principal moments " << ev(0) << ", "
+       << ev(1) << ", " << ev(2) << ")";
+    fail(os.str());
+  }
+}
+
+ModelBuilder::ModelBuilder() {
+  BodySpec world;
+  world.name = "world";
+  world.parent = -1;
+  bodies_.push_back(world);
+  body_articulation_.push_back(-1);
+}
+
+int ModelBuilder::begin_articulation(const std::string& name) {
+  articulations_.push_back(name);
+  articulation_has_root_ = false;
+  return static_cast<int>(articulations_.size()) - 1;
+}
+
+int ModelBuilder::find_body(const std::string& name) const {
+  for (size_t i = 0; i < bodies_.size(); ++i)
+    if (bodies_[i].name == name) return static_cast<int>(i);
+  return -1;
+}
+
+int ModelBuilder::add_body(const BodySpec& spec) {
+  const std::string where = "body '" + spec.name + "'";
+  if (spec.name.empty()) throw ModelError("body #" + std::to_string(bodies_.size()) + ": empty name");
+  if (find_body(spec.name) >= 0) throw ModelError(where + ": duplicate body name");
+  if (spec.parent < 0 || spec.parent >= static_cast<int>(bodies_.size()))
+    throw ModelError(where + ": parent index " + std::to_string(spec.parent) +
+                     " does not name an already added body");
+  validate_mass_properties(where, spec.mass, spec.inertia);
+  const JointSpec& j = spec.joint;
+  const std::string jwhere = "joint '" + j.name + "' of " + where;
+  if (j.type != JointType::kFixed && j.type != JointType::kFree) {
+    const double n = std::sqrt(j.axis[0] * j.axis[0] + j.axis[1] * j.axis[1] + j.axis[2] * j.axis[2]);
+    if (!(n > 1e-9)) throw ModelError(jwhere + ": zero joint axis");
+  }
+  if (j.type == JointType::kFree && spec.parent != 0)
+    throw ModelError(jwhere + ": a free joint must attach its body to the world");
+  if (j.limited && !(j.lower <= j.upper))
+    throw ModelError(jwhere + ": limit lower " + std::to_string(j.lower) + " > upper " +
+                     std::to_string(j.upper));
+  if (j.damping < 0 || j.armature < 0 || j.friction < 0)
+    throw ModelError(jwhere + ": damping, armature and friction must be non-negative");
+  if (spec.linear_damping < 0 || spec.angular_damping < 0)
+    throw ModelError(where + ": linear and angular damping must be non-negative");
+  const double qn = std::sqrt(spec.quat[0] * spec.quat[0] + spec.quat[1] * spec.quat[1] +
+                              spec.quat[2] * spec.quat[2] + spec.quat[3] * spec.quat[3]);
+  if (!(qn > 1e-9)) throw ModelError(where + ": zero quaternion");
+  bodies_.push_back(spec);
+  int art;
+  if (spec.parent == 0) {
+    if (articulations_.empty() || articulation_has_root_) begin_articulation(spec.name);
+    art = static_cast<int>(articulations_.size()) - 1;
+    articulation_has_root_ = true;
+  } else {
+    art = body_articulation_[spec.parent];
+  }
+  body_articulation_.push_back(art);
+  return static_cast<int>(bodies_.size()) - 1;
+}
+
+void ModelBuilder::add_actuator(const ActuatorSpec& spec) {
+  if (spec.kp < 0 || spec.kd < 0 || !(spec.effort_limit > 0))
+    throw ModelError("actuator '" + spec.name + "': kp, kd must be >= 0 and effort limit > 0");
+  if (!(spec.ctrl_lower <= spec.ctrl_upper))
+    throw ModelError("actuator '" + spec.name + "': ctrl range lower > upper");
+  actuators_.push_back(spec);
+}
+void ModelBuilder::add_coupling(const CouplingSpec& spec) {
+  if (!(spec.lower <= spec.upper))
+    throw ModelError("coupling of '" + spec.follower + "': band lower > upper");
+  couplings_.push_back(spec);
+}
+int ModelBuilder::add_mesh(MeshData mesh) {
+  meshes_.push_back(std::move(mesh));
+  return static_cast<int>(meshes_.size()) - 1;
+}
+void ModelBuilder::add_geom(const GeomSpec& spec) {
+  const std::string where = "geom '" + spec.name + "'";
+  if (spec.body < 0 || spec.body >= static_cast<int>(bodies_.size()))
+    throw ModelError(where + ": body index out of range");
+  const int nsize = spec.type == GeomType::kSphere ? 1
+                    : (spec.type == GeomType::kCapsule || spec.type == GeomType::kCylinder) ? 2
+                    : spec.type == GeomType::kPlane ? 0 : 3;
+  for (int i = 0; i < nsize; ++i)
+    if (!(spec.size[i] > 0)) throw ModelError(where + ": size must be positive");
+  if (spec.type == GeomType::kMesh && (spec.mesh < 0 || spec.mesh >= static_cast<int>(meshes_.size())))
+    throw ModelError(where + ": mesh index out of range");
+  geoms_.push_back(spec);
+}
+
+namespace {
+Vec3d normalized(const Vec3d& a) {
+  const double n = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+  return {a[0] / n, a[1] / n, a[2] / n};
+}
+Quatd normalized(const Quatd& q) {
+  const double n = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+  return {q[0] / n, q[1] / n, q[2] / n, q[3] / n};
+}
+template <class V>
+int index_of(const V& names, const std::string& name) {
+  for (size_t i = 0; i < names.size(); ++i)
+    if (names[i] == name) return static_cast<int>(i);
+  return -1;
+}
+}  // namespace
+
+int Model::body_id(const std::string& name) const { return index_of(body_name, name); }
+int Model::joint_id(const std::string& name) const { return index_of(jnt_name, name); }
+int Model::actuator_id(const std::string& name) const { return index_of(actuator_name, name); }
+
+Model ModelBuilder::compile() const {
+  Model m;
+  m.opt = opt_;
+  m.nbody = static_cast<int>(bodies_.size());
+  m.articulation_name = articulations_;
+  m.narticulation = static_cast<int>(articulations_.size());
+  m.articulation_root.assign(m.narticulation, -1);
+  std::vector<int> last_dof_of_body(m.nbody, -1);  // deepest DoF on the path root..body
+
+  for (int b = 0; b < m.nbody; ++b) {
+    const BodySpec& s = bodies_[b];
+    const JointSpec& j = s.joint;
+    const bool is_free = j.type == JointType::kFree;
+    m.body_name.push_back(s.name);
+    m.body_parent.push_back(s.parent);
+    m.body_articulation.push_back(body_articulation_[b]);
+    if (b > 0 && s.parent == 0 && m.articulation_root[body_articulation_[b]] < 0)
+      m.articulation_root[body_articulation_[b]] = b;
+    // a free body's pose lives in qpos; its joint frame is the world frame
+    m.body_pos.push_back(is_free ? Vec3d{0, 0, 0} : s.pos);
+    const Quatd q = is_free ? Quatd{1, 0, 0, 0} : normalized(s.quat);
+    m.body_quat.push_back(q);
+    m.body_rot.push_back(quat_to_matrix(q));
+    m.body_mass.push_back(s.mass);
+    m.body_com.push_back(s.com);
+    m.body_inertia.push_back(s.inertia);
+    m.body_gravity.push_back(s.gravity ? 1 : 0);
+    m.body_linear_damping.push_back(s.linear_damping);
+    m.body_angular_damping.push_back(s.angular_damping);
+    m.body_dofadr.push_back(m.nv);
+    m.body_dofnum.push_back(joint_nv(j.type));
+    if (b == 0 || j.type == JointType::kFixed) {
+      m.body_jnt.push_back(-1);
+      last_dof_of_body[b] = b == 0 ? -1 : last_dof_of_body[s.parent];
+      continue;
+    }
+    const int jid = m.njnt++;
+    m.body_jnt.push_back(jid);
+    if (index_of(m.jnt_name, j.name) >= 0 && !j.name.empty())
+      throw ModelError("joint '" + j.name + "': duplicate joint name");
+    m.jnt_name.push_back(j.name);
+    m.jnt_type.push_back(j.type);
+    m.jnt_body.push_back(b);
+    m.jnt_qposadr.push_back(m.nq);
+    m.jnt_dofadr.push_back(m.nv);
+    m.jnt_axis.push_back(is_free ? Vec3d{0, 0, 1} : normalized(j.axis));
+    const bool limited = j.limited && j.type != JointType::kContinuous && !is_free;
+    m.jnt_limited.push_back(limited ? 1 : 0);
+    m.jnt_range.push_back({limited ? j.lower : -kInf, limited ? j.upper : kInf});
+    m.jnt_effort_limit.push_back(j.effort_limit);
+    m.jnt_velocity_limit.push_back(j.velocity_limit);
+    if (is_free) {
+      m.qpos0.insert(m.qpos0.end(), {s.pos[0], s.pos[1], s.pos[2]});
+      const Quatd q0 = normalized(s.quat);
+      m.qpos0.insert(m.qpos0.end(), q0.begin(), q0.end());
+    } else {
+      // start inside the limits when 0 is outside them
+      double q0 = 0;
+      if (limited && (q0 < j.lower || q0 > j.upper)) q0 = 0.5 * (j.lower + j.upper);
+      m.qpos0.push_back(q0);
+    }
+    m.nq += joint_nq(j.type);
+    int parent_dof = last_dof_of_body[s.parent];
+    for (int k = 0; k < joint_nv(j.type); ++k) {
+      const int d = m.nv++;
+      m.dof_body.push_back(b);
+      m.dof_jnt.push_back(jid);
+      m.dof_parent.push_back(parent_dof);
+      m.dof_depth.push_back(parent_dof < 0 ? 0 : m.dof_depth[parent_dof] + 1);
+      m.dof_Madr.push_back(m.nM);
+      m.nM += m.dof_depth[d] + 1;
+      m.dof_damping.push_back(j.damping);
+      m.dof_armature.push_back(j.armature);
+      m.dof_friction.push_back(j.friction);
+      parent_dof = d;
+    }
+    last_dof_of_body[b] = parent_dof;
+  }
+
+  // every DoF must move some mass or armature, or M is singular
+  std::vector<double> subtree_mass(m.body_mass);
+  for (int b = m.nbody - 1; b > 0; --b) subtree_mass[m.body_parent[b]] += subtree_mass[b];
+  for (int d = 0; d < m.nv; ++d)
+    if (!(subtree_mass[m.dof_body[d]] > 0) && !(m.dof_armature[d] > 0))
+      throw ModelError("joint '" + m.jnt_name[m.dof_jnt[d]] +
+                       "': moves no mass and has no armature (singular inertia)");
+
+  for (const ActuatorSpec& a : actuators_) {
+    const int jid = m.joint_id(a.joint);
+    const std::string where = "actuator '" + a.name + "'";
+    if (jid < 0) throw ModelError(where + ": unknown joint '" + a.joint + "'");
+    if (joint_nv(m.jnt_type[jid]) != 1) throw ModelError(where + ": joint '" + a.joint + "' is not 1-DoF");
+    if (m.actuator_id(a.name) >= 0) throw ModelError(where + ": duplicate actuator name");
+    m.actuator_name.push_back(a.name);
+    m.actuator_jnt.push_back(jid);
+    m.actuator_dof.push_back(m.jnt_dofadr[jid]);
+    m.actuator_kp.push_back(a.kp);
+    m.actuator_kd.push_back(a.kd);
+    m.actuator_effort_limit.push_back(std::min(a.effort_limit, m.jnt_effort_limit[jid]));
+    m.actuator_ctrlrange.push_back({a.ctrl_lower, a.ctrl_upper});
+  }
+  m.nu = static_cast<int>(m.actuator_name.size());
+
+  for (const CouplingSpec& c : couplings_) {
+    const int f = m.joint_id(c.follower), l = m.joint_id(c.leader);
+    const std::string where = "coupling '" + c.follower + "' <- '" + c.leader + "'";
+    if (f < 0 || l < 0) throw ModelError(where + ": unknown joint");
+    if (joint_nv(m.jnt_type[f]) != 1 || joint_nv(m.jnt_type[l]) != 1)
+      throw ModelError(where + ": coupled joints must be 1-DoF");
+    m.coupling_follower_dof.push_back(m.jnt_dofadr[f]);
+    m.coupling_leader_dof.push_back(m.jnt_dofadr[l]);
+    m.coupling_follower_coef.push_back(c.follower_coef);
+    m.coupling_leader_coef.push_back(c.leader_coef);
+    m.coupling_lower.push_back(c.lower);
+    m.coupling_upper.push_back(c.upper);
+  }
+  m.ncoupling = static_cast<int>(m.coupling_lower.size());
+
+  m.geoms = geoms_;
+  for (GeomSpec& g : m.geoms) g.quat = normalized(g.quat);
+  m.meshes = meshes_;
+  m.ngeom = static_cast<int>(m.geoms.size());
+  return m;
+}
+
+}  // namespace safehands

@@ -1,0 +1,34 @@
+// The engine's only parallel loop: blocks of envs spread over OpenMP threads with a static
+// schedule. Results never depend on the partition because a block reads and writes only its own
+// slices. Each thread sets flush-to-zero / denormals-are-zero first: a thread inherits the
+// floating-point mode of its creator, and denormal arithmetic runs ~2x slower here.
+#pragma once
+
+#if defined(__SSE__)
+#include <xmmintrin.h>
+#endif
+
+namespace safehands {
+
+inline void enable_flush_to_zero() {
+#if defined(__SSE__)
+  _mm_setcsr(_mm_getcsr() | 0x8040);  // FTZ (bit 15) | DAZ (bit 6)
+#endif
+}
+
+// Number of threads parallel_for_blocks uses (OpenMP's current default).
+int engine_threads();
+// Sets it for subsequent calls; n >= 1.
+void set_engine_threads(int n);
+
+template <class F>
+void parallel_for_blocks(int nblock, const F& fn) {
+#pragma omp parallel
+  {
+    enable_flush_to_zero();
+#pragma omp for schedule(static)
+    for (int b = 0; b < nblock; ++b) fn(b);
+  }
+}
+
+}  // namespace safehands

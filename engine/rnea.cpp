@@ -1,0 +1,66 @@
+#include "engine/algorithms.hpp"
+#include "engine/spatial.hpp"
+
+namespace safehands {
+
+template <class T>
+void inverse_dynamics(const Model& m, Data<T>& d, int blk, const T* qacc, T* tau) {
+  const T* qvel = d.qvel.block(blk);
+  const T* cinert = d.cinert.block(blk);
+  const T* cvel = d.cvel.block(blk);
+  const T* cdof = d.cdof.block(blk);
+  const T* cdof_dot = d.cdof_dot.block(blk);
+  const T* xipos = d.xipos.block(blk);
+  const T* xfrc = d.xfrc_applied.block(blk);
+  T* cacc = d.cacc.block(blk);
+  T* cfrc = d.cfrc.block(blk);
+  const T zero(0);
+  const Vec3<T> gravity = broadcast3<T>(m.opt.gravity);
+
+  for (int i = 0; i < 6; ++i) cacc[i] = zero;
+  // forward pass: accelerations and net body forces (RBDA Table 5.1, lines 4-8)
+  for (int b = 1; b < m.nbody; ++b) {
+    Motion<T> a = motion_from(cacc + 6 * m.body_parent[b]);
+    const int dof = m.body_dofadr[b];
+    for (int k = 0; k < m.body_dofnum[b]; ++k) {
+      a = a + qacc[dof + k] * motion_from(cdof + 6 * (dof + k));
+      a = a + qvel[dof + k] * motion_from(cdof_dot + 6 * (dof + k));
+    }
+    to_array(a, cacc + 6 * b);
+    const Inertia<T> I = load_inertia(cinert + 10 * b);
+    const Motion<T> V = motion_from(cvel + 6 * b);
+    Force<T> f = I * a + cross_force(V, I * V);
+    // external forces: gravity at the COM, user force and torque at the COM
+    const Vec3<T> com = load3(xipos + 3 * b);
+    Vec3<T> f_ext = load3(xfrc + 6 * b);
+    if (m.body_gravity[b]) f_ext = f_ext + I.m * gravity;
+    const Force<T> ext{cross(com, f_ext) + load3(xfrc + 6 * b + 3), f_ext};
+    to_array(f - ext, cfrc + 6 * b);
+  }
+  // backward pass: project onto the joint axes, accumulate into parents (lines 10-13)
+  for (int b = m.nbody - 1; b > 0; --b) {
+    const Force<T> f = force_from(cfrc + 6 * b);
+    const int dof = m.body_dofadr[b];
+    // rotor inertia (armature) acts on the joint coordinate alone, as in M's diagonal
+    for (int k = 0; k < m.body_dofnum[b]; ++k)
+      tau[dof + k] = dot(motion_from(cdof + 6 * (dof + k)), f) + broadcast<T>(m.dof_armature[dof + k]) * qacc[dof + k];
+    const int p = m.body_parent[b];
+    if (p > 0) to_array(force_from(cfrc + 6 * p) + f, cfrc + 6 * p);
+  }
+}
+
+template <class T>
+void bias_forces(const Model& m, Data<T>& d, int blk) {
+  T* bias = d.qfrc_bias.block(blk);
+  // qacc = 0 without a scratch array: pass the output as input after zeroing it
+  for (int i = 0; i < m.nv; ++i) bias[i] = T(0);
+  inverse_dynamics(m, d, blk, bias, bias);
+}
+
+#define SAFEHANDS_INSTANTIATE(T)                                                  \
+  template void inverse_dynamics(const Model&, Data<T>&, int, const T*, T*);      \
+  template void bias_forces(const Model&, Data<T>&, int);
+SAFEHANDS_FOR_EACH_LANE_TYPE(SAFEHANDS_INSTANTIATE)
+#undef SAFEHANDS_INSTANTIATE
+
+}  // namespace safehands

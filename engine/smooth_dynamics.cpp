@@ -1,0 +1,83 @@
+#include "engine/algorithms.hpp"
+#include "engine/spatial.hpp"
+
+namespace safehands {
+
+template <class T>
+void smooth_dynamics(const Model& m, Data<T>& d, int blk) {
+  const T* qpos = d.qpos.block(blk);
+  const T* qvel = d.qvel.block(blk);
+  const T* ctrl = d.ctrl.block(blk);
+  const T* applied = d.qfrc_applied.block(blk);
+  const T* bias = d.qfrc_bias.block(blk);
+  const T* M = d.qM.block(blk);
+  T* H = d.qH.block(blk);
+  T* rhs = d.qfrc_smooth.block(blk);
+  T* qfrc_act = d.qfrc_actuator.block(blk);
+  T* act_force = d.actuator_force.block(blk);
+  T* act_implicit = d.actuator_implicit.block(blk);
+  T* qacc = d.qacc.block(blk);
+  const T dt = broadcast<T>(m.opt.timestep);
+  const T zero(0), one(1);
+
+  // passive damping is implicit: rhs gets -b v, H gets dt b
+  auto assemble_passive = [&] {
+    for (int i = 0; i < m.nM; ++i) H[i] = M[i];
+    for (int i = 0; i < m.nv; ++i) {
+      const T b = broadcast<T>(m.dof_damping[i]);
+      rhs[i] = applied[i] - bias[i] - b * qvel[i];
+      H[m.dof_Madr[i]] += dt * b;
+      qfrc_act[i] = zero;
+    }
+  };
+  auto solve = [&] {
+    factor_ltdl(m, H);
+    for (int i = 0; i < m.nv; ++i) qacc[i] = rhs[i];
+    solve_ltdl(m, H, qacc);
+  };
+  // A drive's torque at the end-of-step velocity v+ = v + dt qacc is
+  //   tau(v+) = kp (target - q - dt v+) - kd v+,
+  // so an unsaturated drive adds kp (target - q) - (kd + dt kp) v to rhs and dt kd + dt^2 kp to
+  // H's diagonal (design.md section 4). Pass 1 treats every drive as unsaturated; a drive whose
+  // tau(v+) then exceeds its effort limit applies the clamped torque instead in pass 2.
+  assemble_passive();
+  for (int u = 0; u < m.nu; ++u) act_implicit[u] = one;
+  for (int pass = 0; pass < 2; ++pass) {
+    if (pass == 1) {
+      // decide saturation from pass 1's velocities, then rebuild the system
+      for (int u = 0; u < m.nu; ++u) {
+        const int i = m.actuator_dof[u];
+        const T q = qpos[m.jnt_qposadr[m.actuator_jnt[u]]];
+        const T v_next = qvel[i] + dt * qacc[i];
+        const T target = lane_clamp(ctrl[u], broadcast<T>(m.actuator_ctrlrange[u][0]),
+                                    broadcast<T>(m.actuator_ctrlrange[u][1]));
+        const T effort = broadcast<T>(m.actuator_effort_limit[u]);
+        const T tau = broadcast<T>(m.actuator_kp[u]) * (target - q - dt * v_next) -
+                      broadcast<T>(m.actuator_kd[u]) * v_next;
+        const auto saturated = lane_abs(tau) > effort;
+        act_implicit[u] = lane_select(saturated, zero, one);
+        act_force[u] = lane_select(saturated, lane_clamp(tau, -effort, effort), zero);
+      }
+      assemble_passive();
+    }
+    for (int u = 0; u < m.nu; ++u) {
+      const int i = m.actuator_dof[u];
+      const T q = qpos[m.jnt_qposadr[m.actuator_jnt[u]]];
+      const T kp = broadcast<T>(m.actuator_kp[u]), kd = broadcast<T>(m.actuator_kd[u]);
+      const T target = lane_clamp(ctrl[u], broadcast<T>(m.actuator_ctrlrange[u][0]),
+                                  broadcast<T>(m.actuator_ctrlrange[u][1]));
+      const auto implicit = act_implicit[u] > zero;
+      const T force = lane_select(implicit, kp * (target - q) - (kd + dt * kp) * qvel[i], act_force[u]);
+      rhs[i] += force;
+      qfrc_act[i] += force;
+      H[m.dof_Madr[i]] += lane_select(implicit, dt * kd + dt * dt * kp, zero);
+    }
+    solve();
+  }
+}
+
+#define SAFEHANDS_INSTANTIATE(T) template void smooth_dynamics(const Model&, Data<T>&, int);
+SAFEHANDS_FOR_EACH_LANE_TYPE(SAFEHANDS_INSTANTIATE)
+#undef SAFEHANDS_INSTANTIATE
+
+}  // namespace safehands

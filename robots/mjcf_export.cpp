@@ -1,0 +1,81 @@
+#include "robots/mjcf_export.hpp"
+
+#include <iomanip>
+#include <sstream>
+
+namespace safehands {
+
+namespace {
+std::string num(double x) {
+  std::ostringstream os;
+  os << std::setprecision(17) << x;
+  return os.str();
+}
+template <class A>
+std::string nums(const A& a) {
+  std::string s;
+  for (double x : a) s += (s.empty() ? "" : " ") + num(x);
+  return s;
+}
+}  // namespace
+
+std::string to_mjcf(const Model& m) {
+  for (int b = 1; b < m.nbody; ++b)
+    if (!m.body_gravity[b]) throw ModelError("to_mjcf: body '" + m.body_name[b] + "' has gravity off");
+  std::vector<std::vector<int>> children(m.nbody);
+  for (int b = 1; b < m.nbody; ++b) children[m.body_parent[b]].push_back(b);
+  std::ostringstream os;
+  os << "<mujoco model=\"safehands\">\n"
+     << "  <compiler angle=\"radian\" inertiafromgeom=\"false\"/>\n"
+     << "  <option timestep=\"" << num(m.opt.timestep) << "\" gravity=\"" << nums(m.opt.gravity)
+     << "\" integrator=\"Euler\">\n"
+     << "    <flag constraint=\"disable\" contact=\"disable\"/>\n  </option>\n  <worldbody>\n";
+  // depth-first, as MuJoCo numbers bodies
+  auto write_body = [&](auto&& self, int b, int depth) -> void {
+    const std::string ind(2 * depth + 4, ' ');
+    const int j = m.body_jnt[b];
+    const bool is_free = j >= 0 && m.jnt_type[j] == JointType::kFree;
+    Vec3d pos = m.body_pos[b];
+    Quatd quat = m.body_quat[b];
+    if (is_free) {
+      const int qa = m.jnt_qposadr[j];
+      pos = {m.qpos0[qa], m.qpos0[qa + 1], m.qpos0[qa + 2]};
+      quat = {m.qpos0[qa + 3], m.qpos0[qa + 4], m.qpos0[qa + 5], m.qpos0[qa + 6]};
+    }
+    os << ind << "<body name=\"" << m.body_name[b] << "\" pos=\"" << nums(pos) << "\" quat=\"" << nums(quat) << "\">\n";
+    const auto& I = m.body_inertia[b];
+    os << ind << "  <inertial pos=\"" << nums(m.body_com[b]) << "\" mass=\"" << num(m.body_mass[b])
+       << "\" fullinertia=\"" << nums(I) << "\"/>\n";
+    if (j >= 0) {
+      const int dof = m.jnt_dofadr[j];
+      if (is_free) {
+        os << ind << "  <freejoint name=\"" << m.jnt_name[j] << "\"/>\n";
+      } else {
+        const bool slide = m.jnt_type[j] == JointType::kPrismatic;
+        os << ind << "  <joint name=\"" << m.jnt_name[j] << "\" type=\"" << (slide ? "slide" : "hinge")
+           << "\" pos=\"0 0 0\" axis=\"" << nums(m.jnt_axis[j]) << "\" limited=\"false\" armature=\""
+           << num(m.dof_armature[dof]) << "\" damping=\"" << num(m.dof_damping[dof]) << "\"/>\n";
+      }
+    }
+    for (int c : children[b]) self(self, c, depth + 1);
+    os << ind << "</body>\n";
+  };
+  for (int c : children[0]) write_body(write_body, c, 0);
+  os << "  </worldbody>\n";
+  if (m.nu > 0) {
+    os << "  <actuator>\n";
+    for (int u = 0; u < m.nu; ++u) {
+      const double kp = m.actuator_kp[u], kd = m.actuator_kd[u], e = m.actuator_effort_limit[u];
+      os << "    <general name=\"" << m.actuator_name[u] << "\" joint=\"" << m.jnt_name[m.actuator_jnt[u]]
+         << "\" gaintype=\"fixed\" gainprm=\"" << num(kp) << "\" biastype=\"affine\" biasprm=\"0 "
+         << num(-kp) << " " << num(-kd) << "\"";
+      if (e < kInf) os << " forcelimited=\"true\" forcerange=\"" << num(-e) << " " << num(e) << "\"";
+      os << "/>\n";
+    }
+    os << "  </actuator>\n";
+  }
+  os << "</mujoco>\n";
+  return os.str();
+}
+
+}  // namespace safehands

@@ -1,0 +1,25 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_executable(engine_tests
+  engine/lanes_test.cpp
+  engine/dynamics_identities_test.cpp
+  engine/analytic_test.cpp
+  engine/batch_test.cpp
+  engine/pd_drive_test.cpp)
+target_include_directories(engine_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(engine_tests PRIVATE safehands_engine GTest::gtest_main)
+gtest_discover_tests(engine_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(robots_tests robots/urdf_loader_test.cpp)
+target_include_directories(robots_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(robots_tests PRIVATE safehands_robots GTest::gtest_main)
+gtest_discover_tests(robots_tests DISCOVERY_TIMEOUT 60)
+
+if(SAFEHANDS_WITH_MUJOCO)
+  find_package(mujoco REQUIRED)
+  add_executable(mujoco_crosscheck_tests engine/mujoco_crosscheck_test.cpp)
+  target_include_directories(mujoco_crosscheck_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(mujoco_crosscheck_tests PRIVATE safehands_robots mujoco::mujoco GTest::gtest_main)
+  gtest_discover_tests(mujoco_crosscheck_tests DISCOVERY_TIMEOUT 60)
+endif()

@@ -1,0 +1,130 @@
+// Cross-checks of the dynamics algorithms against each other on random trees (double):
+// RNEA, CRBA + L^T D L, ABA must describe the same M(q) and C(q, v) to 1e-10.
+#include <gtest/gtest.h>
+
+#include "engine/algorithms.hpp"
+#include "support/test_helpers.hpp"
+#include "support/test_models.hpp"
+
+namespace safehands {
+namespace {
+
+using testing::dense_from_sparse;
+using testing::to_eigen;
+
+class RandomTree : public ::testing::TestWithParam<unsigned> {};
+
+TEST_P(RandomTree, RneaCrbaAbaAgree) {
+  const unsigned seed = GetParam();
+  const Model m = testing::random_tree(seed, 4 + seed % 12);
+  std::mt19937 rng(seed * 7919u + 1);
+  Data<double> d(m, 1);
+  for (int trial = 0; trial < 5; ++trial) {
+    set_state(m, d, 0, testing::random_state(m, rng));
+    // random external wrenches exercise that path too
+    std::uniform_real_distribution<double> u(-1, 1);
+    for (int i = 0; i < 6 * m.nbody; ++i) d.xfrc_applied.block(0)[i] = u(rng);
+    forward_kinematics(m, d, 0);
+    mass_matrix(m, d, 0);
+    bias_forces(m, d, 0);
+    const Eigen::MatrixXd M = dense_from_sparse(m, d.qM.block(0));
+    const Eigen::VectorXd bias = to_eigen(d.qfrc_bias.block(0), m.nv);
+
+    // M symmetric positive definite
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(M);
+    EXPECT_GT(eig.eigenvalues().minCoeff(), 0.0);
+
+    // RNEA(q, v, a) = M a + bias
+    std::vector<double> a(m.nv), tau(m.nv), qacc(m.nv);
+    for (double& x : a) x = u(rng);
+    inverse_dynamics(m, d, 0, a.data(), tau.data());
+    const Eigen::VectorXd tau_crba = M * to_eigen(a.data(), m.nv) + bias;
+    const double scale = 1 + tau_crba.cwiseAbs().maxCoeff();
+    for (int i = 0; i < m.nv; ++i) EXPECT_NEAR(tau[i], tau_crba[i], 1e-10 * scale) << "dof " << i;
+
+    // ABA(q, v, RNEA(q, v, a)) = a
+    aba(m, d, 0, tau.data(), static_cast<const double*>(nullptr), qacc.data());
+    for (int i = 0; i < m.nv; ++i) EXPECT_NEAR(qacc[i], a[i], 1e-10 * (1 + std::abs(a[i]))) << "dof " << i;
+
+    // the tree-sparse L^T D L solve equals a dense solve
+    std::vector<double> H(d.qM.block(0), d.qM.block(0) + m.nM), x(tau);
+    for (int i = 0; i < m.nv; ++i) x[i] -= bias[i];
+    factor_ltdl(m, H.data());
+    solve_ltdl(m, H.data(), x.data());
+    for (int i = 0; i < m.nv; ++i) EXPECT_NEAR(x[i], a[i], 1e-10 * (1 + std::abs(a[i]))) << "dof " << i;
+
+    // ABA with an extra diagonal equals the CRBA path with the same diagonal (implicit terms)
+    std::vector<double> extra(m.nv);
+    for (double& e : extra) e = 0.1 * (u(rng) + 1);
+    Eigen::MatrixXd Mx = M;
+    for (int i = 0; i < m.nv; ++i) Mx(i, i) += extra[i];
+    const Eigen::VectorXd rhs = to_eigen(tau.data(), m.nv) - bias;
+    const Eigen::VectorXd want = Mx.llt().solve(rhs);
+    aba(m, d, 0, tau.data(), extra.data(), qacc.data());
+    for (int i = 0; i < m.nv; ++i) EXPECT_NEAR(qacc[i], want[i], 1e-10 * (1 + std::abs(want[i])));
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Seeds, RandomTree, ::testing::Range(1u, 41u));
+
+// The mass matrix equals the finite-difference Jacobian of RNEA with respect to qacc, and the
+// bias equals the derivative of kinetic energy relations: check M against 2 T(v) = v^T M v.
+TEST(MassMatrix, KineticEnergyIsHalfVMV) {
+  const Model m = testing::random_tree(99, 12);
+  std::mt19937 rng(5);
+  Data<double> d(m, 1);
+  set_state(m, d, 0, testing::random_state(m, rng));
+  forward_kinematics(m, d, 0);
+  mass_matrix(m, d, 0);
+  double T = 0, V = 0;
+  energy(m, d, 0, T, V);
+  const Eigen::VectorXd v = to_eigen(d.qvel.block(0), m.nv);
+  EXPECT_NEAR(T, 0.5 * v.dot(dense_from_sparse(m, d.qM.block(0)) * v), 1e-12 * (1 + T));
+}
+
+// C(q, v) from RNEA equals the Lagrangian's dM/dt v - 1/2 d(v^T M v)/dq, by central differences
+// along the motion: d/dt (M v) at qacc = 0 equals -(C - g terms) ... checked as power balance:
+// dE/dt = v . (tau - damping): with tau = 0, no damping, E = T + V is constant, so
+// d/dt T = -d/dt V, i.e. v . (M qacc) + 1/2 v . (dM/dt) v = -v . g  <=> v . bias_velocity = 1/2 v.Mdot.v
+TEST(BiasForces, PowerBalanceByFiniteDifference) {
+  const Model m = testing::random_tree(7, 10, /*with_free=*/true);
+  std::mt19937 rng(11);
+  Data<double> d(m, 1);
+  const EnvState s = testing::random_state(m, rng);
+  set_state(m, d, 0, s);
+  forward_kinematics(m, d, 0);
+  mass_matrix(m, d, 0);
+  bias_forces(m, d, 0);
+  const Eigen::MatrixXd M = dense_from_sparse(m, d.qM.block(0));
+  const Eigen::VectorXd v = to_eigen(s.qvel.data(), m.nv);
+  const double bias_power = v.dot(to_eigen(d.qfrc_bias.block(0), m.nv));
+  // d/dt of the potential and of M along v, by central differences of a tiny exact motion step
+  const double h = 1e-6;
+  auto eval = [&](double t, Eigen::MatrixXd& Mt, double& Vt) {
+    Model mm = m;
+    mm.opt.timestep = t;
+    Data<double> dd(mm, 1);
+    EnvState st = s;
+    set_state(mm, dd, 0, st);
+    // zero acceleration: integrate positions only, by the engine's own integrator
+    for (int i = 0; i < m.nv; ++i) dd.qacc.block(0)[i] = 0;
+    integrate(mm, dd, 0);
+    set_state(mm, dd, 0, {get_state(mm, dd, 0).qpos, s.qvel, s.ctrl, 0});
+    forward_kinematics(mm, dd, 0);
+    mass_matrix(mm, dd, 0);
+    double Tt;
+    energy(mm, dd, 0, Tt, Vt);
+    Mt = dense_from_sparse(mm, dd.qM.block(0));
+  };
+  Eigen::MatrixXd Mp, Mm;
+  double Vp, Vm;
+  eval(h, Mp, Vp);
+  eval(-h, Mm, Vm);
+  const double Mdot_term = 0.5 * v.dot((Mp - Mm) / (2 * h) * v);
+  const double Vdot = (Vp - Vm) / (2 * h);
+  // bias = C v + g(q): v.(C v) = 1/2 v.Mdot.v (skew-symmetry of Mdot - 2C), v.g = dV/dt
+  EXPECT_NEAR(bias_power, Mdot_term + Vdot, 1e-6 * (1 + std::abs(bias_power)));
+}
+
+}  // namespace
+}  // namespace safehands
