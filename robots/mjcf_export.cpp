@@ -1,5 +1,6 @@
 #include "robots/mjcf_export.hpp"
 
+#include <Eigen/Dense>
 #include <iomanip>
 #include <sstream>
 
@@ -43,13 +44,23 @@ std::string to_mjcf(const Model& m) {
       quat = {m.qpos0[qa + 3], m.qpos0[qa + 4], m.qpos0[qa + 5], m.qpos0[qa + 6]};
     }
     os << ind << "<body name=\"" << m.body_name[b] << "\" pos=\"" << nums(pos) << "\" quat=\"" << nums(quat) << "\">\n";
+    // principal axes computed here in double: MuJoCo's own fullinertia diagonalization is
+    // iterative and loses ~1e-10, more than the cross-check's tolerance
     const auto& I = m.body_inertia[b];
+    Eigen::Matrix3d In;
+    In << I[0], I[3], I[4], I[3], I[1], I[5], I[4], I[5], I[2];
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(In);
+    Eigen::Matrix3d R = eig.eigenvectors();
+    if (R.determinant() < 0) R.col(2) = -R.col(2);
+    const Eigen::Quaterniond iq(R);
     os << ind << "  <inertial pos=\"" << nums(m.body_com[b]) << "\" mass=\"" << num(m.body_mass[b])
-       << "\" fullinertia=\"" << nums(I) << "\"/>\n";
+       << "\" quat=\"" << nums(std::array<double, 4>{iq.w(), iq.x(), iq.y(), iq.z()}) << "\" diaginertia=\""
+       << nums(std::array<double, 3>{eig.eigenvalues()(0), eig.eigenvalues()(1), eig.eigenvalues()(2)}) << "\"/>\n";
     if (j >= 0) {
       const int dof = m.jnt_dofadr[j];
       if (is_free) {
-        os << ind << "  <freejoint name=\"" << m.jnt_name[j] << "\"/>\n";
+        os << ind << "  <joint name=\"" << m.jnt_name[j] << "\" type=\"free\" armature=\""
+           << num(m.dof_armature[dof]) << "\" damping=\"" << num(m.dof_damping[dof]) << "\"/>\n";
       } else {
         const bool slide = m.jnt_type[j] == JointType::kPrismatic;
         os << ind << "  <joint name=\"" << m.jnt_name[j] << "\" type=\"" << (slide ? "slide" : "hinge")
