@@ -1,0 +1,2 @@
+add_executable(safehands safehands_main.cpp)
+target_link_libraries(safehands PRIVATE safehands_robots)

@@ -1,0 +1,180 @@
+// Smooth-dynamics throughput of the batched engine on a two-hand-sized scene (two 24-DoF hand
+// trees + one free body), per stage and end to end, for env and thread counts given as
+// arguments; and MuJoCo 2.2.2's mj_step on the same model (contacts and constraints disabled),
+// measured in the same process, for the counter ratio_vs_mujoco = ours per core / MuJoCo per core.
+//   engine_bench --benchmark_format=json   (or --benchmark_out=FILE --benchmark_out_format=json)
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <cstring>
+#include <random>
+
+#include "engine/algorithms.hpp"
+#include "engine/parallel.hpp"
+#include "engine/step.hpp"
+#include "robots/two_hand_scene.hpp"
+#ifdef SAFEHANDS_WITH_MUJOCO
+#include <mujoco/mujoco.h>
+
+#include "robots/mjcf_export.hpp"
+#endif
+
+namespace safehands {
+namespace {
+
+const Model& scene() {
+  // gravity on everywhere so MuJoCo simulates exactly the same system
+  static const Model m = two_hand_scene(models_dir() + "/rough_hand.urdf", true);
+  return m;
+}
+
+// A moving, typical state: random joint positions within limits, velocities, targets.
+template <class T>
+void randomize(const Model& m, Data<T>& d) {
+  std::mt19937 rng(42);
+  std::uniform_real_distribution<double> u(0, 1);
+  using S = lane_scalar_t<T>;
+  for (int e = 0; e < d.nenv; ++e) {
+    for (int j = 0; j < m.njnt; ++j) {
+      if (m.jnt_type[j] == JointType::kFree) continue;
+      const auto& r = m.jnt_range[j];
+      d.qpos.set(e, m.jnt_qposadr[j], static_cast<S>(r[0] + (r[1] - r[0]) * u(rng)));
+      d.qvel.set(e, m.jnt_dofadr[j], static_cast<S>(u(rng) - 0.5));
+    }
+    for (int a = 0; a < m.nu; ++a) {
+      const auto& r = m.actuator_ctrlrange[a];
+      d.ctrl.set(e, a, static_cast<S>(r[0] + (r[1] - r[0]) * u(rng)));
+    }
+  }
+}
+
+#ifdef SAFEHANDS_WITH_MUJOCO
+// mj_step rate on one core, measured once per process over ~1 s.
+double mujoco_steps_per_second() {
+  static const double rate = [] {
+    char err[1000] = "";
+    mjVFS vfs;
+    mj_defaultVFS(&vfs);
+    const std::string xml = to_mjcf(scene());
+    mj_makeEmptyFileVFS(&vfs, "scene.xml", static_cast<int>(xml.size()));
+    std::memcpy(vfs.filedata[vfs.nfile - 1], xml.data(), xml.size());
+    mjModel* mm = mj_loadXML("scene.xml", &vfs, err, sizeof(err));
+    mj_deleteVFS(&vfs);
+    if (!mm) return 0.0;
+    mjData* md = mj_makeData(mm);
+    for (int i = 0; i < mm->nu; ++i) md->ctrl[i] = 0.3;
+    for (int i = 0; i < 200; ++i) mj_step(mm, md);
+    const auto t0 = std::chrono::steady_clock::now();
+    long n = 0;
+    while (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < 1.0) {
+      for (int i = 0; i < 100; ++i) mj_step(mm, md);
+      n += 100;
+    }
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    mj_deleteData(md);
+    mj_deleteModel(mm);
+    return n / s;
+  }();
+  return rate;
+}
+
+void BM_MujocoStep(benchmark::State& state) {
+  char err[1000] = "";
+  mjVFS vfs;
+  mj_defaultVFS(&vfs);
+  const std::string xml = to_mjcf(scene());
+  mj_makeEmptyFileVFS(&vfs, "scene.xml", static_cast<int>(xml.size()));
+  std::memcpy(vfs.filedata[vfs.nfile - 1], xml.data(), xml.size());
+  mjModel* mm = mj_loadXML("scene.xml", &vfs, err, sizeof(err));
+  mj_deleteVFS(&vfs);
+  if (!mm) {
+    state.SkipWithError(err);
+    return;
+  }
+  mjData* md = mj_makeData(mm);
+  for (int i = 0; i < mm->nu; ++i) md->ctrl[i] = 0.3;
+  for (auto _ : state) mj_step(mm, md);
+  state.SetItemsProcessed(state.iterations());
+  state.counters["nv"] = mm->nv;
+  mj_deleteData(md);
+  mj_deleteModel(mm);
+}
+BENCHMARK(BM_MujocoStep);
+#endif
+
+// End to end: step() over all envs; items = env-steps.
+template <class T>
+void BM_Step(benchmark::State& state) {
+  const Model& m = scene();
+  const int nenv = static_cast<int>(state.range(0));
+  const int threads = static_cast<int>(state.range(1));
+  Data<T> d(m, nenv);
+  randomize(m, d);
+  const int saved = engine_threads();
+  set_engine_threads(threads);
+  for (int i = 0; i < 5; ++i) step(m, d);
+  const auto t0 = std::chrono::steady_clock::now();
+  for (auto _ : state) {
+    step(m, d);
+    benchmark::ClobberMemory();
+  }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  set_engine_threads(saved);
+  state.SetItemsProcessed(state.iterations() * nenv);
+  state.counters["env_steps_per_s"] = benchmark::Counter(static_cast<double>(nenv), benchmark::Counter::kIsIterationInvariantRate);
+  state.counters["bytes_per_env"] = static_cast<double>(d.bytes_per_env());
+  state.counters["threads"] = threads;
+#ifdef SAFEHANDS_WITH_MUJOCO
+  // ours per core over MuJoCo per core (MuJoCo measured on one core in this process)
+  const double ours_per_core = static_cast<double>(state.iterations()) * nenv / seconds / threads;
+  state.counters["mujoco_steps_per_s"] = mujoco_steps_per_second();
+  state.counters["ratio_vs_mujoco"] = ours_per_core / mujoco_steps_per_second();
+#endif
+}
+
+// One stage over all blocks on one thread; items = env-steps.
+template <class T, int kStage>
+void BM_Stage(benchmark::State& state) {
+  const Model& m = scene();
+  const int nenv = static_cast<int>(state.range(0));
+  Data<T> d(m, nenv);
+  randomize(m, d);
+  enable_flush_to_zero();
+  for (int b = 0; b < d.nblock; ++b) forward_block(m, d, b);
+  for (auto _ : state) {
+    for (int b = 0; b < d.nblock; ++b) {
+      if (kStage == 0) forward_kinematics(m, d, b);
+      if (kStage == 1) {
+        bias_forces(m, d, b);
+        mass_matrix(m, d, b);
+        smooth_dynamics(m, d, b);
+      }
+      if (kStage == 2) integrate(m, d, b);
+      if (kStage == 3) {
+        const T* tau = d.qfrc_smooth.block(b);
+        aba(m, d, b, tau, static_cast<const T*>(nullptr), d.qacc.block(b));
+      }
+    }
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(state.iterations() * nenv);
+}
+
+void step_args(benchmark::internal::Benchmark* b) {
+  for (int nenv : {1, 64, 1024, 8192})
+    for (int threads : {1, 2}) b->Args({nenv, threads});
+  b->UseRealTime();
+}
+
+BENCHMARK(BM_Step<PackF>)->Apply(step_args)->Name("BM_Step/simd_float");
+BENCHMARK(BM_Step<float>)->Args({1024, 1})->UseRealTime()->Name("BM_Step/scalar_float");
+BENCHMARK(BM_Step<PackD>)->Args({1024, 1})->UseRealTime()->Name("BM_Step/simd_double");
+BENCHMARK(BM_Stage<PackF, 0>)->Arg(1024)->Name("BM_Stage/kinematics");
+BENCHMARK(BM_Stage<PackF, 1>)->Arg(1024)->Name("BM_Stage/dynamics_crba_ltdl");
+BENCHMARK(BM_Stage<PackF, 2>)->Arg(1024)->Name("BM_Stage/integrate");
+BENCHMARK(BM_Stage<PackF, 3>)->Arg(1024)->Name("BM_Stage/aba");
+
+}  // namespace
+}  // namespace safehands
+
+BENCHMARK_MAIN();

@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages safehands needs (only those missing), configures and builds.
+#   tools/setup.sh [--debug] [--no-native] [--build-dir DIR] [--target T]
+# Idempotent and non-interactive; uses sudo when not root.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+build_type=Release
+native=ON
+build_dir=build
+target=all
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --debug) build_type=Debug; build_dir=build-debug ;;
+    --no-native) native=OFF ;;
+    --build-dir) build_dir="$2"; shift ;;
+    --target) target="$2"; shift ;;
+    *) echo "setup.sh: unknown option $1" >&2; exit 2 ;;
+  esac
+  shift
+done
+
+packages=(build-essential cmake ccache pkg-config python3
+  libeigen3-dev libfcl-dev libccd-dev
+  liburdfdom-dev liburdfdom-headers-dev libconsole-bridge-dev libtinyxml2-dev
+  libbenchmark-dev libgtest-dev libmujoco-dev)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "setup.sh: installing ${missing[*]}"
+  sudo_cmd=""
+  [ "$(id -u)" -ne 0 ] && sudo_cmd=sudo
+  export DEBIAN_FRONTEND=noninteractive
+  $sudo_cmd apt-get update -qq
+  $sudo_cmd apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE="$build_type" -DSAFEHANDS_NATIVE="$native" >/dev/null
+cmake --build "$build_dir" --target "$target" -j "$(nproc)"

@@ -1,0 +1,8 @@
+#!/usr/bin/env bash
+# README command 2: set up, build, and run the whole test suite (Release; --debug for Debug).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+tools/setup.sh "$@"
+build_dir=build
+for a in "$@"; do [ "$a" = "--debug" ] && build_dir=build-debug; done
+ctest --test-dir "$build_dir" --output-on-failure -j "$(nproc)"
