@@ -49,17 +49,23 @@ void randomize(const Model& m, Data<T>& d) {
 }
 
 #ifdef SAFEHANDS_WITH_MUJOCO
+// The scene as a MuJoCo model (caller owns it), or null with the error in `err`.
+mjModel* load_mujoco_scene(char* err, int err_size) {
+  mjVFS vfs;
+  mj_defaultVFS(&vfs);
+  const std::string xml = to_mjcf(scene());
+  mj_makeEmptyFileVFS(&vfs, "scene.xml", static_cast<int>(xml.size()));
+  std::memcpy(vfs.filedata[vfs.nfile - 1], xml.data(), xml.size());
+  mjModel* mm = mj_loadXML("scene.xml", &vfs, err, err_size);
+  mj_deleteVFS(&vfs);
+  return mm;
+}
+
 // mj_step rate on one core, measured once per process over ~1 s.
 double mujoco_steps_per_second() {
   static const double rate = [] {
     char err[1000] = "";
-    mjVFS vfs;
-    mj_defaultVFS(&vfs);
-    const std::string xml = to_mjcf(scene());
-    mj_makeEmptyFileVFS(&vfs, "scene.xml", static_cast<int>(xml.size()));
-    std::memcpy(vfs.filedata[vfs.nfile - 1], xml.data(), xml.size());
-    mjModel* mm = mj_loadXML("scene.xml", &vfs, err, sizeof(err));
-    mj_deleteVFS(&vfs);
+    mjModel* mm = load_mujoco_scene(err, sizeof(err));
     if (!mm) return 0.0;
     mjData* md = mj_makeData(mm);
     for (int i = 0; i < mm->nu; ++i) md->ctrl[i] = 0.3;
@@ -80,13 +86,7 @@ double mujoco_steps_per_second() {
 
 void BM_MujocoStep(benchmark::State& state) {
   char err[1000] = "";
-  mjVFS vfs;
-  mj_defaultVFS(&vfs);
-  const std::string xml = to_mjcf(scene());
-  mj_makeEmptyFileVFS(&vfs, "scene.xml", static_cast<int>(xml.size()));
-  std::memcpy(vfs.filedata[vfs.nfile - 1], xml.data(), xml.size());
-  mjModel* mm = mj_loadXML("scene.xml", &vfs, err, sizeof(err));
-  mj_deleteVFS(&vfs);
+  mjModel* mm = load_mujoco_scene(err, sizeof(err));
   if (!mm) {
     state.SkipWithError(err);
     return;

@@ -1,4 +1,5 @@
 #include "engine/algorithms.hpp"
+#include "engine/external_force.hpp"
 #include "engine/spatial.hpp"
 
 namespace safehands {
@@ -37,11 +38,8 @@ void aba(const Model& m, Data<T>& d, int blk, const T* tau, const T* extra_diag,
   for (int b = 1; b < m.nbody; ++b) {
     const Inertia<T> I = load_inertia(cinert + 10 * b);
     const Motion<T> V = motion_from(cvel + 6 * b);
-    Vec3<T> f_ext = load3(xfrc + 6 * b);
-    if (m.body_gravity[b]) f_ext = f_ext + I.m * gravity;
-    const Force<T> ext{cross(load3(xipos + 3 * b), f_ext) + load3(xfrc + 6 * b + 3), f_ext};
     store_sym6(IA + 21 * b, to_sym6(I));
-    to_array(cross_force(V, I * V) - ext, pA + 6 * b);
+    to_array(cross_force(V, I * V) - external_force(m, xipos, xfrc, b, I.m, gravity), pA + 6 * b);
   }
   // pass 2: articulated inertias, leaves to root (lines 10-20); a body's DoFs are eliminated
   // last to first, each through a massless frame

@@ -1,4 +1,5 @@
 #include "engine/algorithms.hpp"
+#include "engine/external_force.hpp"
 #include "engine/spatial.hpp"
 
 namespace safehands {
@@ -30,12 +31,7 @@ void inverse_dynamics(const Model& m, Data<T>& d, int blk, const T* qacc, T* tau
     const Inertia<T> I = load_inertia(cinert + 10 * b);
     const Motion<T> V = motion_from(cvel + 6 * b);
     Force<T> f = I * a + cross_force(V, I * V);
-    // external forces: gravity at the COM, user force and torque at the COM
-    const Vec3<T> com = load3(xipos + 3 * b);
-    Vec3<T> f_ext = load3(xfrc + 6 * b);
-    if (m.body_gravity[b]) f_ext = f_ext + I.m * gravity;
-    const Force<T> ext{cross(com, f_ext) + load3(xfrc + 6 * b + 3), f_ext};
-    to_array(f - ext, cfrc + 6 * b);
+    to_array(f - external_force(m, xipos, xfrc, b, I.m, gravity), cfrc + 6 * b);
   }
   // backward pass: project onto the joint axes, accumulate into parents (lines 10-13)
   for (int b = m.nbody - 1; b > 0; --b) {
