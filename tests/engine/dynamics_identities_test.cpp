@@ -67,8 +67,7 @@ TEST_P(RandomTree, RneaCrbaAbaAgree) {
 
 INSTANTIATE_TEST_SUITE_P(Seeds, RandomTree, ::testing::Range(1u, 41u));
 
-// The mass matrix equals the finite-difference Jacobian of RNEA with respect to qacc, and the
-// bias equals the derivative of kinetic energy relations: check M against 2 T(v) = v^T M v.
+// Kinetic energy from the body velocities equals 1/2 v^T M v with CRBA's M.
 TEST(MassMatrix, KineticEnergyIsHalfVMV) {
   const Model m = testing::random_tree(99, 12);
   std::mt19937 rng(5);
@@ -82,10 +81,9 @@ TEST(MassMatrix, KineticEnergyIsHalfVMV) {
   EXPECT_NEAR(T, 0.5 * v.dot(dense_from_sparse(m, d.qM.block(0)) * v), 1e-12 * (1 + T));
 }
 
-// C(q, v) from RNEA equals the Lagrangian's dM/dt v - 1/2 d(v^T M v)/dq, by central differences
-// along the motion: d/dt (M v) at qacc = 0 equals -(C - g terms) ... checked as power balance:
-// dE/dt = v . (tau - damping): with tau = 0, no damping, E = T + V is constant, so
-// d/dt T = -d/dt V, i.e. v . (M qacc) + 1/2 v . (dM/dt) v = -v . g  <=> v . bias_velocity = 1/2 v.Mdot.v
+// Power balance of the bias forces: bias = C(q, v) v + g(q) with v.(C v) = 1/2 v.Mdot.v (the
+// skew-symmetry of Mdot - 2C) and v.g = dV/dt. Mdot and dV/dt come from central differences of
+// M and V along the motion, so RNEA is checked against CRBA and the potential independently.
 TEST(BiasForces, PowerBalanceByFiniteDifference) {
   const Model m = testing::random_tree(7, 10, /*with_free=*/true);
   std::mt19937 rng(11);
