@@ -97,6 +97,14 @@ template <class S, int W>
 inline Lanes<S, W> lane_select(typename Lanes<S, W>::Mask c, Lanes<S, W> a, Lanes<S, W> b) {
   return Lanes<S, W>::from_vec(c ? a.v : b.v);
 }
+// True if any lane of a comparison result is set.
+inline bool lane_any(bool c) { return c; }
+template <class M>
+inline bool lane_any(const M& c) {
+  for (int i = 0; i < static_cast<int>(sizeof(M) / sizeof(c[0])); ++i)
+    if (c[i]) return true;
+  return false;
+}
 template <class T>
 inline T lane_min(T a, T b) { return lane_select(a < b, a, b); }
 template <class T>

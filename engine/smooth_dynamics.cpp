@@ -44,7 +44,9 @@ void smooth_dynamics(const Model& m, Data<T>& d, int blk) {
   for (int u = 0; u < m.nu; ++u) act_implicit[u] = one;
   for (int pass = 0; pass < 2; ++pass) {
     if (pass == 1) {
-      // decide saturation from pass 1's velocities, then rebuild the system
+      // decide saturation from pass 1's velocities, then rebuild the system; when no drive of
+      // any lane saturates, pass 2 would rebuild the same system, so pass 1's solution stands
+      bool any_saturated = false;
       for (int u = 0; u < m.nu; ++u) {
         const int i = m.actuator_dof[u];
         const T q = qpos[m.jnt_qposadr[m.actuator_jnt[u]]];
@@ -55,9 +57,11 @@ void smooth_dynamics(const Model& m, Data<T>& d, int blk) {
         const T tau = broadcast<T>(m.actuator_kp[u]) * (target - q - dt * v_next) -
                       broadcast<T>(m.actuator_kd[u]) * v_next;
         const auto saturated = lane_abs(tau) > effort;
+        any_saturated = any_saturated || lane_any(saturated);
         act_implicit[u] = lane_select(saturated, zero, one);
         act_force[u] = lane_select(saturated, lane_clamp(tau, -effort, effort), zero);
       }
+      if (!any_saturated) break;
       assemble_passive();
     }
     for (int u = 0; u < m.nu; ++u) {
