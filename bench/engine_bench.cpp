@@ -102,7 +102,7 @@ void BM_MujocoStep(benchmark::State& state) {
 BENCHMARK(BM_MujocoStep);
 #endif
 
-// End to end: step() over all envs; items = env-steps.
+// End to end: step() over all envs; items_per_second = env-steps/s.
 template <class T>
 void BM_Step(benchmark::State& state) {
   const Model& m = scene();
@@ -121,7 +121,6 @@ void BM_Step(benchmark::State& state) {
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   set_engine_threads(saved);
   state.SetItemsProcessed(state.iterations() * nenv);
-  state.counters["env_steps_per_s"] = benchmark::Counter(static_cast<double>(nenv), benchmark::Counter::kIsIterationInvariantRate);
   state.counters["bytes_per_env"] = static_cast<double>(d.bytes_per_env());
   state.counters["threads"] = threads;
 #ifdef SAFEHANDS_WITH_MUJOCO

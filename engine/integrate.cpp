@@ -1,4 +1,5 @@
 #include "engine/algorithms.hpp"
+#include "engine/drive.hpp"
 #include "engine/spatial.hpp"
 
 namespace safehands {
@@ -55,10 +56,7 @@ void integrate(const Model& m, Data<T>& d, int blk) {
   for (int u = 0; u < m.nu; ++u) {
     const int i = m.actuator_dof[u];
     const T q = qpos[m.jnt_qposadr[m.actuator_jnt[u]]];
-    const T target = lane_clamp(ctrl[u], broadcast<T>(m.actuator_ctrlrange[u][0]),
-                                broadcast<T>(m.actuator_ctrlrange[u][1]));
-    const T implicit_force = broadcast<T>(m.actuator_kp[u]) * (target - q - dt * qvel[i]) -
-                             broadcast<T>(m.actuator_kd[u]) * qvel[i];
+    const T implicit_force = drive_torque(m, u, drive_target(m, ctrl, u), q, qvel[i], dt);
     act_force[u] = lane_select(act_implicit[u] > T(0), implicit_force, act_force[u]);
   }
   // positions with the new velocities

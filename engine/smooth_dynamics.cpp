@@ -1,4 +1,5 @@
 #include "engine/algorithms.hpp"
+#include "engine/drive.hpp"
 #include "engine/spatial.hpp"
 
 namespace safehands {
@@ -51,11 +52,8 @@ void smooth_dynamics(const Model& m, Data<T>& d, int blk) {
         const int i = m.actuator_dof[u];
         const T q = qpos[m.jnt_qposadr[m.actuator_jnt[u]]];
         const T v_next = qvel[i] + dt * qacc[i];
-        const T target = lane_clamp(ctrl[u], broadcast<T>(m.actuator_ctrlrange[u][0]),
-                                    broadcast<T>(m.actuator_ctrlrange[u][1]));
         const T effort = broadcast<T>(m.actuator_effort_limit[u]);
-        const T tau = broadcast<T>(m.actuator_kp[u]) * (target - q - dt * v_next) -
-                      broadcast<T>(m.actuator_kd[u]) * v_next;
+        const T tau = drive_torque(m, u, drive_target(m, ctrl, u), q, v_next, dt);
         const auto saturated = lane_abs(tau) > effort;
         any_saturated = any_saturated || lane_any(saturated);
         act_implicit[u] = lane_select(saturated, zero, one);
@@ -68,8 +66,7 @@ void smooth_dynamics(const Model& m, Data<T>& d, int blk) {
       const int i = m.actuator_dof[u];
       const T q = qpos[m.jnt_qposadr[m.actuator_jnt[u]]];
       const T kp = broadcast<T>(m.actuator_kp[u]), kd = broadcast<T>(m.actuator_kd[u]);
-      const T target = lane_clamp(ctrl[u], broadcast<T>(m.actuator_ctrlrange[u][0]),
-                                  broadcast<T>(m.actuator_ctrlrange[u][1]));
+      const T target = drive_target(m, ctrl, u);
       const auto implicit = act_implicit[u] > zero;
       const T force = lane_select(implicit, kp * (target - q) - (kd + dt * kp) * qvel[i], act_force[u]);
       rhs[i] += force;
