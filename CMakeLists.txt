@@ -41,6 +41,7 @@ find_package(OpenMP REQUIRED)
 
 include(CTest)
 add_subdirectory(engine)
+add_subdirectory(collision)
 add_subdirectory(robots)
 add_subdirectory(tools)
 if(SAFEHANDS_BUILD_TESTS AND BUILD_TESTING)

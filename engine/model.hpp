@@ -100,12 +100,33 @@ struct GeomSpec {
   // sphere: (r); capsule, cylinder: (r, half-length of the cylinder part, along local z);
   // box: half-extents; ellipsoid: semi-axes; plane: unused; mesh: scale.
   Vec3d size{0, 0, 0};
-  int mesh = -1;                // index into Model::meshes for kMesh
+  int mesh = -1;                // index into Model::meshes for kMesh (a convex hull)
+  // Pair filter, MuJoCo semantics: geoms a and b may touch if (a.contype & b.conaffinity) or
+  // (b.contype & a.conaffinity). Geoms of one articulation never touch unless listed as a pair.
+  unsigned contype = 1, conaffinity = 1;
+  double friction = 1.0;        // Coulomb coefficient; a pair uses the larger of its two
+};
+
+// Contact and constraint solver parameters (collision/constraint_solver.hpp explains them).
+struct ContactOptions {
+  int max_contacts = 64;            // per env; beyond it the shallowest are dropped (counted)
+  int solver_iterations = 50;       // Gauss-Seidel sweeps at most
+  double solver_tolerance = 1e-8;   // stop when a sweep lowers the dual cost by less, relative
+  double impedance = 0.99;          // d in (0, 1): R = (1 - d) / d * A_ii for penetrating rows
+  double timeconst = 0;             // s, stiffness of the push-out; 0 means 2 * timestep
+  double dampratio = 1;             // of the push-out spring (1 = critical)
+  double push_velocity = 0.5;       // m/s (rad/s), cap of the push-out reference velocity
+  double friction_regularization = 1e-3;  // R = this * A_ii on friction and friction-loss rows
+  double margin_min = 0.002;        // m, speculative margin of slow pairs
+  double margin_max = 0.05;         // m, cap of the velocity-scaled margin
+  double limit_margin = 0.01;       // rad or m: a joint limit or band row is active this close
+  double max_speed = 1e3;           // |qvel| above this flags the env as faulted
 };
 
 struct Options {
   double timestep = 1.0 / 120.0;
   Vec3d gravity{0, 0, -9.81};
+  ContactOptions contact;
 };
 
 struct Model {
@@ -155,6 +176,8 @@ struct Model {
   // geoms [ngeom] and meshes
   std::vector<GeomSpec> geoms;
   std::vector<MeshData> meshes;
+  std::vector<std::array<int, 2>> contact_pairs;     // geom pairs that may touch despite the filters
+  std::vector<std::array<int, 2>> contact_excludes;  // body pairs that never touch
 
   // articulations [narticulation]
   std::vector<std::string> articulation_name;
@@ -169,6 +192,7 @@ struct Model {
   int body_id(const std::string& name) const;
   int joint_id(const std::string& name) const;
   int actuator_id(const std::string& name) const;
+  int geom_id(const std::string& name) const;
 };
 
 // Collects bodies, actuators, couplings and geoms, validates them with errors that name the
@@ -184,6 +208,10 @@ class ModelBuilder {
   void add_coupling(const CouplingSpec& spec);
   int add_mesh(MeshData mesh);
   void add_geom(const GeomSpec& spec);
+  // Lets two geoms touch although filtering would skip them (fingertip pairs inside a hand).
+  void add_contact_pair(const std::string& geom_a, const std::string& geom_b);
+  // Keeps two bodies from ever touching.
+  void add_contact_exclude(const std::string& body_a, const std::string& body_b);
   int body_count() const { return static_cast<int>(bodies_.size()); }
   const BodySpec& body(int i) const { return bodies_.at(i); }
   int find_body(const std::string& name) const;
@@ -199,11 +227,15 @@ class ModelBuilder {
   std::vector<CouplingSpec> couplings_;
   std::vector<GeomSpec> geoms_;
   std::vector<MeshData> meshes_;
+  std::vector<std::array<std::string, 2>> contact_pairs_, contact_excludes_;
 };
 
 // Checks that a body's mass properties are physical; throws ModelError naming `where`.
 void validate_mass_properties(const std::string& where, double mass,
                               const std::array<double, 6>& inertia);
+
+// Checks that a mesh is non-empty and convex; throws ModelError naming `where`.
+void validate_convex_mesh(const std::string& where, const MeshData& mesh);
 
 // Rotation helpers on double quaternions (w, x, y, z).
 std::array<double, 9> quat_to_matrix(const Quatd& q);

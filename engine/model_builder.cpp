@@ -169,9 +169,59 @@ void ModelBuilder::add_geom(const GeomSpec& spec) {
                     : spec.type == GeomType::kPlane ? 0 : 3;
   for (int i = 0; i < nsize; ++i)
     if (!(spec.size[i] > 0)) throw ModelError(where + ": size must be positive");
-  if (spec.type == GeomType::kMesh && (spec.mesh < 0 || spec.mesh >= static_cast<int>(meshes_.size())))
-    throw ModelError(where + ": mesh index out of range");
+  if (spec.type == GeomType::kMesh) {
+    if (spec.mesh < 0 || spec.mesh >= static_cast<int>(meshes_.size()))
+      throw ModelError(where + ": mesh index out of range");
+    validate_convex_mesh(where + " (mesh '" + meshes_[spec.mesh].file + "')", meshes_[spec.mesh]);
+  }
+  if (!(spec.friction >= 0) || !std::isfinite(spec.friction))
+    throw ModelError(where + ": friction must be finite and >= 0");
   geoms_.push_back(spec);
+}
+void ModelBuilder::add_contact_pair(const std::string& geom_a, const std::string& geom_b) {
+  contact_pairs_.push_back({geom_a, geom_b});
+}
+void ModelBuilder::add_contact_exclude(const std::string& body_a, const std::string& body_b) {
+  contact_excludes_.push_back({body_a, body_b});
+}
+
+// Collision treats every mesh as a convex polytope, so a mesh must be one: every vertex lies on
+// one side of the plane of every (non-degenerate) face, within a tolerance relative to its size.
+void validate_convex_mesh(const std::string& where, const MeshData& mesh) {
+  if (mesh.vertices.size() < 4 || mesh.faces.empty())
+    throw ModelError(where + ": empty mesh (a convex collision mesh needs at least 4 vertices and a face)");
+  for (const auto& f : mesh.faces)
+    for (int k : f)
+      if (k < 0 || k >= static_cast<int>(mesh.vertices.size()))
+        throw ModelError(where + ": face refers to vertex " + std::to_string(k) + " of " +
+                         std::to_string(mesh.vertices.size()));
+  Vec3d lo = mesh.vertices[0], hi = mesh.vertices[0];
+  for (const Vec3d& v : mesh.vertices)
+    for (int i = 0; i < 3; ++i) lo[i] = std::min(lo[i], v[i]), hi[i] = std::max(hi[i], v[i]);
+  const double extent = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
+  if (!(extent > 0) || !std::isfinite(extent)) throw ModelError(where + ": degenerate mesh (zero extent)");
+  const double tol = 1e-6 * extent;
+  bool any_face = false;
+  for (size_t fi = 0; fi < mesh.faces.size(); ++fi) {
+    const Vec3d& a = mesh.vertices[mesh.faces[fi][0]];
+    const Vec3d& b = mesh.vertices[mesh.faces[fi][1]];
+    const Vec3d& c = mesh.vertices[mesh.faces[fi][2]];
+    const Vec3d u{b[0] - a[0], b[1] - a[1], b[2] - a[2]}, w{c[0] - a[0], c[1] - a[1], c[2] - a[2]};
+    Vec3d n{u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]};
+    const double len = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    if (!(len > 1e-12 * extent * extent)) continue;  // sliver faces carry no plane
+    any_face = true;
+    bool above = false, below = false;
+    for (const Vec3d& v : mesh.vertices) {
+      const double s = (n[0] * (v[0] - a[0]) + n[1] * (v[1] - a[1]) + n[2] * (v[2] - a[2])) / len;
+      above = above || s > tol;
+      below = below || s < -tol;
+    }
+    if (above && below)
+      throw ModelError(where + ": mesh is not convex (vertices on both sides of face " +
+                       std::to_string(fi) + "); collision needs its convex hull");
+  }
+  if (!any_face) throw ModelError(where + ": degenerate mesh (all faces have zero area)");
 }
 
 namespace {
@@ -194,6 +244,11 @@ int index_of(const V& names, const std::string& name) {
 int Model::body_id(const std::string& name) const { return index_of(body_name, name); }
 int Model::joint_id(const std::string& name) const { return index_of(jnt_name, name); }
 int Model::actuator_id(const std::string& name) const { return index_of(actuator_name, name); }
+int Model::geom_id(const std::string& name) const {
+  for (int g = 0; g < ngeom; ++g)
+    if (geoms[g].name == name) return g;
+  return -1;
+}
 
 Model ModelBuilder::compile() const {
   Model m;
@@ -317,6 +372,27 @@ Model ModelBuilder::compile() const {
   for (GeomSpec& g : m.geoms) g.quat = normalized(g.quat);
   m.meshes = meshes_;
   m.ngeom = static_cast<int>(m.geoms.size());
+  for (int g = 0; g < m.ngeom; ++g)
+    for (int h = 0; h < g; ++h)
+      if (!m.geoms[g].name.empty() && m.geoms[g].name == m.geoms[h].name)
+        throw ModelError("geom '" + m.geoms[g].name + "': duplicate geom name");
+  for (const auto& [a, b] : contact_pairs_) {
+    const int ga = m.geom_id(a), gb = m.geom_id(b);
+    if (ga < 0 || gb < 0) throw ModelError("contact pair '" + a + "' - '" + b + "': unknown geom '" + (ga < 0 ? a : b) + "'");
+    if (ga == gb) throw ModelError("contact pair '" + a + "' - '" + b + "': a geom cannot touch itself");
+    m.contact_pairs.push_back({std::min(ga, gb), std::max(ga, gb)});
+  }
+  for (const auto& [a, b] : contact_excludes_) {
+    const int ba = m.body_id(a), bb = m.body_id(b);
+    if (ba < 0 || bb < 0) throw ModelError("contact exclude '" + a + "' - '" + b + "': unknown body '" + (ba < 0 ? a : b) + "'");
+    m.contact_excludes.push_back({std::min(ba, bb), std::max(ba, bb)});
+  }
+  const ContactOptions& c = m.opt.contact;
+  if (c.max_contacts < 1 || c.solver_iterations < 1 || !(c.solver_tolerance >= 0) ||
+      !(c.impedance > 0 && c.impedance < 1) || !(c.timeconst >= 0) || !(c.dampratio > 0) ||
+      !(c.push_velocity > 0) || !(c.friction_regularization > 0) || !(c.margin_min >= 0) ||
+      !(c.margin_max >= c.margin_min) || !(c.limit_margin >= 0) || !(c.max_speed > 0))
+    throw ModelError("contact options: out of range (see ContactOptions in engine/model.hpp)");
   return m;
 }
 

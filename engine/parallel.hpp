@@ -4,6 +4,8 @@
 // floating-point mode of its creator, and denormal arithmetic runs ~2x slower here.
 #pragma once
 
+#include <omp.h>
+
 #if defined(__SSE__)
 #include <xmmintrin.h>
 #endif
@@ -28,6 +30,19 @@ void parallel_for_blocks(int nblock, const F& fn) {
     enable_flush_to_zero();
 #pragma omp for schedule(static)
     for (int b = 0; b < nblock; ++b) fn(b);
+  }
+}
+
+// The same loop, also passing the thread's index (0 .. engine_threads() - 1) so a stage can use
+// that thread's scratch. Which thread runs a block never changes a result.
+template <class F>
+void parallel_for_blocks_with_thread(int nblock, const F& fn) {
+#pragma omp parallel
+  {
+    enable_flush_to_zero();
+    const int thread = omp_get_thread_num();
+#pragma omp for schedule(static)
+    for (int b = 0; b < nblock; ++b) fn(b, thread);
   }
 }
 

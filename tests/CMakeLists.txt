@@ -26,3 +26,11 @@ if(SAFEHANDS_WITH_MUJOCO)
   target_link_libraries(mujoco_crosscheck_tests PRIVATE safehands_robots ${MUJOCO_LIBRARY} GTest::gtest_main)
   gtest_discover_tests(mujoco_crosscheck_tests DISCOVERY_TIMEOUT 60)
 endif()
+
+add_executable(collision_tests
+  collision/resting_test.cpp
+  collision/friction_test.cpp
+  collision/impact_test.cpp)
+target_include_directories(collision_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(collision_tests PRIVATE safehands_collision GTest::gtest_main)
+gtest_discover_tests(collision_tests DISCOVERY_TIMEOUT 60)

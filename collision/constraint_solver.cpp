@@ -1,0 +1,413 @@
+#include "collision/constraint_solver.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "engine/algorithms.hpp"
+
+namespace safehands {
+
+using Eigen::Vector3d;
+
+namespace {
+
+// Adds sign * (u . velocity of world point p on `body`) to a row over the DoFs that move the body.
+// cdof holds each DoF's motion axis at the world origin (w, v), so the point's velocity along u
+// is u . v + (p x u) . w.
+void add_point_row(const Model& m, const ConstraintWorkspace& ws, int body, const Vector3d& p, const Vector3d& u,
+                   double sign, double* row) {
+  int b = body;
+  while (b > 0 && m.body_dofnum[b] == 0) b = m.body_parent[b];
+  if (b == 0) return;
+  const Vector3d pxu = p.cross(u);
+  for (int k = m.body_dofadr[b] + m.body_dofnum[b] - 1; k >= 0; k = m.dof_parent[k]) {
+    const double* s = ws.cdof.data() + 6 * k;
+    row[k] += sign * (pxu.x() * s[0] + pxu.y() * s[1] + pxu.z() * s[2] + u.x() * s[3] + u.y() * s[4] + u.z() * s[5]);
+  }
+}
+
+// Projects the friction pair of a contact onto the disc |t| <= mu n.
+void project_cone(double mu, double n, double& t1, double& t2) {
+  const double limit = mu * std::max(n, 0.0);
+  const double len = std::hypot(t1, t2);
+  if (len > limit) {
+    const double s = len > 0 ? limit / len : 0.0;
+    t1 *= s;
+    t2 *= s;
+  }
+}
+
+struct Impedance {
+  double h, d, b, k, push_velocity, sigma;
+  explicit Impedance(const Model& m) {
+    const ContactOptions& o = m.opt.contact;
+    h = m.opt.timestep;
+    d = o.impedance;
+    const double tc = std::max(o.timeconst, 2 * h);  // stiffness floor: tc >= 2h (MuJoCo refsafe)
+    b = 2 / (d * tc);
+    k = 1 / (d * d * tc * tc * o.dampratio * o.dampratio);
+    push_velocity = o.push_velocity;
+    sigma = o.friction_regularization;
+  }
+  // Regularizer R_ii / A_ii and reference velocity of a unilateral row at distance phi with
+  // current row velocity jv.
+  void unilateral(double phi, double jv, double& r_over_a, double& v_ref) const {
+    r_over_a = (1 - d) / d;
+    v_ref = phi < 0 ? std::min((1 - h * b) * jv - h * k * d * phi, push_velocity) : -phi / h;
+  }
+};
+
+// Builds the rows of one env into ws (J, kinds, bounds, distances) and returns their count.
+int build_rows(const Model& m, const ContactModel& cm, ConstraintWorkspace& ws, std::span<const Contact> con,
+               double* phi) {
+  int n = 0;
+  for (int i = 0; i < static_cast<int>(con.size()); ++i) {
+    const Contact& c = con[i];
+    for (int a = 0; a < 3; ++a, ++n) {
+      double* row = ws.J.row(n).data();
+      std::fill_n(row, m.nv, 0.0);
+      add_point_row(m, ws, c.body[1], c.pos, c.frame.col(a), 1.0, row);
+      add_point_row(m, ws, c.body[0], c.pos, c.frame.col(a), -1.0, row);
+      ws.row_kind[n] = a == 0 ? kRowNormal : kRowFriction;
+      ws.row_source[n] = i;
+      phi[n] = c.dist;
+    }
+  }
+  const double h = m.opt.timestep;
+  const double margin = m.opt.contact.limit_margin;
+  for (int r = 0; r < static_cast<int>(cm.joint_rows.size()); ++r) {
+    const JointRow& jr = cm.joint_rows[r];
+    double* row = ws.J.row(n).data();
+    std::fill_n(row, m.nv, 0.0);
+    double dist = 0, norm = 1;
+    switch (jr.kind) {
+      case JointRow::kLimitLower:
+      case JointRow::kLimitUpper: {
+        const int j = jr.index, i = m.jnt_dofadr[j];
+        const double q = ws.qpos[m.jnt_qposadr[j]];
+        const bool lower = jr.kind == JointRow::kLimitLower;
+        row[i] = lower ? 1.0 : -1.0;
+        dist = lower ? q - m.jnt_range[j][0] : m.jnt_range[j][1] - q;
+        break;
+      }
+      case JointRow::kBandLower:
+      case JointRow::kBandUpper: {
+        const int c = jr.index;
+        const int f = m.coupling_follower_dof[c], l = m.coupling_leader_dof[c];
+        const double a = m.coupling_follower_coef[c], bl = m.coupling_leader_coef[c];
+        const double band = a * ws.qpos[m.jnt_qposadr[m.dof_jnt[f]]] + bl * ws.qpos[m.jnt_qposadr[m.dof_jnt[l]]];
+        const double s = jr.kind == JointRow::kBandLower ? 1.0 : -1.0;
+        row[f] += s * a;
+        row[l] += s * bl;
+        dist = jr.kind == JointRow::kBandLower ? band - m.coupling_lower[c] : m.coupling_upper[c] - band;
+        norm = std::hypot(a, bl);
+        break;
+      }
+      case JointRow::kFrictionLoss:
+        row[jr.index] = 1.0;
+        ws.row_kind[n] = kRowBox;
+        ws.row_source[n] = r;
+        ws.lo[n] = -h * m.dof_friction[jr.index];
+        ws.hi[n] = h * m.dof_friction[jr.index];
+        phi[n] = 0;
+        ++n;
+        continue;
+    }
+    // a one-sided row is active near its bound or when the free motion would reach it
+    const double approach = -ws.J.row(n).dot(ws.vstar);
+    if (dist >= margin * norm + 2 * h * std::max(approach, 0.0)) continue;
+    ws.row_kind[n] = kRowUnilateral;
+    ws.row_source[n] = r;
+    ws.lo[n] = 0;
+    ws.hi[n] = INFINITY;
+    phi[n] = dist;
+    ++n;
+  }
+  return n;
+}
+
+// Y = D^-1/2 L^-T J' row by row (the leaves-first half of solve_ltdl), then A + R = Y Y' + R.
+void build_delassus(const Model& m, ConstraintWorkspace& ws, int n) {
+  const double* H = ws.H.data();
+  for (int r = 0; r < n; ++r) {
+    double* y = ws.Y.row(r).data();
+    std::copy_n(ws.J.row(r).data(), m.nv, y);
+    for (int i = m.nv - 1; i >= 0; --i) {
+      if (y[i] == 0) continue;
+      const double* row = H + m.dof_Madr[i];
+      int k = 1;
+      for (int j = m.dof_parent[i]; j >= 0; j = m.dof_parent[j]) y[j] -= row[k++] * y[i];
+    }
+    for (int i = 0; i < m.nv; ++i) y[i] /= std::sqrt(H[m.dof_Madr[i]]);
+  }
+  for (int r = 0; r < n; ++r)
+    for (int s = 0; s <= r; ++s) ws.AR(r, s) = ws.AR(s, r) = ws.Y.row(r).dot(ws.Y.row(s));
+}
+
+// Starting impulses: the previous step's, matched by (pair, feature) for contacts and by row for
+// joint rows, re-expressed in the new frames and projected onto the bounds.
+void warm_start(ConstraintWorkspace& ws, int n, std::span<const Contact> con, std::span<const Contact> prev,
+                std::span<const double> joint_impulse) {
+  size_t p = 0;
+  for (int r = 0; r < n; ++r) {
+    double& x = ws.lambda[r];
+    x = 0;
+    if (ws.row_kind[r] == kRowNormal) {
+      const Contact& c = con[ws.row_source[r]];
+      while (p < prev.size() && prev[p].pair < c.pair) ++p;
+      for (size_t q = p; q < prev.size() && prev[q].pair == c.pair; ++q) {
+        if (prev[q].feature != c.feature) continue;
+        const Vector3d local = c.frame.transpose() * (prev[q].frame * prev[q].impulse);
+        ws.lambda[r] = std::max(local[0], 0.0);
+        ws.lambda[r + 1] = local[1];
+        ws.lambda[r + 2] = local[2];
+        project_cone(c.friction, ws.lambda[r], ws.lambda[r + 1], ws.lambda[r + 2]);
+        break;
+      }
+      r += 2;  // the friction rows were set with their normal
+      continue;
+    }
+    if (ws.row_kind[r] == kRowUnilateral || ws.row_kind[r] == kRowBox)
+      x = std::clamp(joint_impulse[ws.row_source[r]], ws.lo[r], ws.hi[r]);
+  }
+}
+
+double dual_cost(const ConstraintWorkspace& ws, int n) {
+  double f = 0;
+  for (int r = 0; r < n; ++r) f += ws.lambda[r] * (0.5 * ws.AR.col(r).head(n).dot(ws.lambda.head(n)) + ws.b[r]);
+  return f;
+}
+
+// Projected Gauss-Seidel; records sweeps used and the last sweep's cost decrease.
+void pgs(const Model& m, std::span<const Contact> con, ConstraintWorkspace& ws, int n, SolverStats& st) {
+  const ContactOptions& o = m.opt.contact;
+  auto residual = [&](int r) { return ws.b[r] + ws.AR.col(r).head(n).dot(ws.lambda.head(n)); };
+  // one row towards its unconstrained minimum; returns the cost change
+  auto relax = [&](int r, double lo, double hi) {
+    const double res = residual(r);
+    const double old = ws.lambda[r];
+    const double x = std::clamp(old - res / ws.AR(r, r), lo, hi);
+    const double delta = x - old;
+    ws.lambda[r] = x;
+    return delta * res + 0.5 * ws.AR(r, r) * delta * delta;
+  };
+  // a contact's friction pair minimized exactly over the disc |t| <= limit in the A+R metric
+  // (the trust-region problem in 2D: (A_tt + nu I) t = -r0 with nu >= 0 making |t| = limit)
+  auto relax_friction = [&](int r, double limit) {
+    const double a11 = ws.AR(r, r), a12 = ws.AR(r, r + 1), a22 = ws.AR(r + 1, r + 1);
+    const double t1 = ws.lambda[r], t2 = ws.lambda[r + 1];
+    const double res1 = residual(r), res2 = residual(r + 1);
+    const double r01 = res1 - a11 * t1 - a12 * t2, r02 = res2 - a12 * t1 - a22 * t2;  // at t = 0
+    auto solve = [&](double nu, double& x1, double& x2) {
+      const double b11 = a11 + nu, b22 = a22 + nu, det = b11 * b22 - a12 * a12;
+      x1 = -(b22 * r01 - a12 * r02) / det;
+      x2 = -(b11 * r02 - a12 * r01) / det;
+    };
+    double x1 = 0, x2 = 0;
+    if (limit > 0) {
+      solve(0, x1, x2);
+      if (std::hypot(x1, x2) > limit) {
+        double lo = 0, hi = std::hypot(r01, r02) / limit;  // |t(nu)| <= |r0| / nu
+        for (int it = 0; it < 60 && hi - lo > 1e-12 * hi; ++it) {
+          const double mid = 0.5 * (lo + hi);
+          solve(mid, x1, x2);
+          (std::hypot(x1, x2) > limit ? lo : hi) = mid;
+        }
+        solve(hi, x1, x2);
+        const double len = std::hypot(x1, x2);
+        if (len > limit) x1 *= limit / len, x2 *= limit / len;
+      }
+    }
+    const double d1 = x1 - t1, d2 = x2 - t2;
+    ws.lambda[r] = x1;
+    ws.lambda[r + 1] = x2;
+    return d1 * res1 + d2 * res2 + 0.5 * (a11 * d1 * d1 + 2 * a12 * d1 * d2 + a22 * d2 * d2);
+  };
+  st.sweeps = 0;
+  st.improvement = 0;
+  double cost = dual_cost(ws, n);
+  int nblock = 0;
+  for (int r = 0; r < n; r += ws.row_kind[r] == kRowNormal ? 3 : 1) ws.block_row[nblock++] = r;
+  for (int sweep = 0; sweep < o.solver_iterations; ++sweep) {
+    double change = 0;
+    // alternate the sweep direction so that no row is always first (order bias, PGS asymmetry);
+    // a contact's three rows form a block: normal then its friction pair
+    const bool forward = sweep % 2 == 0;
+    for (int k = 0; k < nblock; ++k) {
+      const int r = ws.block_row[forward ? k : nblock - 1 - k];
+      if (ws.row_kind[r] != kRowNormal) {
+        change += relax(r, ws.lo[r], ws.hi[r]);
+        continue;
+      }
+      change += relax(r, 0.0, INFINITY);
+      change += relax_friction(r + 1, con[ws.row_source[r]].friction * ws.lambda[r]);
+    }
+    st.sweeps = sweep + 1;
+    st.improvement = -change;
+    cost += change;
+    if (-change <= o.solver_tolerance * std::abs(cost)) break;
+  }
+}
+
+// Cholesky of the leading k x k block of S in place (lower triangle); false if not positive.
+bool cholesky_in_place(Eigen::MatrixXd& S, int k) {
+  for (int j = 0; j < k; ++j) {
+    double djj = S(j, j);
+    for (int p = 0; p < j; ++p) djj -= S(j, p) * S(j, p);
+    if (!(djj > 0)) return false;
+    S(j, j) = std::sqrt(djj);
+    for (int i = j + 1; i < k; ++i) {
+      double sij = S(i, j);
+      for (int p = 0; p < j; ++p) sij -= S(i, p) * S(j, p);
+      S(i, j) = sij / S(j, j);
+    }
+  }
+  return true;
+}
+
+// Active-set refinement after PGS (a projected Newton step): rows strictly inside their bounds
+// are solved exactly with the others held at their PGS values, (A+R)_FF x_F = -(b_F + (A+R)_FC x_C).
+// Accepted only if the result is feasible and lowers the dual cost. PGS converges slowly on the
+// redundant rows of flat contacts (a box has 4 normals for 3 DoFs); this step removes the
+// remaining error in one solve, so resting stacks do not jitter.
+bool refine_active_set(std::span<const Contact> con, ConstraintWorkspace& ws, int n) {
+  int nf = 0;
+  for (int r = 0; r < n; ++r) {
+    bool free = false;
+    switch (ws.row_kind[r]) {
+      case kRowNormal: free = ws.lambda[r] > 0; break;
+      case kRowFriction: {
+        // a sliding contact (friction on the cone) ties its friction to its normal impulse, which
+        // this linear step cannot represent: leave such solves to PGS alone
+        const int normal = ws.row_kind[r - 1] == kRowNormal ? r - 1 : r - 2;
+        const double limit = con[ws.row_source[normal]].friction * ws.lambda[normal];
+        if (ws.lambda[normal] > 0 && std::hypot(ws.lambda[normal + 1], ws.lambda[normal + 2]) >= limit * (1 - 1e-9))
+          return false;
+        free = ws.lambda[normal] > 0;
+        break;
+      }
+      default: free = ws.lambda[r] > ws.lo[r] && ws.lambda[r] < ws.hi[r];
+    }
+    if (free) ws.free_rows[nf++] = r;
+  }
+  if (nf == 0) return false;
+  // Newton step on the free rows: (A+R)_FF delta = -residual_F
+  for (int i = 0; i < nf; ++i) {
+    const int r = ws.free_rows[i];
+    ws.delta[i] = -(ws.b[r] + ws.AR.col(r).head(n).dot(ws.lambda.head(n)));
+    for (int j = 0; j <= i; ++j) ws.S(i, j) = ws.AR(r, ws.free_rows[j]);
+  }
+  if (!cholesky_in_place(ws.S, nf)) return false;
+  for (int i = 0; i < nf; ++i) {  // forward: L y = rhs
+    double y = ws.delta[i];
+    for (int p = 0; p < i; ++p) y -= ws.S(i, p) * ws.delta[p];
+    ws.delta[i] = y / ws.S(i, i);
+  }
+  for (int i = nf - 1; i >= 0; --i) {  // backward: L' x = y
+    double x = ws.delta[i];
+    for (int p = i + 1; p < nf; ++p) x -= ws.S(p, i) * ws.delta[p];
+    ws.delta[i] = x / ws.S(i, i);
+  }
+  // feasibility of the refined impulses, then accept only if the dual cost drops
+  const double cost_before = dual_cost(ws, n);
+  for (int i = 0; i < nf; ++i) ws.lambda_saved[i] = ws.lambda[ws.free_rows[i]];
+  for (int i = 0; i < nf; ++i) ws.lambda[ws.free_rows[i]] += ws.delta[i];
+  bool feasible = true;
+  for (int r = 0; r < n && feasible; ++r) {
+    if (ws.row_kind[r] == kRowNormal) {
+      const double limit = con[ws.row_source[r]].friction * ws.lambda[r];
+      feasible = ws.lambda[r] >= 0 && std::hypot(ws.lambda[r + 1], ws.lambda[r + 2]) <= limit * (1 + 1e-12);
+      r += 2;
+    } else {
+      feasible = ws.lambda[r] >= ws.lo[r] && ws.lambda[r] <= ws.hi[r];
+    }
+  }
+  if (feasible && dual_cost(ws, n) <= cost_before) return true;
+  for (int i = 0; i < nf; ++i) ws.lambda[ws.free_rows[i]] = ws.lambda_saved[i];
+  return false;
+}
+
+// One env: rows, Delassus, references, warm start, PGS, and the velocity change in ws.dv.
+void solve_env(const Model& m, const ContactModel& cm, ConstraintWorkspace& ws, std::span<Contact> con,
+               std::span<const Contact> prev, std::span<double> joint_impulse, SolverStats& st) {
+  const double h = m.opt.timestep;
+  ws.vstar = ws.qvel + h * ws.qacc;
+  double* phi = ws.phi.data();
+  const int n = build_rows(m, cm, ws, con, phi);
+  st.rows = n;
+  ws.dv.setZero();
+  std::fill(joint_impulse.begin(), joint_impulse.end(), 0.0);
+  if (n == 0) {
+    st.sweeps = 0;
+    st.improvement = 0;
+    return;
+  }
+  build_delassus(m, ws, n);
+
+  // references and regularizers (class comment of constraint_solver.hpp)
+  const Impedance imp(m);
+  for (int r = 0; r < n; ++r) {
+    const double a = ws.AR(r, r);
+    const double jv = ws.J.row(r).dot(ws.qvel);
+    double r_over_a = imp.sigma, v_ref = 0;
+    if (ws.row_kind[r] == kRowNormal || ws.row_kind[r] == kRowUnilateral) imp.unilateral(phi[r], jv, r_over_a, v_ref);
+    ws.AR(r, r) = a * (1 + r_over_a);
+    ws.b[r] = ws.J.row(r).dot(ws.vstar) - v_ref;
+  }
+
+  warm_start(ws, n, con, prev, joint_impulse);
+  if (dual_cost(ws, n) > 0) ws.lambda.head(n).setZero();  // a worse start than no impulse at all
+  pgs(m, con, ws, n, st);
+  refine_active_set(con, ws, n);
+
+  // v+ = v* + M-hat^-1 J' lambda
+  ws.dv.noalias() = ws.J.topRows(n).transpose() * ws.lambda.head(n);
+  solve_ltdl(m, ws.H.data(), ws.dv.data());
+  for (int r = 0; r < n; ++r) {
+    if (ws.row_kind[r] == kRowNormal) {
+      con[ws.row_source[r]].impulse = ws.lambda.segment<3>(r);
+      r += 2;
+    } else {
+      joint_impulse[ws.row_source[r]] = ws.lambda[r];
+    }
+  }
+}
+
+}  // namespace
+
+template <class T>
+void solve_constraints(const Model& m, const ContactModel& cm, Data<T>& d, ContactData& c, ConstraintWorkspace& ws,
+                       int blk) {
+  constexpr int W = lane_width_v<T>;
+  const T* qpos = d.qpos.block(blk);
+  const T* qvel = d.qvel.block(blk);
+  const T* H = d.qH.block(blk);
+  const T* cdof = d.cdof.block(blk);
+  T* qacc = d.qacc.block(blk);
+  const double h = m.opt.timestep;
+  for (int lane = 0; lane < W; ++lane) {
+    const int env = blk * W + lane;
+    if (env >= c.nenv) break;
+    for (int i = 0; i < m.nq; ++i) ws.qpos[i] = double(lane_get(qpos[i], lane));
+    for (int i = 0; i < m.nv; ++i) ws.qvel[i] = double(lane_get(qvel[i], lane));
+    for (int i = 0; i < m.nv; ++i) ws.qacc[i] = double(lane_get(qacc[i], lane));
+    for (int i = 0; i < m.nM; ++i) ws.H[i] = double(lane_get(H[i], lane));
+    for (int i = 0; i < 6 * m.nv; ++i) ws.cdof.data()[i] = double(lane_get(cdof[i], lane));
+    if (c.fault[env] || !ws.qvel.allFinite() || !ws.qacc.allFinite() || !ws.H.allFinite()) {
+      c.fault[env] = 1;  // nothing to solve for a broken env; the fault check reports it
+      c.set_ncontact(env, 0);
+      continue;
+    }
+    solve_env(m, cm, ws, c.contacts(env), c.previous_contacts(env), c.joint_impulse(env), c.stats[env]);
+    for (int i = 0; i < m.nv; ++i)
+      lane_set(qacc[i], lane, lane_scalar_t<T>(ws.qacc[i] + ws.dv[i] / h));
+  }
+}
+
+#define SAFEHANDS_INSTANTIATE(T)                                                                 \
+  template void solve_constraints(const Model&, const ContactModel&, Data<T>&, ContactData&, \
+                                  ConstraintWorkspace&, int);
+SAFEHANDS_FOR_EACH_LANE_TYPE(SAFEHANDS_INSTANTIATE)
+#undef SAFEHANDS_INSTANTIATE
+
+}  // namespace safehands

@@ -1,0 +1,36 @@
+// Constraint stage: contacts with Coulomb friction, joint limits, the coupling bands and joint
+// friction loss, solved together per env at the velocity (impulse) level after smooth dynamics.
+//
+// Formulation (contact_solver_notes.md section 3.1). Smooth dynamics leaves the free velocity
+// v* = v + h qacc and the factor of M-hat = M + h D + h^2 Kp (implicit damping and PD). With
+// rows J and impulses lambda the end-of-step velocity is v+ = v* + M-hat^-1 J' lambda, and
+//   lambda = argmin 1/2 lambda' (A + R) lambda + lambda' (J v* - v_ref),  A = J M-hat^-1 J',
+// over lambda_n >= 0, |lambda_t| <= mu lambda_n (circular cone per contact), lambda >= 0 on
+// limit and band rows, |lambda| <= h f on friction-loss rows. Soft rows, MuJoCo's impedance in
+// impulse form: R = (1 - d) / d A_ii, and for a penetrating row (phi < 0)
+//   v_ref = (1 - h b) J v - h k d phi,  b = 2 / (d tc),  k = 1 / (d^2 tc^2 dr^2),  tc >= 2h,
+// a critically damped push-out (no velocity bias is left behind, so no energy is injected),
+// capped at push_velocity. Separated rows within the margin are speculative: v_ref = -phi / h
+// (same R), so the pair lands in contact instead of passing through. Friction rows
+// aim at zero slip with R = friction_regularization A_ii (creep ~ that times h g).
+//
+// Solver: projected Gauss-Seidel on the dense A + R built from the sparse L'DL factor
+// (Y = D^-1/2 L^-T J'), rows in contact order then joint rows, warm-started from the previous
+// step's impulses (contacts matched by pair and feature), stopped when a sweep lowers the dual
+// cost by less than solver_tolerance times its magnitude, or after solver_iterations sweeps.
+// Restitution 0.
+#pragma once
+
+#include "collision/contact_data.hpp"
+#include "engine/data.hpp"
+
+namespace safehands {
+
+enum RowKind { kRowNormal, kRowFriction, kRowUnilateral, kRowBox };
+
+// Solves every env of a block and adds M-hat^-1 J' lambda / h to its qacc.
+template <class T>
+void solve_constraints(const Model& m, const ContactModel& cm, Data<T>& d, ContactData& c, ConstraintWorkspace& ws,
+                       int block);
+
+}  // namespace safehands

@@ -1,0 +1,378 @@
+#include "collision/narrowphase.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fcl/fcl.h>
+
+namespace safehands {
+
+using Eigen::Vector3d;
+
+namespace {
+
+// Any unit vector perpendicular to n (for coincident centres, where no direction is preferred).
+Vector3d perpendicular(const Vector3d& n) {
+  const Vector3d t = std::abs(n.x()) < 0.9 ? Vector3d::UnitX() : Vector3d::UnitY();
+  return n.cross(t).normalized();
+}
+
+// Contact between two spheres given by centres and radii; normal from a to b.
+int sphere_pair(const Vector3d& ca, double ra, const Vector3d& cb, double rb, double margin, int feature,
+                const Vector3d& fallback_normal, ContactPoint* out) {
+  const Vector3d d = cb - ca;
+  const double len = d.norm();
+  const double dist = len - ra - rb;
+  if (dist >= margin) return 0;
+  const Vector3d n = len > 1e-12 ? Vector3d(d / len) : fallback_normal;
+  out->normal = n;
+  out->dist = dist;
+  out->pos = ca + n * (ra + 0.5 * dist);
+  out->feature = feature;
+  return 1;
+}
+
+// Closest point parameters of segments p1 + s d1 and p2 + t d2, s, t in [0, 1]
+// (Ericson, Real-Time Collision Detection, 5.1.9).
+void closest_segment_params(const Vector3d& p1, const Vector3d& d1, const Vector3d& p2, const Vector3d& d2,
+                            double& s, double& t) {
+  const Vector3d r = p1 - p2;
+  const double a = d1.squaredNorm(), e = d2.squaredNorm(), f = d2.dot(r);
+  const double c = d1.dot(r), b = d1.dot(d2);
+  const double denom = a * e - b * b;
+  // parallel segments: take the middle of the overlap, so the point does not jump between ends
+  if (denom <= 1e-12 * a * e) {
+    const double lo = std::clamp(-c / a, 0.0, 1.0), hi = std::clamp((b - c) / a, 0.0, 1.0);
+    s = 0.5 * (std::min(lo, hi) + std::max(lo, hi));
+    t = std::clamp((b * s + f) / e, 0.0, 1.0);
+    s = std::clamp((t * b - c) / a, 0.0, 1.0);
+    return;
+  }
+  s = std::clamp((b * f - c * e) / denom, 0.0, 1.0);
+  t = (b * s + f) / e;
+  if (t < 0) {
+    t = 0;
+    s = std::clamp(-c / a, 0.0, 1.0);
+  } else if (t > 1) {
+    t = 1;
+    s = std::clamp((b - c) / a, 0.0, 1.0);
+  }
+}
+
+// Keeps at most 4 of n points (in place): the deepest, then the one farthest from it, then the
+// two that span the largest area with them (Bullet's persistent-manifold reduction).
+int reduce_manifold(ContactPoint* pts, int n) {
+  if (n <= kMaxPairPoints) return n;
+  int keep[4];
+  keep[0] = 0;
+  for (int i = 1; i < n; ++i)
+    if (pts[i].dist < pts[keep[0]].dist) keep[0] = i;
+  keep[1] = keep[0] == 0 ? 1 : 0;
+  for (int i = 0; i < n; ++i)
+    if ((pts[i].pos - pts[keep[0]].pos).squaredNorm() > (pts[keep[1]].pos - pts[keep[0]].pos).squaredNorm())
+      keep[1] = i;
+  const Vector3d& a = pts[keep[0]].pos;
+  const Vector3d ab = pts[keep[1]].pos - a;
+  const Vector3d n0 = pts[keep[0]].normal;
+  double best_pos = -1, best_neg = 1;
+  keep[2] = keep[3] = -1;
+  for (int i = 0; i < n; ++i) {
+    if (i == keep[0] || i == keep[1]) continue;
+    const double side = n0.dot(ab.cross(pts[i].pos - a));
+    if (side > best_pos) best_pos = side, keep[2] = i;
+    if (side < best_neg) best_neg = side, keep[3] = i;
+  }
+  ContactPoint out[4];
+  int m = 0;
+  for (int k : keep)
+    if (k >= 0 && std::find(keep, keep + m, k) == keep + m) out[m++] = pts[k];
+  // keep the survivors in feature order so row order does not depend on the reduction
+  for (int i = 1; i < m; ++i)
+    for (int j = i; j > 0 && out[j].feature < out[j - 1].feature; --j) std::swap(out[j], out[j - 1]);
+  std::copy(out, out + m, pts);
+  return m;
+}
+
+}  // namespace
+
+int collide_plane_sphere(const GeomPose& plane, const GeomPose& s, double radius, double margin, ContactPoint* out) {
+  const Vector3d n = plane.rot.col(2);
+  const double dist = n.dot(s.pos - plane.pos) - radius;
+  if (dist >= margin) return 0;
+  out->normal = n;
+  out->dist = dist;
+  out->pos = s.pos - n * (radius + 0.5 * dist);
+  out->feature = 0;
+  return 1;
+}
+
+int collide_plane_capsule(const GeomPose& plane, const GeomPose& c, double radius, double half_length,
+                          double margin, ContactPoint* out) {
+  int k = 0;
+  for (int end = 0; end < 2; ++end) {
+    GeomPose s{c.pos + c.rot.col(2) * (end == 0 ? -half_length : half_length), c.rot};
+    if (collide_plane_sphere(plane, s, radius, margin, out + k)) out[k++].feature = end;
+  }
+  return k;
+}
+
+int collide_plane_vertices(const GeomPose& plane, const GeomPose& body, const Vec3d* vertices, int nvertex,
+                           double margin, ContactPoint* out) {
+  // at most 64 candidate vertices are considered; a hull with more below the plane is reduced
+  constexpr int kMaxCandidates = 64;
+  ContactPoint cand[kMaxCandidates];
+  const Vector3d n = plane.rot.col(2);
+  int k = 0;
+  for (int i = 0; i < nvertex && k < kMaxCandidates; ++i) {
+    const Vector3d p = body.pos + body.rot * Vector3d(vertices[i][0], vertices[i][1], vertices[i][2]);
+    const double dist = n.dot(p - plane.pos);
+    if (dist >= margin) continue;
+    cand[k].normal = n;
+    cand[k].dist = dist;
+    cand[k].pos = p - n * (0.5 * dist);
+    cand[k].feature = i;
+    ++k;
+  }
+  k = reduce_manifold(cand, k);
+  std::copy(cand, cand + k, out);
+  return k;
+}
+
+int collide_plane_box(const GeomPose& plane, const GeomPose& box, const Vector3d& half, double margin,
+                      ContactPoint* out) {
+  Vec3d corners[8];
+  for (int i = 0; i < 8; ++i)
+    corners[i] = {(i & 1 ? 1 : -1) * half.x(), (i & 2 ? 1 : -1) * half.y(), (i & 4 ? 1 : -1) * half.z()};
+  return collide_plane_vertices(plane, box, corners, 8, margin, out);
+}
+
+int collide_plane_ellipsoid(const GeomPose& plane, const GeomPose& e, const Vector3d& radii, double margin,
+                            ContactPoint* out) {
+  const Vector3d n = plane.rot.col(2);
+  // support point towards -n: x = -S^2 m / sqrt(m' S^2 m), m = R' n in the ellipsoid frame
+  const Vector3d m = e.rot.transpose() * n;
+  const Vector3d s2m = radii.cwiseProduct(radii).cwiseProduct(m);
+  const double h = std::sqrt(m.dot(s2m));
+  const double dist = n.dot(e.pos - plane.pos) - h;
+  if (dist >= margin) return 0;
+  const Vector3d deepest = e.pos - e.rot * (s2m / h);
+  out->normal = n;
+  out->dist = dist;
+  out->pos = deepest - n * (0.5 * dist);
+  out->feature = 0;
+  return 1;
+}
+
+int collide_sphere_sphere(const GeomPose& a, double ra, const GeomPose& b, double rb, double margin,
+                          ContactPoint* out) {
+  return sphere_pair(a.pos, ra, b.pos, rb, margin, 0, Vector3d::UnitZ(), out);
+}
+
+int collide_sphere_capsule(const GeomPose& s, double rs, const GeomPose& c, double rc, double half_length,
+                           double margin, ContactPoint* out) {
+  const Vector3d axis = c.rot.col(2);
+  const double t = std::clamp(axis.dot(s.pos - c.pos), -half_length, half_length);
+  return sphere_pair(s.pos, rs, c.pos + t * axis, rc, margin, 0, perpendicular(axis), out);
+}
+
+int collide_sphere_box(const GeomPose& s, double rs, const GeomPose& box, const Vector3d& half, double margin,
+                       ContactPoint* out) {
+  const Vector3d local = box.rot.transpose() * (s.pos - box.pos);
+  const Vector3d clamped = local.cwiseMax(-half).cwiseMin(half);
+  Vector3d n_local, surface;
+  double dist;
+  if (clamped != local) {  // centre outside: nearest point on the surface
+    const Vector3d d = local - clamped;
+    const double len = d.norm();
+    dist = len - rs;
+    n_local = d / len;
+    surface = clamped;
+  } else {  // centre inside: leave through the nearest face
+    int axis = 0;
+    double best = INFINITY;
+    for (int i = 0; i < 3; ++i) {
+      const double depth = half[i] - std::abs(local[i]);
+      if (depth < best) best = depth, axis = i;
+    }
+    n_local = Vector3d::Zero();
+    n_local[axis] = local[axis] >= 0 ? 1 : -1;
+    surface = local;
+    surface[axis] = n_local[axis] * half[axis];
+    dist = -best - rs;
+  }
+  if (dist >= margin) return 0;
+  const Vector3d n_box_to_sphere = box.rot * n_local;
+  const Vector3d surface_w = box.pos + box.rot * surface;
+  out->normal = -n_box_to_sphere;  // from the sphere (first) to the box
+  out->dist = dist;
+  out->pos = surface_w + n_box_to_sphere * (0.5 * dist);
+  out->feature = 0;
+  return 1;
+}
+
+int collide_capsule_capsule(const GeomPose& a, double ra, double ha, const GeomPose& b, double rb, double hb,
+                            double margin, ContactPoint* out) {
+  const Vector3d pa = a.pos - ha * a.rot.col(2), da = 2 * ha * a.rot.col(2);
+  const Vector3d pb = b.pos - hb * b.rot.col(2), db = 2 * hb * b.rot.col(2);
+  double s, t;
+  closest_segment_params(pa, da, pb, db, s, t);
+  Vector3d fallback = a.rot.col(2).cross(b.rot.col(2));
+  fallback = fallback.norm() > 1e-9 ? Vector3d(fallback.normalized()) : perpendicular(a.rot.col(2));
+  return sphere_pair(pa + s * da, ra, pb + t * db, rb, margin, 0, fallback, out);
+}
+
+int collide_box_box(const GeomPose& a, const Vector3d& ha, const GeomPose& b, const Vector3d& hb, double margin,
+                    ContactPoint* out) {
+  // separating-axis test over the 15 axes; the separation along an axis is |d.L| - rA - rB
+  const Vector3d d = b.pos - a.pos;
+  auto radius = [](const GeomPose& g, const Vector3d& h, const Vector3d& L) {
+    return h.x() * std::abs(g.rot.col(0).dot(L)) + h.y() * std::abs(g.rot.col(1).dot(L)) +
+           h.z() * std::abs(g.rot.col(2).dot(L));
+  };
+  double best_face = -INFINITY, best_edge = -INFINITY;
+  int face_box = 0, face_axis = 0;
+  for (int box = 0; box < 2; ++box) {
+    const GeomPose& g = box == 0 ? a : b;
+    for (int i = 0; i < 3; ++i) {
+      const Vector3d L = g.rot.col(i);
+      const double sep = std::abs(d.dot(L)) - radius(a, ha, L) - radius(b, hb, L);
+      if (sep >= margin) return 0;
+      // faces of b must beat faces of a clearly, so the reference face does not flicker
+      if (sep > best_face + (box == 1 ? 1e-9 : 0.0)) best_face = sep, face_box = box, face_axis = i;
+    }
+  }
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      Vector3d L = a.rot.col(i).cross(b.rot.col(j));
+      const double len = L.norm();
+      if (len < 1e-6) continue;  // parallel edges: covered by the face axes
+      L /= len;
+      const double sep = std::abs(d.dot(L)) - radius(a, ha, L) - radius(b, hb, L);
+      if (sep >= margin) return 0;
+      best_edge = std::max(best_edge, sep);
+    }
+  // edge-edge contact: a single point, from the general path
+  if (best_edge > best_face + 1e-5) return -1;
+
+  // face contact: clip the incident face of the other box against the reference face's sides
+  const GeomPose& ref = face_box == 0 ? a : b;
+  const GeomPose& inc = face_box == 0 ? b : a;
+  const Vector3d& href = face_box == 0 ? ha : hb;
+  const Vector3d& hinc = face_box == 0 ? hb : ha;
+  const Vector3d to_inc = face_box == 0 ? d : Vector3d(-d);
+  const Vector3d n = ref.rot.col(face_axis) * (to_inc.dot(ref.rot.col(face_axis)) >= 0 ? 1.0 : -1.0);
+  int inc_axis = 0;
+  double most_anti = INFINITY;
+  for (int k = 0; k < 3; ++k) {
+    const double c = n.dot(inc.rot.col(k));
+    if (-std::abs(c) < most_anti) most_anti = -std::abs(c), inc_axis = k;
+  }
+  const double inc_sign = n.dot(inc.rot.col(inc_axis)) > 0 ? -1.0 : 1.0;  // the face looking back at ref
+  const int u = (inc_axis + 1) % 3, v = (inc_axis + 2) % 3;
+  const Vector3d face_c = inc.pos + inc_sign * hinc[inc_axis] * inc.rot.col(inc_axis);
+  Vector3d poly[8], next[8];
+  int np = 4;
+  const double su[4] = {-1, 1, 1, -1}, sv[4] = {-1, -1, 1, 1};
+  for (int k = 0; k < 4; ++k) poly[k] = face_c + su[k] * hinc[u] * inc.rot.col(u) + sv[k] * hinc[v] * inc.rot.col(v);
+  // Sutherland-Hodgman against the four side planes of the reference face
+  for (int side = 0; side < 4; ++side) {
+    const int axis = (face_axis + 1 + side / 2) % 3;
+    const double sgn = side % 2 ? -1.0 : 1.0;
+    const Vector3d pn = sgn * ref.rot.col(axis);
+    const double off = pn.dot(ref.pos) + href[axis];
+    int nn = 0;
+    for (int k = 0; k < np; ++k) {
+      const Vector3d& p = poly[k];
+      const Vector3d& q = poly[(k + 1) % np];
+      const double dp = pn.dot(p) - off, dq = pn.dot(q) - off;
+      // a convex polygon gains at most one vertex per clipping plane: 4 + 4 fit in poly[8]
+      const bool p_inside = dp <= 0, q_inside = dq <= 0;
+      if (p_inside) next[nn++] = p;
+      if (p_inside != q_inside) next[nn++] = p + (q - p) * (dp / (dp - dq));
+    }
+    np = nn;
+    std::copy(next, next + np, poly);
+    if (np == 0) return -1;
+  }
+  const Vector3d face_p = ref.pos + n * href[face_axis];
+  ContactPoint cand[8];
+  int k = 0;
+  for (int i = 0; i < np; ++i) {
+    const double dist = n.dot(poly[i] - face_p);
+    if (dist >= margin) continue;
+    cand[k].normal = face_box == 0 ? n : Vector3d(-n);
+    cand[k].dist = dist;
+    cand[k].pos = poly[i] - n * (0.5 * dist);
+    cand[k].feature = i;
+    ++k;
+  }
+  k = reduce_manifold(cand, k);
+  std::copy(cand, cand + k, out);
+  return k;
+}
+
+int collide_fcl(const fcl::CollisionGeometryd& a, const GeomPose& pa, const fcl::CollisionGeometryd& b,
+                const GeomPose& pb, double margin, ContactPoint* out) {
+  fcl::Transform3d ta = fcl::Transform3d::Identity(), tb = fcl::Transform3d::Identity();
+  ta.linear() = pa.rot;
+  ta.translation() = pa.pos;
+  tb.linear() = pb.rot;
+  tb.translation() = pb.pos;
+  // separated: one speculative point from the nearest points
+  fcl::DistanceRequestd dreq(true);
+  fcl::DistanceResultd dres;
+  const double dist = fcl::distance(&a, ta, &b, tb, dreq, dres);
+  if (dist > 0) {
+    if (dist >= margin) return 0;
+    const Vector3d d = dres.nearest_points[1] - dres.nearest_points[0];
+    if (!(d.norm() > 0)) return 0;
+    out->normal = d / d.norm();
+    out->dist = dist;
+    out->pos = 0.5 * (dres.nearest_points[0] + dres.nearest_points[1]);
+    out->feature = 0;
+    return 1;
+  }
+  // overlapping: penetration points from FCL (normal from the first object to the second)
+  fcl::CollisionRequestd creq(kMaxPairPoints, true);
+  fcl::CollisionResultd cres;
+  fcl::collide(&a, ta, &b, tb, creq, cres);
+  const int n = std::min<int>(static_cast<int>(cres.numContacts()), kMaxPairPoints);
+  for (int i = 0; i < n; ++i) {
+    const fcl::Contactd& c = cres.getContact(i);
+    out[i].normal = c.normal.normalized();
+    out[i].dist = -c.penetration_depth;
+    out[i].pos = c.pos;
+    out[i].feature = i;
+  }
+  return n;
+}
+
+int collide_pair(const Model& m, const ContactModel& cm, const GeomPair& pair, const GeomPose& pa,
+                 const GeomPose& pb, double margin, ContactPoint* out) {
+  const GeomSpec &ga = m.geoms[pair.geom[0]], &gb = m.geoms[pair.geom[1]];
+  const Vector3d sa(ga.size[0], ga.size[1], ga.size[2]), sb(gb.size[0], gb.size[1], gb.size[2]);
+  switch (pair.kind) {
+    case PairKind::kPlaneSphere: return collide_plane_sphere(pa, pb, sb[0], margin, out);
+    case PairKind::kPlaneCapsule: return collide_plane_capsule(pa, pb, sb[0], sb[1], margin, out);
+    case PairKind::kPlaneBox: return collide_plane_box(pa, pb, sb, margin, out);
+    case PairKind::kPlaneEllipsoid: return collide_plane_ellipsoid(pa, pb, sb, margin, out);
+    case PairKind::kPlaneMesh: {
+      const std::vector<Vec3d>& v = m.meshes[gb.mesh].vertices;
+      return collide_plane_vertices(pa, pb, v.data(), static_cast<int>(v.size()), margin, out);
+    }
+    case PairKind::kSphereSphere: return collide_sphere_sphere(pa, sa[0], pb, sb[0], margin, out);
+    case PairKind::kSphereCapsule: return collide_sphere_capsule(pa, sa[0], pb, sb[0], sb[1], margin, out);
+    case PairKind::kSphereBox: return collide_sphere_box(pa, sa[0], pb, sb, margin, out);
+    case PairKind::kCapsuleCapsule: return collide_capsule_capsule(pa, sa[0], sa[1], pb, sb[0], sb[1], margin, out);
+    case PairKind::kBoxBox: {
+      const int n = collide_box_box(pa, sa, pb, sb, margin, out);
+      if (n >= 0) return n;
+      // edge-edge: one point from the general path
+      return collide_fcl(*cm.geom_shape[pair.geom[0]], pa, *cm.geom_shape[pair.geom[1]], pb, margin, out);
+    }
+    case PairKind::kFcl:
+      return collide_fcl(*cm.geom_shape[pair.geom[0]], pa, *cm.geom_shape[pair.geom[1]], pb, margin, out);
+  }
+  return 0;
+}
+
+}  // namespace safehands

@@ -1,0 +1,61 @@
+// Narrow phase: contact points of one geom pair at given world poses. Every routine reports the
+// points whose signed distance is below `margin` (speculative contacts: the solver only acts on
+// them if the bodies would close the gap within the step), at most kMaxPairPoints of them, with
+//   normal  unit, pointing from the first geom to the second,
+//   dist    signed surface distance along the normal (negative: penetration),
+//   pos     midway between the two surfaces,
+//   feature a stable id within the pair (corner, capsule end, ...) used to warm-start.
+// Flat contacts get a manifold (box-plane and box-box faces up to 4 points, capsule-plane both
+// ends); FCL covers every other pair (one point from GJK/EPA) and box-box edge contacts.
+#pragma once
+
+#include <Eigen/Geometry>
+
+#include "collision/contact_model.hpp"
+
+namespace safehands {
+
+inline constexpr int kMaxPairPoints = 4;
+
+struct GeomPose {
+  Eigen::Vector3d pos;
+  Eigen::Matrix3d rot;  // columns are the geom's axes in world coordinates
+};
+
+struct ContactPoint {
+  Eigen::Vector3d pos, normal;
+  double dist;
+  int feature;
+};
+
+// Planes are the geom's z = 0 half-space boundary, normal +z of the geom frame.
+int collide_plane_sphere(const GeomPose& plane, const GeomPose& s, double radius, double margin, ContactPoint* out);
+int collide_plane_capsule(const GeomPose& plane, const GeomPose& c, double radius, double half_length,
+                          double margin, ContactPoint* out);
+int collide_plane_box(const GeomPose& plane, const GeomPose& box, const Eigen::Vector3d& half, double margin,
+                      ContactPoint* out);
+int collide_plane_ellipsoid(const GeomPose& plane, const GeomPose& e, const Eigen::Vector3d& radii,
+                            double margin, ContactPoint* out);
+// Points of a convex vertex set (box corners, hull vertices; in the body's geom frame).
+int collide_plane_vertices(const GeomPose& plane, const GeomPose& body, const Vec3d* vertices, int nvertex,
+                           double margin, ContactPoint* out);
+int collide_sphere_sphere(const GeomPose& a, double ra, const GeomPose& b, double rb, double margin, ContactPoint* out);
+int collide_sphere_capsule(const GeomPose& s, double rs, const GeomPose& c, double rc, double half_length,
+                           double margin, ContactPoint* out);
+int collide_sphere_box(const GeomPose& s, double rs, const GeomPose& box, const Eigen::Vector3d& half,
+                       double margin, ContactPoint* out);
+int collide_capsule_capsule(const GeomPose& a, double ra, double ha, const GeomPose& b, double rb, double hb,
+                            double margin, ContactPoint* out);
+// Face contacts by clipping the incident face against the reference face (up to 4 points);
+// returns -1 when the deepest axis is an edge-edge axis (the caller then uses FCL).
+int collide_box_box(const GeomPose& a, const Eigen::Vector3d& ha, const GeomPose& b, const Eigen::Vector3d& hb,
+                    double margin, ContactPoint* out);
+// The general path through FCL (libccd GJK/EPA for convex pairs).
+int collide_fcl(const fcl::CollisionGeometry<double>& a, const GeomPose& pa, const fcl::CollisionGeometry<double>& b,
+                const GeomPose& pb, double margin, ContactPoint* out);
+
+// Dispatches one candidate pair of the ContactModel.
+int collide_pair(const Model& model, const ContactModel& cm, const GeomPair& pair, const GeomPose& pa,
+                 const GeomPose& pb, double margin, ContactPoint* out);
+
+}  // namespace safehands
