@@ -153,6 +153,7 @@ void warm_start(ConstraintWorkspace& ws, int n, std::span<const Contact> con, st
     double& x = ws.lambda[r];
     x = 0;
     if (ws.row_kind[r] == kRowNormal) {
+      ws.lambda[r + 1] = ws.lambda[r + 2] = 0;
       const Contact& c = con[ws.row_source[r]];
       while (p < prev.size() && prev[p].pair < c.pair) ++p;
       for (size_t q = p; q < prev.size() && prev[q].pair == c.pair; ++q) {

@@ -1,0 +1,243 @@
+// Narrow phase at random poses against closed-form or brute-force results, and FCL's general
+// path against our own routines; degenerate shapes rejected when the model is built.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <fcl/fcl.h>
+#include <random>
+
+#include "collision/narrowphase.hpp"
+
+namespace safehands {
+namespace {
+
+using Eigen::Vector3d;
+
+struct Rng {
+  std::mt19937 gen;
+  explicit Rng(unsigned seed) : gen(seed) {}
+  double uniform(double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(gen); }
+  Vector3d point(double s) { return {uniform(-s, s), uniform(-s, s), uniform(-s, s)}; }
+  GeomPose pose(double s) {
+    Eigen::Quaterniond q(uniform(-1, 1), uniform(-1, 1), uniform(-1, 1), uniform(-1, 1));
+    q.normalize();
+    return {point(s), q.toRotationMatrix()};
+  }
+};
+
+constexpr double kBigMargin = 10.0;  // report every pair, however far apart
+
+double point_segment_distance(const Vector3d& p, const Vector3d& a, const Vector3d& b) {
+  const Vector3d ab = b - a;
+  const double t = std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+  return (p - (a + t * ab)).norm();
+}
+
+TEST(Narrowphase, SphereSphereAndSpherePlaneAreExact) {
+  Rng rng(1);
+  for (int i = 0; i < 200; ++i) {
+    const GeomPose a = rng.pose(0.1), b = rng.pose(0.1);
+    const double ra = rng.uniform(0.01, 0.05), rb = rng.uniform(0.01, 0.05);
+    ContactPoint c[kMaxPairPoints];
+    ASSERT_EQ(collide_sphere_sphere(a, ra, b, rb, kBigMargin, c), 1);
+    EXPECT_NEAR(c[0].dist, (b.pos - a.pos).norm() - ra - rb, 1e-14);
+    EXPECT_NEAR((c[0].normal - (b.pos - a.pos).normalized()).norm(), 0, 1e-12);
+    ASSERT_EQ(collide_plane_sphere(a, b, rb, kBigMargin, c), 1);
+    EXPECT_NEAR(c[0].dist, a.rot.col(2).dot(b.pos - a.pos) - rb, 1e-14);
+    EXPECT_NEAR(a.rot.col(2).dot(c[0].pos - a.pos), 0.5 * c[0].dist, 1e-14) << "midway between surfaces";
+  }
+}
+
+TEST(Narrowphase, CapsuleSphereAndCapsuleCapsuleMatchBruteForce) {
+  Rng rng(2);
+  for (int i = 0; i < 200; ++i) {
+    const GeomPose a = rng.pose(0.1), b = rng.pose(0.1);
+    const double ra = rng.uniform(0.005, 0.03), ha = rng.uniform(0.01, 0.05);
+    const double rb = rng.uniform(0.005, 0.03), hb = rng.uniform(0.01, 0.05);
+    const Vector3d a0 = a.pos - ha * a.rot.col(2), a1 = a.pos + ha * a.rot.col(2);
+    const Vector3d b0 = b.pos - hb * b.rot.col(2), b1 = b.pos + hb * b.rot.col(2);
+    ContactPoint c[kMaxPairPoints];
+    ASSERT_EQ(collide_sphere_capsule(a, ra, b, rb, hb, kBigMargin, c), 1);
+    EXPECT_NEAR(c[0].dist, point_segment_distance(a.pos, b0, b1) - ra - rb, 1e-13);
+    // segment-segment: dense samples on one segment, exact distance to the other
+    double best = INFINITY;
+    for (int k = 0; k <= 20000; ++k) best = std::min(best, point_segment_distance(a0 + (a1 - a0) * (k / 20000.0), b0, b1));
+    ASSERT_EQ(collide_capsule_capsule(a, ra, ha, b, rb, hb, kBigMargin, c), 1);
+    EXPECT_NEAR(c[0].dist, best - ra - rb, 1e-8);
+    EXPECT_LE(c[0].dist, best - ra - rb + 1e-15) << "the exact minimum is below any sample";
+  }
+}
+
+TEST(Narrowphase, BoxPlaneGivesTheCornersBelowTheMargin) {
+  Rng rng(3);
+  for (int i = 0; i < 200; ++i) {
+    const GeomPose plane = rng.pose(0.05), box = rng.pose(0.05);
+    const Vector3d half(rng.uniform(0.01, 0.05), rng.uniform(0.01, 0.05), rng.uniform(0.01, 0.05));
+    const double margin = 0.01;
+    std::vector<double> below;
+    for (int k = 0; k < 8; ++k) {
+      const Vector3d corner = box.pos + box.rot * Vector3d((k & 1 ? 1 : -1) * half.x(), (k & 2 ? 1 : -1) * half.y(),
+                                                           (k & 4 ? 1 : -1) * half.z());
+      const double d = plane.rot.col(2).dot(corner - plane.pos);
+      if (d < margin) below.push_back(d);
+    }
+    std::sort(below.begin(), below.end());
+    ContactPoint c[kMaxPairPoints];
+    const int n = collide_plane_box(plane, box, half, margin, c);
+    EXPECT_EQ(n, std::min<int>(static_cast<int>(below.size()), kMaxPairPoints));
+    if (n == 0) continue;
+    double deepest = INFINITY;
+    for (int k = 0; k < n; ++k) deepest = std::min(deepest, c[k].dist);
+    EXPECT_NEAR(deepest, below[0], 1e-14) << "the deepest corner is always kept";
+  }
+}
+
+TEST(Narrowphase, EllipsoidPlaneMatchesTheSurfaceMinimum) {
+  Rng rng(4);
+  for (int i = 0; i < 100; ++i) {
+    const GeomPose plane = rng.pose(0.05), e = rng.pose(0.05);
+    const Vector3d radii(rng.uniform(0.01, 0.05), rng.uniform(0.01, 0.05), rng.uniform(0.01, 0.05));
+    // brute force over the parametric surface, refined around the best sample
+    const Vector3d n = plane.rot.col(2);
+    auto height = [&](double u, double v) {
+      const Vector3d local(radii.x() * std::cos(u) * std::cos(v), radii.y() * std::sin(u) * std::cos(v), radii.z() * std::sin(v));
+      return n.dot(e.pos + e.rot * local - plane.pos);
+    };
+    double best = INFINITY, bu = 0, bv = 0;
+    for (int a = 0; a < 400; ++a)
+      for (int b = 0; b <= 200; ++b) {
+        const double u = 2 * M_PI * a / 400, v = -M_PI / 2 + M_PI * b / 200;
+        if (height(u, v) < best) best = height(u, v), bu = u, bv = v;
+      }
+    for (double step = 0.01; step > 1e-9; step *= 0.5)
+      for (int du = -1; du <= 1; ++du)
+        for (int dv = -1; dv <= 1; ++dv)
+          if (height(bu + du * step, bv + dv * step) < best) best = height(bu + du * step, bv + dv * step), bu += du * step, bv += dv * step;
+    ContactPoint c[kMaxPairPoints];
+    ASSERT_EQ(collide_plane_ellipsoid(plane, e, radii, kBigMargin, c), 1);
+    EXPECT_NEAR(c[0].dist, best, 1e-9);
+  }
+}
+
+TEST(Narrowphase, SphereBoxAgreesWithFclAndBoxBoxWithTheConstruction) {
+  Rng rng(5);
+  int face_contacts = 0;
+  for (int i = 0; i < 200; ++i) {
+    const GeomPose s = rng.pose(0.08), box = rng.pose(0.02);
+    const double r = rng.uniform(0.01, 0.03);
+    const Vector3d half(rng.uniform(0.01, 0.04), rng.uniform(0.01, 0.04), rng.uniform(0.01, 0.04));
+    ContactPoint ours[kMaxPairPoints], ref[kMaxPairPoints];
+    const int n = collide_sphere_box(s, r, box, half, kBigMargin, ours);
+    fcl::Sphered sphere(r);
+    fcl::Boxd fbox(2 * half.x(), 2 * half.y(), 2 * half.z());
+    const int m = collide_fcl(sphere, s, fbox, box, kBigMargin, ref);
+    ASSERT_EQ(n, 1);
+    ASSERT_GE(m, 1);
+    EXPECT_NEAR(ours[0].dist, ref[0].dist, 1e-6) << "pose " << i;
+    EXPECT_GT(ours[0].normal.dot(ref[0].normal), 0.999) << "pose " << i;
+  }
+  // box-box near contact: a vertex of b pushed delta into a face of a
+  for (int i = 0; i < 200; ++i) {
+    const GeomPose a = rng.pose(0.02);
+    GeomPose b = rng.pose(0.0);
+    const Vector3d ha(rng.uniform(0.02, 0.05), rng.uniform(0.02, 0.05), rng.uniform(0.02, 0.05));
+    // b smaller than a's faces, so b's deepest vertex always lies over the face
+    const Vector3d hb(rng.uniform(0.004, 0.011), rng.uniform(0.004, 0.011), rng.uniform(0.004, 0.011));
+    const int axis = i % 3;
+    const Vector3d n = a.rot.col(axis) * (i % 2 ? 1.0 : -1.0);
+    const double extent_b = hb.x() * std::abs(b.rot.col(0).dot(n)) + hb.y() * std::abs(b.rot.col(1).dot(n)) +
+                            hb.z() * std::abs(b.rot.col(2).dot(n));
+    const double delta = rng.uniform(1e-5, 2e-3);
+    b.pos = a.pos + n * (ha[axis] + extent_b - delta);
+    ContactPoint ours[kMaxPairPoints];
+    const int nb = collide_box_box(a, ha, b, hb, 0.002, ours);
+    if (nb < 0) continue;  // an edge-edge axis overlaps less: that case goes to FCL
+    ASSERT_GE(nb, 1) << "pose " << i;
+    double deepest = INFINITY;
+    for (int k = 0; k < nb; ++k) deepest = std::min(deepest, ours[k].dist);
+    EXPECT_NEAR(deepest, -delta, 1e-12) << "a vertex of b is delta inside the face, pose " << i;
+    EXPECT_NEAR((ours[0].normal - n).norm(), 0, 1e-12);
+    // (FCL 0.7's own box-box is not used: on these poses its depths were off by up to 1.6 mm)
+    ++face_contacts;
+  }
+  EXPECT_GT(face_contacts, 150);
+}
+
+TEST(Narrowphase, StackedBoxesGiveAFourPointFaceManifold) {
+  const GeomPose lower{Vector3d(0, 0, 0), Eigen::Matrix3d::Identity()};
+  const GeomPose upper{Vector3d(0.003, -0.002, 0.05 - 1e-4),
+                       Eigen::AngleAxisd(0.3, Vector3d::UnitZ()).toRotationMatrix()};
+  ContactPoint c[kMaxPairPoints];
+  const int n = collide_box_box(lower, Vector3d(0.05, 0.05, 0.025), upper, Vector3d(0.03, 0.03, 0.025), 0.002, c);
+  ASSERT_EQ(n, 4);
+  for (int k = 0; k < n; ++k) {
+    EXPECT_NEAR(c[k].dist, -1e-4, 1e-12);
+    EXPECT_NEAR((c[k].normal - Vector3d::UnitZ()).norm(), 0, 1e-12);
+  }
+}
+
+TEST(ModelErrors, DegenerateShapesAndNonConvexMeshesAreRejected) {
+  ModelBuilder b;
+  BodySpec s;
+  s.name = "body";
+  s.joint.type = JointType::kFree;
+  s.mass = 1;
+  s.inertia = {0.01, 0.01, 0.01, 0, 0, 0};
+  const int body = b.add_body(s);
+  auto expect_error = [&](GeomSpec g, const std::string& what) {
+    g.body = body;
+    try {
+      b.add_geom(g);
+      ADD_FAILURE() << "accepted: " << what;
+    } catch (const ModelError& e) {
+      EXPECT_NE(std::string(e.what()).find(g.name), std::string::npos) << e.what();
+    }
+  };
+  GeomSpec g;
+  g.name = "zero_sphere";
+  g.type = GeomType::kSphere;
+  expect_error(g, "zero radius");
+  g.name = "flat_box";
+  g.type = GeomType::kBox;
+  g.size = {0.1, 0.0, 0.1};
+  expect_error(g, "zero-size box");
+  g.name = "thin_capsule";
+  g.type = GeomType::kCapsule;
+  g.size = {0.0, 0.1, 0};
+  expect_error(g, "zero-radius capsule");
+
+  MeshData empty;
+  empty.file = "empty.obj";
+  g.name = "empty_mesh";
+  g.type = GeomType::kMesh;
+  g.mesh = b.add_mesh(empty);
+  expect_error(g, "empty mesh");
+
+  // a unit cube with one top corner pushed down into the body: a dent, not convex
+  MeshData dented;
+  dented.file = "dented.obj";
+  for (int k = 0; k < 8; ++k) dented.vertices.push_back({double(k & 1), double((k >> 1) & 1), double((k >> 2) & 1)});
+  dented.vertices[7] = {0.6, 0.6, 0.4};
+  const int quads[6][4] = {{0, 1, 3, 2}, {4, 6, 7, 5}, {0, 4, 5, 1}, {2, 3, 7, 6}, {0, 2, 6, 4}, {1, 5, 7, 3}};
+  for (const auto& q : quads) {
+    dented.faces.push_back({q[0], q[1], q[2]});
+    dented.faces.push_back({q[0], q[2], q[3]});
+  }
+  g.name = "dented_mesh";
+  g.size = {1, 1, 1};  // mesh scale
+  g.mesh = b.add_mesh(dented);
+  try {
+    b.add_geom(g);
+    ADD_FAILURE() << "accepted a non-convex mesh";
+  } catch (const ModelError& e) {
+    EXPECT_NE(std::string(e.what()).find("not convex"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("dented.obj"), std::string::npos) << e.what();
+  }
+  dented.vertices[7] = {1, 1, 1};  // the plain cube is fine
+  g.name = "cube_mesh";
+  g.mesh = b.add_mesh(dented);
+  EXPECT_NO_THROW(b.add_geom(g));
+}
+
+}  // namespace
+}  // namespace safehands
