@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <Eigen/Cholesky>
+
 #include "engine/algorithms.hpp"
 
 namespace safehands {
@@ -26,10 +28,13 @@ void add_point_row(const Model& m, const ConstraintWorkspace& ws, int body, cons
   }
 }
 
+// |(x, y)| without libm's overflow-safe hypot (impulses are far from overflow; hypot is slow).
+inline double norm2(double x, double y) { return std::sqrt(x * x + y * y); }
+
 // Projects the friction pair of a contact onto the disc |t| <= mu n.
 void project_cone(double mu, double n, double& t1, double& t2) {
   const double limit = mu * std::max(n, 0.0);
-  const double len = std::hypot(t1, t2);
+  const double len = norm2(t1, t2);
   if (len > limit) {
     const double s = len > 0 ? limit / len : 0.0;
     t1 *= s;
@@ -100,7 +105,7 @@ int build_rows(const Model& m, const ContactModel& cm, ConstraintWorkspace& ws, 
         row[f] += s * a;
         row[l] += s * bl;
         dist = jr.kind == JointRow::kBandLower ? band - m.coupling_lower[c] : m.coupling_upper[c] - band;
-        norm = std::hypot(a, bl);
+        norm = norm2(a, bl);
         break;
       }
       case JointRow::kFrictionLoss:
@@ -129,6 +134,7 @@ int build_rows(const Model& m, const ContactModel& cm, ConstraintWorkspace& ws, 
 // Y = D^-1/2 L^-T J' row by row (the leaves-first half of solve_ltdl), then A + R = Y Y' + R.
 void build_delassus(const Model& m, ConstraintWorkspace& ws, int n) {
   const double* H = ws.H.data();
+  for (int i = 0; i < m.nv; ++i) ws.inv_sqrt_D[i] = 1 / std::sqrt(H[m.dof_Madr[i]]);
   for (int r = 0; r < n; ++r) {
     double* y = ws.Y.row(r).data();
     std::copy_n(ws.J.row(r).data(), m.nv, y);
@@ -138,10 +144,9 @@ void build_delassus(const Model& m, ConstraintWorkspace& ws, int n) {
       int k = 1;
       for (int j = m.dof_parent[i]; j >= 0; j = m.dof_parent[j]) y[j] -= row[k++] * y[i];
     }
-    for (int i = 0; i < m.nv; ++i) y[i] /= std::sqrt(H[m.dof_Madr[i]]);
+    for (int i = 0; i < m.nv; ++i) y[i] *= ws.inv_sqrt_D[i];
   }
-  for (int r = 0; r < n; ++r)
-    for (int s = 0; s <= r; ++s) ws.AR(r, s) = ws.AR(s, r) = ws.Y.row(r).dot(ws.Y.row(s));
+  ws.AR.topLeftCorner(n, n).noalias() = ws.Y.topRows(n) * ws.Y.topRows(n).transpose();
 }
 
 // Starting impulses: the previous step's, matched by (pair, feature) for contacts and by row for
@@ -192,32 +197,35 @@ void pgs(const Model& m, std::span<const Contact> con, ConstraintWorkspace& ws, 
     ws.lambda[r] = x;
     return delta * res + 0.5 * ws.AR(r, r) * delta * delta;
   };
-  // a contact's friction pair minimized exactly over the disc |t| <= limit in the A+R metric
-  // (the trust-region problem in 2D: (A_tt + nu I) t = -r0 with nu >= 0 making |t| = limit)
+  // a contact's friction pair minimized exactly over the disc |t| <= limit in the A+R metric:
+  // the 2D trust-region problem (A_tt + nu I) t = -r0, nu >= 0 with |t| = limit when the
+  // unconstrained minimum lies outside, solved in A_tt's eigenbasis by Newton on
+  // 1/limit - 1/|t(nu)| (More and Sorensen), which converges monotonically from nu = 0
   auto relax_friction = [&](int r, double limit) {
     const double a11 = ws.AR(r, r), a12 = ws.AR(r, r + 1), a22 = ws.AR(r + 1, r + 1);
     const double t1 = ws.lambda[r], t2 = ws.lambda[r + 1];
     const double res1 = residual(r), res2 = residual(r + 1);
     const double r01 = res1 - a11 * t1 - a12 * t2, r02 = res2 - a12 * t1 - a22 * t2;  // at t = 0
-    auto solve = [&](double nu, double& x1, double& x2) {
-      const double b11 = a11 + nu, b22 = a22 + nu, det = b11 * b22 - a12 * a12;
-      x1 = -(b22 * r01 - a12 * r02) / det;
-      x2 = -(b11 * r02 - a12 * r01) / det;
-    };
     double x1 = 0, x2 = 0;
     if (limit > 0) {
-      solve(0, x1, x2);
-      if (std::hypot(x1, x2) > limit) {
-        double lo = 0, hi = std::hypot(r01, r02) / limit;  // |t(nu)| <= |r0| / nu
-        for (int it = 0; it < 60 && hi - lo > 1e-12 * hi; ++it) {
-          const double mid = 0.5 * (lo + hi);
-          solve(mid, x1, x2);
-          (std::hypot(x1, x2) > limit ? lo : hi) = mid;
-        }
-        solve(hi, x1, x2);
-        const double len = std::hypot(x1, x2);
-        if (len > limit) x1 *= limit / len, x2 *= limit / len;
+      const double theta = 0.5 * std::atan2(2 * a12, a11 - a22);
+      const double c = std::cos(theta), sn = std::sin(theta);
+      const double e1 = a11 * c * c + 2 * a12 * c * sn + a22 * sn * sn;
+      const double e2 = a11 * sn * sn - 2 * a12 * c * sn + a22 * c * c;
+      const double g1 = c * r01 + sn * r02, g2 = -sn * r01 + c * r02;
+      double nu = 0, y1 = -g1 / e1, y2 = -g2 / e2;
+      double len = norm2(y1, y2);
+      for (int it = 0; it < 20 && len > limit * (1 + 1e-12); ++it) {
+        const double d1 = e1 + nu, d2 = e2 + nu;
+        const double slope = g1 * g1 / (d1 * d1 * d1) + g2 * g2 / (d2 * d2 * d2);
+        nu += (len / limit - 1) * len * len / slope;
+        y1 = -g1 / (e1 + nu);
+        y2 = -g2 / (e2 + nu);
+        len = norm2(y1, y2);
       }
+      if (len > limit) y1 *= limit / len, y2 *= limit / len;
+      x1 = c * y1 - sn * y2;
+      x2 = sn * y1 + c * y2;
     }
     const double d1 = x1 - t1, d2 = x2 - t2;
     ws.lambda[r] = x1;
@@ -250,22 +258,6 @@ void pgs(const Model& m, std::span<const Contact> con, ConstraintWorkspace& ws, 
   }
 }
 
-// Cholesky of the leading k x k block of S in place (lower triangle); false if not positive.
-bool cholesky_in_place(Eigen::MatrixXd& S, int k) {
-  for (int j = 0; j < k; ++j) {
-    double djj = S(j, j);
-    for (int p = 0; p < j; ++p) djj -= S(j, p) * S(j, p);
-    if (!(djj > 0)) return false;
-    S(j, j) = std::sqrt(djj);
-    for (int i = j + 1; i < k; ++i) {
-      double sij = S(i, j);
-      for (int p = 0; p < j; ++p) sij -= S(i, p) * S(j, p);
-      S(i, j) = sij / S(j, j);
-    }
-  }
-  return true;
-}
-
 // Active-set refinement after PGS (a projected Newton step): rows strictly inside their bounds
 // are solved exactly with the others held at their PGS values, (A+R)_FF x_F = -(b_F + (A+R)_FC x_C).
 // Accepted only if the result is feasible and lowers the dual cost. PGS converges slowly on the
@@ -282,7 +274,7 @@ bool refine_active_set(std::span<const Contact> con, ConstraintWorkspace& ws, in
         // this linear step cannot represent: leave such solves to PGS alone
         const int normal = ws.row_kind[r - 1] == kRowNormal ? r - 1 : r - 2;
         const double limit = con[ws.row_source[normal]].friction * ws.lambda[normal];
-        if (ws.lambda[normal] > 0 && std::hypot(ws.lambda[normal + 1], ws.lambda[normal + 2]) >= limit * (1 - 1e-9))
+        if (ws.lambda[normal] > 0 && norm2(ws.lambda[normal + 1], ws.lambda[normal + 2]) >= limit * (1 - 1e-9))
           return false;
         free = ws.lambda[normal] > 0;
         break;
@@ -298,17 +290,10 @@ bool refine_active_set(std::span<const Contact> con, ConstraintWorkspace& ws, in
     ws.delta[i] = -(ws.b[r] + ws.AR.col(r).head(n).dot(ws.lambda.head(n)));
     for (int j = 0; j <= i; ++j) ws.S(i, j) = ws.AR(r, ws.free_rows[j]);
   }
-  if (!cholesky_in_place(ws.S, nf)) return false;
-  for (int i = 0; i < nf; ++i) {  // forward: L y = rhs
-    double y = ws.delta[i];
-    for (int p = 0; p < i; ++p) y -= ws.S(i, p) * ws.delta[p];
-    ws.delta[i] = y / ws.S(i, i);
-  }
-  for (int i = nf - 1; i >= 0; --i) {  // backward: L' x = y
-    double x = ws.delta[i];
-    for (int p = i + 1; p < nf; ++p) x -= ws.S(p, i) * ws.delta[p];
-    ws.delta[i] = x / ws.S(i, i);
-  }
+  Eigen::Ref<Eigen::MatrixXd> S = ws.S.topLeftCorner(nf, nf);
+  Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> llt(S);  // factors S in place: no allocation
+  if (llt.info() != Eigen::Success) return false;
+  llt.solveInPlace(ws.delta.head(nf));
   // feasibility of the refined impulses, then accept only if the dual cost drops
   const double cost_before = dual_cost(ws, n);
   for (int i = 0; i < nf; ++i) ws.lambda_saved[i] = ws.lambda[ws.free_rows[i]];
@@ -317,7 +302,7 @@ bool refine_active_set(std::span<const Contact> con, ConstraintWorkspace& ws, in
   for (int r = 0; r < n && feasible; ++r) {
     if (ws.row_kind[r] == kRowNormal) {
       const double limit = con[ws.row_source[r]].friction * ws.lambda[r];
-      feasible = ws.lambda[r] >= 0 && std::hypot(ws.lambda[r + 1], ws.lambda[r + 2]) <= limit * (1 + 1e-12);
+      feasible = ws.lambda[r] >= 0 && norm2(ws.lambda[r + 1], ws.lambda[r + 2]) <= limit * (1 + 1e-12);
       r += 2;
     } else {
       feasible = ws.lambda[r] >= ws.lo[r] && ws.lambda[r] <= ws.hi[r];

@@ -31,6 +31,7 @@ ConstraintWorkspace::ConstraintWorkspace(const Model& m, const ContactModel& cm)
       vstar(m.nv),
       dv(m.nv),
       H(m.nM),
+      inv_sqrt_D(m.nv),
       cdof(m.nv, 6) {}
 
 ContactData::ContactData(const Model& m, const ContactModel& cm, int n)

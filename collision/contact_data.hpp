@@ -59,6 +59,7 @@ struct ConstraintWorkspace {
   Eigen::VectorXd qpos;                // [nq] of one env
   Eigen::VectorXd qvel, qacc, vstar, dv;  // [nv] of one env
   Eigen::VectorXd H;                   // [nM] factored M-hat of one env
+  Eigen::VectorXd inv_sqrt_D;          // [nv] its D^-1/2
   Eigen::Matrix<double, Eigen::Dynamic, 6, Eigen::RowMajor> cdof;  // [nv x 6]
 };
 

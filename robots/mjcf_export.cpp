@@ -1,6 +1,7 @@
 #include "robots/mjcf_export.hpp"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <iomanip>
 #include <sstream>
 
@@ -20,7 +21,7 @@ std::string nums(const A& a) {
 }
 }  // namespace
 
-std::string to_mjcf(const Model& m) {
+std::string to_mjcf(const Model& m, const MjcfOptions& opt) {
   for (int b = 1; b < m.nbody; ++b)
     if (!m.body_gravity[b]) throw ModelError("to_mjcf: body '" + m.body_name[b] + "' has gravity off");
   std::vector<std::vector<int>> children(m.nbody);
@@ -29,8 +30,28 @@ std::string to_mjcf(const Model& m) {
   os << "<mujoco model=\"safehands\">\n"
      << "  <compiler angle=\"radian\" inertiafromgeom=\"false\"/>\n"
      << "  <option timestep=\"" << num(m.opt.timestep) << "\" gravity=\"" << nums(m.opt.gravity)
-     << "\" integrator=\"Euler\">\n"
-     << "    <flag constraint=\"disable\" contact=\"disable\"/>\n  </option>\n  <worldbody>\n";
+     << "\" integrator=\"Euler\"" << (opt.contacts ? " cone=\"elliptic\"" : "") << ">\n"
+     << (opt.contacts ? "" : "    <flag constraint=\"disable\" contact=\"disable\"/>\n") << "  </option>\n  <worldbody>\n";
+  auto write_geoms = [&](int b, const std::string& ind) {
+    if (!opt.contacts) return;
+    for (const GeomSpec& g : m.geoms) {
+      if (g.body != b) continue;
+      std::string type, size;
+      switch (g.type) {
+        case GeomType::kPlane: type = "plane", size = "0 0 1"; break;
+        case GeomType::kSphere: type = "sphere", size = num(g.size[0]); break;
+        case GeomType::kCapsule: type = "capsule", size = num(g.size[0]) + " " + num(g.size[1]); break;
+        case GeomType::kCylinder: type = "cylinder", size = num(g.size[0]) + " " + num(g.size[1]); break;
+        case GeomType::kBox: type = "box", size = nums(g.size); break;
+        case GeomType::kEllipsoid: type = "ellipsoid", size = nums(g.size); break;
+        case GeomType::kMesh: throw ModelError("to_mjcf: geom '" + g.name + "': meshes are not exported");
+      }
+      os << ind << "<geom name=\"" << g.name << "\" type=\"" << type << "\" size=\"" << size << "\" pos=\""
+         << nums(g.pos) << "\" quat=\"" << nums(g.quat) << "\" friction=\"" << num(g.friction)
+         << " 0.005 0.0001\" contype=\"" << g.contype << "\" conaffinity=\"" << g.conaffinity << "\" mass=\"0\"/>\n";
+    }
+  };
+  write_geoms(0, "    ");
   // depth-first, as MuJoCo numbers bodies
   auto write_body = [&](auto&& self, int b, int depth) -> void {
     const std::string ind(2 * depth + 4, ' ');
@@ -64,15 +85,35 @@ std::string to_mjcf(const Model& m) {
       } else {
         const bool slide = m.jnt_type[j] == JointType::kPrismatic;
         os << ind << "  <joint name=\"" << m.jnt_name[j] << "\" type=\"" << (slide ? "slide" : "hinge")
-           << "\" pos=\"0 0 0\" axis=\"" << nums(m.jnt_axis[j]) << "\" limited=\"false\" armature=\""
+           << "\" pos=\"0 0 0\" axis=\"" << nums(m.jnt_axis[j]) << "\" "
+           << (opt.contacts && m.jnt_limited[j] ? "limited=\"true\" range=\"" + nums(m.jnt_range[j]) + "\""
+                                                 : std::string("limited=\"false\""))
+           << " armature=\""
            << num(m.dof_armature[dof]) << "\" damping=\"" << num(m.dof_damping[dof]) << "\"/>\n";
       }
     }
+    write_geoms(b, ind + "  ");
     for (int c : children[b]) self(self, c, depth + 1);
     os << ind << "</body>\n";
   };
   for (int c : children[0]) write_body(write_body, c, 0);
   os << "  </worldbody>\n";
+  if (opt.contacts) {
+    std::vector<char> has_geom(m.nbody, 0);
+    for (const GeomSpec& g : m.geoms) has_geom[g.body] = 1;
+    os << "  <contact>\n";
+    for (const auto& p : m.contact_pairs)
+      os << "    <pair geom1=\"" << m.geoms[p[0]].name << "\" geom2=\"" << m.geoms[p[1]].name << "\"/>\n";
+    for (int a = 1; a < m.nbody; ++a)
+      for (int b = a + 1; b < m.nbody; ++b) {
+        const bool same = m.body_articulation[a] >= 0 && m.body_articulation[a] == m.body_articulation[b];
+        const bool excluded = std::find(m.contact_excludes.begin(), m.contact_excludes.end(), std::array<int, 2>{a, b}) !=
+                              m.contact_excludes.end();
+        if (has_geom[a] && has_geom[b] && (same || excluded))
+          os << "    <exclude body1=\"" << m.body_name[a] << "\" body2=\"" << m.body_name[b] << "\"/>\n";
+      }
+    os << "  </contact>\n";
+  }
   if (m.nu > 0) {
     os << "  <actuator>\n";
     for (int u = 0; u < m.nu; ++u) {

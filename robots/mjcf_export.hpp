@@ -1,8 +1,11 @@
 // Writes a Model as MuJoCo MJCF so MuJoCo can simulate exactly the same system (tests and
 // benchmarks cross-check against it). Bodies, joints (hinge, slide, free; fixed joints weld),
 // explicit inertials, armature, damping, gravity, timestep, and actuators as MuJoCo position
-// servos with damping (gain kp, bias -kp q - kd qdot, force range = effort limit). Contacts and
-// all constraints are disabled: the file describes smooth dynamics only, as our engine has it.
+// servos with damping (gain kp, bias -kp q - kd qdot, force range = effort limit). By default
+// contacts and all constraints are disabled (smooth dynamics only). With contacts = true the
+// geoms (friction, contype/conaffinity), joint limits, explicit pairs and excludes are written
+// too, with excludes for every body pair inside one articulation (our filter), an elliptic
+// cone (ours is circular) and MuJoCo's default solver: the same scene for benchmarks.
 #pragma once
 
 #include <string>
@@ -13,6 +16,9 @@ namespace safehands {
 
 // Throws ModelError for what MJCF cannot express here (a body without gravity, since MuJoCo
 // 2.2.2 has no per-body gravity switch).
-std::string to_mjcf(const Model& model);
+struct MjcfOptions {
+  bool contacts = false;
+};
+std::string to_mjcf(const Model& model, const MjcfOptions& options = {});
 
 }  // namespace safehands
