@@ -176,10 +176,17 @@ void BM_ContactStage(benchmark::State& state) {
   const int saved = engine_threads();
   set_engine_threads(1);
   prepare(m, cm, d, c);
-  forward(m, cm, d, c);
   enable_flush_to_zero();
   ConstraintWorkspace& ws = c.workspace[0];
-  // the solver adds to qacc: keep the smooth qacc to restore before each solve
+  // every stage before the solve, once; the solver adds to qacc, so keep the smooth qacc and
+  // restore it before each solve
+  for (int b = 0; b < d.nblock; ++b) {
+    forward_kinematics(m, d, b);
+    collide(m, cm, d, c, ws, b);
+    bias_forces(m, d, b);
+    mass_matrix(m, d, b);
+    smooth_dynamics(m, d, b);
+  }
   std::vector<T> qacc0(d.qacc.block(0), d.qacc.block(0) + static_cast<size_t>(d.nblock) * m.nv);
   for (auto _ : state) {
     for (int b = 0; b < d.nblock; ++b) {

@@ -208,24 +208,36 @@ void pgs(const Model& m, std::span<const Contact> con, ConstraintWorkspace& ws, 
     const double r01 = res1 - a11 * t1 - a12 * t2, r02 = res2 - a12 * t1 - a22 * t2;  // at t = 0
     double x1 = 0, x2 = 0;
     if (limit > 0) {
-      const double theta = 0.5 * std::atan2(2 * a12, a11 - a22);
-      const double c = std::cos(theta), sn = std::sin(theta);
-      const double e1 = a11 * c * c + 2 * a12 * c * sn + a22 * sn * sn;
-      const double e2 = a11 * sn * sn - 2 * a12 * c * sn + a22 * c * c;
-      const double g1 = c * r01 + sn * r02, g2 = -sn * r01 + c * r02;
-      double nu = 0, y1 = -g1 / e1, y2 = -g2 / e2;
-      double len = norm2(y1, y2);
-      for (int it = 0; it < 20 && len > limit * (1 + 1e-12); ++it) {
-        const double d1 = e1 + nu, d2 = e2 + nu;
-        const double slope = g1 * g1 / (d1 * d1 * d1) + g2 * g2 / (d2 * d2 * d2);
-        nu += (len / limit - 1) * len * len / slope;
-        y1 = -g1 / (e1 + nu);
-        y2 = -g2 / (e2 + nu);
-        len = norm2(y1, y2);
+      // unconstrained minimum first: inside the disc (sticking) it is the answer
+      const double det = a11 * a22 - a12 * a12;
+      x1 = -(a22 * r01 - a12 * r02) / det;
+      x2 = -(a11 * r02 - a12 * r01) / det;
+      if (x1 * x1 + x2 * x2 > limit * limit) {
+        // sliding: eigenbasis of the 2x2 block, e1 >= e2 > 0, unit eigenvector (c, sn) of e1
+        const double half_gap = std::sqrt(0.25 * (a11 - a22) * (a11 - a22) + a12 * a12);
+        const double e1 = 0.5 * (a11 + a22) + half_gap, e2 = det / e1;
+        double c = 1, sn = 0;
+        if (half_gap > 1e-12 * (a11 + a22)) {  // else isotropic: any basis will do
+          const double u = a11 - a22 >= 0 ? e1 - a22 : a12, v = a11 - a22 >= 0 ? a12 : e1 - a11;
+          const double len_uv = norm2(u, v);
+          c = u / len_uv;
+          sn = v / len_uv;
+        }
+        const double g1 = c * r01 + sn * r02, g2 = -sn * r01 + c * r02;
+        double nu = 0, y1 = -g1 / e1, y2 = -g2 / e2;
+        double len = norm2(y1, y2);
+        for (int it = 0; it < 20 && len > limit * (1 + 1e-12); ++it) {
+          const double d1 = e1 + nu, d2 = e2 + nu;
+          const double slope = g1 * g1 / (d1 * d1 * d1) + g2 * g2 / (d2 * d2 * d2);
+          nu += (len / limit - 1) * len * len / slope;
+          y1 = -g1 / (e1 + nu);
+          y2 = -g2 / (e2 + nu);
+          len = norm2(y1, y2);
+        }
+        if (len > limit) y1 *= limit / len, y2 *= limit / len;
+        x1 = c * y1 - sn * y2;
+        x2 = sn * y1 + c * y2;
       }
-      if (len > limit) y1 *= limit / len, y2 *= limit / len;
-      x1 = c * y1 - sn * y2;
-      x2 = sn * y1 + c * y2;
     }
     const double d1 = x1 - t1, d2 = x2 - t2;
     ws.lambda[r] = x1;
@@ -344,7 +356,7 @@ void solve_env(const Model& m, const ContactModel& cm, ConstraintWorkspace& ws, 
   warm_start(ws, n, con, prev, joint_impulse);
   if (dual_cost(ws, n) > 0) ws.lambda.head(n).setZero();  // a worse start than no impulse at all
   pgs(m, con, ws, n, st);
-  refine_active_set(con, ws, n);
+  if (st.sweeps > 1) refine_active_set(con, ws, n);
 
   // v+ = v* + M-hat^-1 J' lambda
   ws.dv.noalias() = ws.J.topRows(n).transpose() * ws.lambda.head(n);

@@ -121,7 +121,8 @@ class Loader {
         if (joint_el_.count(name)) fail(e, "duplicate joint '" + name + "'");
         joint_el_[name] = e;
         joint_order_.push_back(name);
-      } else if (is_extension(e) && tag != "safehands:actuator" && tag != "safehands:coupling") {
+      } else if (is_extension(e) && tag != "safehands:actuator" && tag != "safehands:coupling" &&
+                 tag != "safehands:contact_pair" && tag != "safehands:contact_exclude") {
         fail(e, "unknown extension element <" + tag + ">");
       }
     }
@@ -283,6 +284,7 @@ class Loader {
       for (auto it = children_[child].rbegin(); it != children_[child].rend(); ++it) stack.push_back(*it);
     }
     add_actuators_and_couplings();
+    add_contact_filters();
     return root_body;
   }
 
@@ -431,8 +433,9 @@ class Loader {
       g.body = body;
       const XMLElement* origin = c->FirstChildElement("origin");
       if (tag == "collision") {
-        g.name = c->Attribute("name") ? c->Attribute("name") : link + "_collision" + std::to_string(k);
+        g.name = opt_.prefix + (c->Attribute("name") ? c->Attribute("name") : link + "_collision" + std::to_string(k));
         if (const char* t = c->Attribute("safehands:tag")) g.tag = t;
+        contact_attributes(c, "safehands:", where, g);
         const XMLElement* shape = c->FirstChildElement("geometry")->FirstChildElement();
         const std::string type = shape->Name();
         const std::string what = where + " collision " + type;
@@ -462,8 +465,9 @@ class Loader {
         ++k;
       } else if (tag == "safehands:capsule" || tag == "safehands:ellipsoid") {
         origin = c;  // xyz and rpy sit on the element itself
-        g.name = c->Attribute("name") ? c->Attribute("name") : link + "_" + tag.substr(10) + std::to_string(k++);
+        g.name = opt_.prefix + (c->Attribute("name") ? c->Attribute("name") : link + "_" + tag.substr(10) + std::to_string(k++));
         if (const char* t = c->Attribute("tag")) g.tag = t;
+        contact_attributes(c, "", where, g);
         if (tag == "safehands:capsule") {
           g.type = GeomType::kCapsule;
           g.size = {number(c, "radius", where + " capsule", NAN, true), number(c, "length", where + " capsule", NAN, true) / 2, 0};
@@ -481,6 +485,37 @@ class Loader {
         b_.add_geom(g);
       } catch (const ModelError& err) {
         fail(c, where + ": " + err.what());
+      }
+      if (!geom_names_.insert(g.name).second) fail(c, where + ": duplicate collision name '" + g.name + "'");
+    }
+  }
+
+  // friction, contype, conaffinity of a collision shape (prefixed "safehands:" on <collision>)
+  void contact_attributes(const XMLElement* e, const std::string& ns, const std::string& where, GeomSpec& g) {
+    g.friction = number(e, (ns + "friction").c_str(), where, g.friction);
+    for (auto [name, field] : {std::pair{"contype", &g.contype}, std::pair{"conaffinity", &g.conaffinity}}) {
+      const double v = number(e, (ns + name).c_str(), where, *field);
+      if (!(v >= 0 && v <= 4294967295.0 && v == std::floor(v)))
+        fail(e, where + ": " + ns + name + " must be a non-negative integer bit mask");
+      *field = static_cast<unsigned>(v);
+    }
+  }
+
+  // <safehands:contact_pair geom1 geom2/> and <safehands:contact_exclude body1 body2/>
+  void add_contact_filters() {
+    const std::string& P = opt_.prefix;
+    for (const XMLElement* e = robot_->FirstChildElement(); e; e = e->NextSiblingElement()) {
+      const std::string tag = e->Name();
+      if (tag == "safehands:contact_pair") {
+        const std::string a = P + attr(e, "geom1", "contact pair"), b = P + attr(e, "geom2", "contact pair");
+        for (const std::string& g : {a, b})
+          if (!geom_names_.count(g)) fail(e, "contact pair: unknown collision geom '" + g + "'");
+        b_.add_contact_pair(a, b);
+      } else if (tag == "safehands:contact_exclude") {
+        const std::string a = attr(e, "body1", "contact exclude"), b = attr(e, "body2", "contact exclude");
+        for (const std::string& l : {a, b})
+          if (!links_.count(l)) fail(e, "contact exclude: unknown link '" + l + "'");
+        b_.add_contact_exclude(P + a, P + b);
       }
     }
   }
@@ -538,6 +573,7 @@ class Loader {
   tinyxml2::XMLDocument doc_;
   const XMLElement* robot_ = nullptr;
   std::map<std::string, const XMLElement*> links_, joint_el_;
+  std::set<std::string> geom_names_;  // collision geoms added so far (prefixed)
   std::vector<std::string> link_order_, joint_order_;
   std::map<std::string, std::vector<std::string>> children_;  // link -> child joints, file order
   std::string root_;
