@@ -16,13 +16,12 @@ namespace {
 // Adds sign * (u . velocity of world point p on `body`) to a row over the DoFs that move the body.
 // cdof holds each DoF's motion axis at the world origin (w, v), so the point's velocity along u
 // is u . v + (p x u) . w.
-void add_point_row(const Model& m, const ConstraintWorkspace& ws, int body, const Vector3d& p, const Vector3d& u,
-                   double sign, double* row) {
-  int b = body;
-  while (b > 0 && m.body_dofnum[b] == 0) b = m.body_parent[b];
-  if (b == 0) return;
+void add_point_row(const Model& m, const ContactModel& cm, const ConstraintWorkspace& ws, int body,
+                   const Vector3d& p, const Vector3d& u, double sign, double* row) {
+  const int leaf = cm.body_last_dof[body];
+  if (leaf < 0) return;
   const Vector3d pxu = p.cross(u);
-  for (int k = m.body_dofadr[b] + m.body_dofnum[b] - 1; k >= 0; k = m.dof_parent[k]) {
+  for (int k = leaf; k >= 0; k = m.dof_parent[k]) {
     const double* s = ws.cdof.data() + 6 * k;
     row[k] += sign * (pxu.x() * s[0] + pxu.y() * s[1] + pxu.z() * s[2] + u.x() * s[3] + u.y() * s[4] + u.z() * s[5]);
   }
@@ -71,8 +70,10 @@ int build_rows(const Model& m, const ContactModel& cm, ConstraintWorkspace& ws, 
     for (int a = 0; a < 3; ++a, ++n) {
       double* row = ws.J.row(n).data();
       std::fill_n(row, m.nv, 0.0);
-      add_point_row(m, ws, c.body[1], c.pos, c.frame.col(a), 1.0, row);
-      add_point_row(m, ws, c.body[0], c.pos, c.frame.col(a), -1.0, row);
+      add_point_row(m, cm, ws, c.body[1], c.pos, c.frame.col(a), 1.0, row);
+      add_point_row(m, cm, ws, c.body[0], c.pos, c.frame.col(a), -1.0, row);
+      ws.row_leaf[2 * n] = cm.body_last_dof[c.body[1]];
+      ws.row_leaf[2 * n + 1] = cm.body_last_dof[c.body[0]];
       ws.row_kind[n] = a == 0 ? kRowNormal : kRowFriction;
       ws.row_source[n] = i;
       phi[n] = c.dist;
@@ -92,6 +93,8 @@ int build_rows(const Model& m, const ContactModel& cm, ConstraintWorkspace& ws, 
         const double q = ws.qpos[m.jnt_qposadr[j]];
         const bool lower = jr.kind == JointRow::kLimitLower;
         row[i] = lower ? 1.0 : -1.0;
+        ws.row_leaf[2 * n] = i;
+        ws.row_leaf[2 * n + 1] = -1;
         dist = lower ? q - m.jnt_range[j][0] : m.jnt_range[j][1] - q;
         break;
       }
@@ -104,12 +107,16 @@ int build_rows(const Model& m, const ContactModel& cm, ConstraintWorkspace& ws, 
         const double s = jr.kind == JointRow::kBandLower ? 1.0 : -1.0;
         row[f] += s * a;
         row[l] += s * bl;
+        ws.row_leaf[2 * n] = f;
+        ws.row_leaf[2 * n + 1] = l;
         dist = jr.kind == JointRow::kBandLower ? band - m.coupling_lower[c] : m.coupling_upper[c] - band;
         norm = norm2(a, bl);
         break;
       }
       case JointRow::kFrictionLoss:
         row[jr.index] = 1.0;
+        ws.row_leaf[2 * n] = jr.index;
+        ws.row_leaf[2 * n + 1] = -1;
         ws.row_kind[n] = kRowBox;
         ws.row_source[n] = r;
         ws.lo[n] = -h * m.dof_friction[jr.index];
@@ -138,13 +145,18 @@ void build_delassus(const Model& m, ConstraintWorkspace& ws, int n) {
   for (int r = 0; r < n; ++r) {
     double* y = ws.Y.row(r).data();
     std::copy_n(ws.J.row(r).data(), m.nv, y);
-    for (int i = m.nv - 1; i >= 0; --i) {
-      if (y[i] == 0) continue;
+    // the row is non-zero only on the ancestor chains of its two leaf DoFs; walk their union
+    // leaves first (descending DoF index, as solve_ltdl does over all DoFs)
+    int a = ws.row_leaf[2 * r], b = ws.row_leaf[2 * r + 1];
+    while (a >= 0 || b >= 0) {
+      const int i = std::max(a, b);
+      if (a == i) a = m.dof_parent[a];
+      if (b == i) b = m.dof_parent[b];
       const double* row = H + m.dof_Madr[i];
       int k = 1;
       for (int j = m.dof_parent[i]; j >= 0; j = m.dof_parent[j]) y[j] -= row[k++] * y[i];
+      y[i] *= ws.inv_sqrt_D[i];
     }
-    for (int i = 0; i < m.nv; ++i) y[i] *= ws.inv_sqrt_D[i];
   }
   ws.AR.topLeftCorner(n, n).noalias() = ws.Y.topRows(n) * ws.Y.topRows(n).transpose();
 }

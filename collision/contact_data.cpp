@@ -24,6 +24,7 @@ ConstraintWorkspace::ConstraintWorkspace(const Model& m, const ContactModel& cm)
       lambda_saved(cm.max_rows),
       S(cm.max_rows, cm.max_rows),
       block_row(cm.max_rows, 0),
+      row_leaf(2 * cm.max_rows, -1),
       row_source(cm.max_rows, -1),
       qpos(m.nq),
       qvel(m.nv),

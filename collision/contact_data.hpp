@@ -55,6 +55,7 @@ struct ConstraintWorkspace {
   Eigen::VectorXd delta, lambda_saved; // [max_rows]
   Eigen::MatrixXd S;                   // [max_rows x max_rows] its Cholesky factor
   std::vector<int> block_row;          // [max_rows] first row of each solver block
+  std::vector<int> row_leaf;           // [max_rows x 2] deepest DoFs a row's Jacobian can touch
   std::vector<int> row_source;         // [max_rows] contact or ContactModel::joint_rows index
   Eigen::VectorXd qpos;                // [nq] of one env
   Eigen::VectorXd qvel, qacc, vstar, dv;  // [nv] of one env

@@ -75,6 +75,9 @@ ContactModel::ContactModel(const Model& m) {
   body_static[0] = 1;
   for (int b = 1; b < m.nbody; ++b) body_static[b] = body_static[m.body_parent[b]] && m.body_dofnum[b] == 0;
 
+  body_last_dof.assign(m.nbody, -1);
+  for (int b = 1; b < m.nbody; ++b)
+    body_last_dof[b] = m.body_dofnum[b] > 0 ? m.body_dofadr[b] + m.body_dofnum[b] - 1 : body_last_dof[m.body_parent[b]];
   for (const GeomSpec& g : m.geoms) {
     geom_shape.push_back(make_shape(m, g));
     const std::array<double, 9> r = quat_to_matrix(g.quat);

@@ -56,6 +56,7 @@ struct ContactModel {
   std::vector<int> geom_tag;        // [ngeom] index into tags, -1 when untagged
   std::vector<std::string> tags;    // distinct geom tags, in order of first appearance
   std::vector<GeomPair> pairs;      // candidate pairs, in a fixed order
+  std::vector<int> body_last_dof;   // [nbody] deepest DoF moving the body, -1 if none
   std::vector<JointRow> joint_rows; // limits, bands, friction loss, in a fixed order
 
   int max_contacts = 0;             // per env (Model::opt.contact.max_contacts)
