@@ -83,18 +83,19 @@ int build_rows(const Model& m, const ContactModel& cm, ConstraintWorkspace& ws, 
   const double margin = m.opt.contact.limit_margin;
   for (int r = 0; r < static_cast<int>(cm.joint_rows.size()); ++r) {
     const JointRow& jr = cm.joint_rows[r];
-    double* row = ws.J.row(n).data();
-    std::fill_n(row, m.nv, 0.0);
+    // a joint row has at most two non-zeros: (dof, coefficient) pairs, the second may be unused
+    int dof[2] = {-1, -1};
+    double coef[2] = {0, 0};
     double dist = 0, norm = 1;
+    bool box = false;
     switch (jr.kind) {
       case JointRow::kLimitLower:
       case JointRow::kLimitUpper: {
-        const int j = jr.index, i = m.jnt_dofadr[j];
+        const int j = jr.index;
         const double q = ws.qpos[m.jnt_qposadr[j]];
         const bool lower = jr.kind == JointRow::kLimitLower;
-        row[i] = lower ? 1.0 : -1.0;
-        ws.row_leaf[2 * n] = i;
-        ws.row_leaf[2 * n + 1] = -1;
+        dof[0] = m.jnt_dofadr[j];
+        coef[0] = lower ? 1.0 : -1.0;
         dist = lower ? q - m.jnt_range[j][0] : m.jnt_range[j][1] - q;
         break;
       }
@@ -105,33 +106,33 @@ int build_rows(const Model& m, const ContactModel& cm, ConstraintWorkspace& ws, 
         const double a = m.coupling_follower_coef[c], bl = m.coupling_leader_coef[c];
         const double band = a * ws.qpos[m.jnt_qposadr[m.dof_jnt[f]]] + bl * ws.qpos[m.jnt_qposadr[m.dof_jnt[l]]];
         const double s = jr.kind == JointRow::kBandLower ? 1.0 : -1.0;
-        row[f] += s * a;
-        row[l] += s * bl;
-        ws.row_leaf[2 * n] = f;
-        ws.row_leaf[2 * n + 1] = l;
+        dof[0] = f, coef[0] = s * a;
+        dof[1] = l, coef[1] = s * bl;
         dist = jr.kind == JointRow::kBandLower ? band - m.coupling_lower[c] : m.coupling_upper[c] - band;
         norm = norm2(a, bl);
         break;
       }
       case JointRow::kFrictionLoss:
-        row[jr.index] = 1.0;
-        ws.row_leaf[2 * n] = jr.index;
-        ws.row_leaf[2 * n + 1] = -1;
-        ws.row_kind[n] = kRowBox;
-        ws.row_source[n] = r;
-        ws.lo[n] = -h * m.dof_friction[jr.index];
-        ws.hi[n] = h * m.dof_friction[jr.index];
-        phi[n] = 0;
-        ++n;
-        continue;
+        dof[0] = jr.index, coef[0] = 1.0;
+        box = true;
+        break;
     }
-    // a one-sided row is active near its bound or when the free motion would reach it
-    const double approach = -ws.J.row(n).dot(ws.vstar);
-    if (dist >= margin * norm + 2 * h * std::max(approach, 0.0)) continue;
-    ws.row_kind[n] = kRowUnilateral;
+    if (!box) {
+      // a one-sided row is active near its bound or when the free motion would reach it
+      double jv = coef[0] * ws.vstar[dof[0]];
+      if (dof[1] >= 0) jv += coef[1] * ws.vstar[dof[1]];
+      if (dist >= margin * norm + 2 * h * std::max(-jv, 0.0)) continue;
+    }
+    double* row = ws.J.row(n).data();
+    std::fill_n(row, m.nv, 0.0);
+    row[dof[0]] += coef[0];
+    if (dof[1] >= 0) row[dof[1]] += coef[1];
+    ws.row_leaf[2 * n] = dof[0];
+    ws.row_leaf[2 * n + 1] = dof[1];
+    ws.row_kind[n] = box ? kRowBox : kRowUnilateral;
     ws.row_source[n] = r;
-    ws.lo[n] = 0;
-    ws.hi[n] = INFINITY;
+    ws.lo[n] = box ? -h * m.dof_friction[jr.index] : 0.0;
+    ws.hi[n] = box ? h * m.dof_friction[jr.index] : INFINITY;
     phi[n] = dist;
     ++n;
   }
@@ -338,20 +339,23 @@ bool refine_active_set(std::span<const Contact> con, ConstraintWorkspace& ws, in
 }
 
 // One env: rows, Delassus, references, warm start, PGS, and the velocity change in ws.dv.
-void solve_env(const Model& m, const ContactModel& cm, ConstraintWorkspace& ws, std::span<Contact> con,
-               std::span<const Contact> prev, std::span<double> joint_impulse, SolverStats& st) {
+// load_factor() fills ws.H, only called when there are rows. Returns false if there were none.
+template <class LoadFactor>
+bool solve_env(const Model& m, const ContactModel& cm, ConstraintWorkspace& ws, std::span<Contact> con,
+               std::span<const Contact> prev, std::span<double> joint_impulse, SolverStats& st,
+               const LoadFactor& load_factor) {
   const double h = m.opt.timestep;
   ws.vstar = ws.qvel + h * ws.qacc;
   double* phi = ws.phi.data();
   const int n = build_rows(m, cm, ws, con, phi);
   st.rows = n;
-  ws.dv.setZero();
-  std::fill(joint_impulse.begin(), joint_impulse.end(), 0.0);
   if (n == 0) {
+    std::fill(joint_impulse.begin(), joint_impulse.end(), 0.0);
     st.sweeps = 0;
     st.improvement = 0;
-    return;
+    return false;
   }
+  load_factor();
   build_delassus(m, ws, n);
 
   // references and regularizers (class comment of constraint_solver.hpp)
@@ -373,6 +377,7 @@ void solve_env(const Model& m, const ContactModel& cm, ConstraintWorkspace& ws, 
   // v+ = v* + M-hat^-1 J' lambda
   ws.dv.noalias() = ws.J.topRows(n).transpose() * ws.lambda.head(n);
   solve_ltdl(m, ws.H.data(), ws.dv.data());
+  std::fill(joint_impulse.begin(), joint_impulse.end(), 0.0);  // rows not active this step carry none
   for (int r = 0; r < n; ++r) {
     if (ws.row_kind[r] == kRowNormal) {
       con[ws.row_source[r]].impulse = ws.lambda.segment<3>(r);
@@ -381,6 +386,7 @@ void solve_env(const Model& m, const ContactModel& cm, ConstraintWorkspace& ws, 
       joint_impulse[ws.row_source[r]] = ws.lambda[r];
     }
   }
+  return true;
 }
 
 }  // namespace
@@ -401,14 +407,24 @@ void solve_constraints(const Model& m, const ContactModel& cm, Data<T>& d, Conta
     for (int i = 0; i < m.nq; ++i) ws.qpos[i] = double(lane_get(qpos[i], lane));
     for (int i = 0; i < m.nv; ++i) ws.qvel[i] = double(lane_get(qvel[i], lane));
     for (int i = 0; i < m.nv; ++i) ws.qacc[i] = double(lane_get(qacc[i], lane));
-    for (int i = 0; i < m.nM; ++i) ws.H[i] = double(lane_get(H[i], lane));
-    for (int i = 0; i < 6 * m.nv; ++i) ws.cdof.data()[i] = double(lane_get(cdof[i], lane));
-    if (c.fault[env] || !ws.qvel.allFinite() || !ws.qacc.allFinite() || !ws.H.allFinite()) {
+    if (c.fault[env] || !ws.qvel.allFinite() || !ws.qacc.allFinite()) {
       c.fault[env] = 1;  // nothing to solve for a broken env; the fault check reports it
       c.set_ncontact(env, 0);
       continue;
     }
-    solve_env(m, cm, ws, c.contacts(env), c.previous_contacts(env), c.joint_impulse(env), c.stats[env]);
+    // the DoF axes are only needed by contact rows, the factor only when there are rows at all
+    if (!c.contacts(env).empty())
+      for (int i = 0; i < 6 * m.nv; ++i) ws.cdof.data()[i] = double(lane_get(cdof[i], lane));
+    auto load_factor = [&] {
+      for (int i = 0; i < m.nM; ++i) ws.H[i] = double(lane_get(H[i], lane));
+    };
+    if (!solve_env(m, cm, ws, c.contacts(env), c.previous_contacts(env), c.joint_impulse(env), c.stats[env],
+                   load_factor))
+      continue;
+    if (!ws.dv.allFinite()) {
+      c.fault[env] = 1;
+      continue;
+    }
     for (int i = 0; i < m.nv; ++i)
       lane_set(qacc[i], lane, lane_scalar_t<T>(ws.qacc[i] + ws.dv[i] / h));
   }

@@ -18,11 +18,9 @@ void set_engine_threads(int n) {
 template <class T>
 void forward_block(const Model& m, Data<T>& d, int blk) {
   forward_kinematics(m, d, blk);
-  // collision: contacts are generated here once the collision layer lands
   bias_forces(m, d, blk);
   mass_matrix(m, d, blk);
   smooth_dynamics(m, d, blk);
-  // constraint solve: contacts, joint limits and couplings act here once the solver lands
 }
 
 template <class T>

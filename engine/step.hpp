@@ -1,5 +1,7 @@
-// step(): advance every env by one timestep, as a list of stages (MuJoCo's mj_step):
-//   kinematics -> collision -> smooth dynamics -> constraint solve -> integration.
+// step(): advance every env by one timestep through the smooth stages (MuJoCo's mj_step without
+// contacts and constraints): kinematics -> smooth dynamics -> integration. The full step with the
+// collision and constraint stages between them is collision/step.hpp, the layer above (it needs
+// FCL, which the engine does not).
 // forward(): the same stages without integration (qacc and all derived quantities at the
 // current state), for inspection and tests.
 #pragma once

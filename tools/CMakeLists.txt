@@ -1,2 +1,2 @@
 add_executable(safehands safehands_main.cpp)
-target_link_libraries(safehands PRIVATE safehands_robots)
+target_link_libraries(safehands PRIVATE safehands_robots safehands_collision)

@@ -1,5 +1,6 @@
 // safehands: the project's command. For now one subcommand, `simulate` (the default): load a
-// hand URDF, build the two-hand scene, step a batch of envs with random targets, print throughput.
+// hand URDF, build the two-hand scene, step a batch of envs with random targets through the full
+// step (contacts, joint limits, couplings), print throughput.
 //   safehands [simulate] [--model FILE] [--envs N] [--steps N] [--threads N]
 #include <chrono>
 #include <cstdio>
@@ -8,8 +9,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "collision/step.hpp"
 #include "engine/parallel.hpp"
-#include "engine/step.hpp"
 #include "robots/two_hand_scene.hpp"
 #include "robots/urdf_loader.hpp"
 
@@ -67,7 +68,9 @@ int main(int argc, char** argv) {
     const Model m = two_hand_scene(args.model, /*hand_gravity=*/false);
     std::printf("model %s: %d bodies, %d joints, nq %d, nv %d, %d actuators per env\n", args.model.c_str(),
                 m.nbody, m.njnt, m.nq, m.nv, m.nu);
+    const ContactModel cm(m);
     Data<PackF> d(m, args.envs);
+    ContactData contacts(m, cm, args.envs);
     std::printf("%d envs in %d blocks of %d lanes, %d threads, %.1f KB per env\n", d.nenv, d.nblock,
                 lane_width_v<PackF>, engine_threads(), d.bytes_per_env() / 1024.0);
     std::mt19937 rng(1);
@@ -84,7 +87,7 @@ int main(int argc, char** argv) {
           }
       }
       const auto s0 = std::chrono::steady_clock::now();
-      step(m, d);
+      step(m, cm, d, contacts);
       stepping += std::chrono::duration<double>(std::chrono::steady_clock::now() - s0).count();
     }
     const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -92,8 +95,9 @@ int main(int argc, char** argv) {
     std::printf("%d steps x %d envs: %.3f s stepping (%.3f s total), %.3g env-steps/s, %.3g per thread\n",
                 args.steps, args.envs, stepping, total, rate, rate / engine_threads());
     const EnvState s = get_state(m, d, 0);
-    std::printf("env 0 after %.2f s simulated: egg height %.3f m, %s\n", s.time, s.qpos[m.nq - 5],
-                std::isfinite(s.qpos[0]) ? "state finite" : "STATE NOT FINITE");
+    std::printf("env 0 after %.2f s simulated: egg height %.3f m, %s; %d constraint rows, %ld faults in all envs\n",
+                s.time, s.qpos[m.nq - 5], std::isfinite(s.qpos[0]) ? "state finite" : "STATE NOT FINITE",
+                contacts.stats[0].rows, contacts.total_faults());
     return std::isfinite(s.qpos[0]) ? 0 : 1;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "safehands: error: %s\n", e.what());

@@ -21,11 +21,11 @@ const char* kGood = R"(<?xml version="1.0"?>
     <inertial><origin xyz="0 0 0.1" rpy="0 0.3 0"/><mass value="0.5"/>
       <inertia ixx="0.003" iyy="0.004" izz="0.002" ixy="0" ixz="0" iyz="0"/></inertial>
     <collision><origin xyz="0 0 0.1"/><geometry><cylinder radius="0.02" length="0.2"/></geometry></collision>
-    <safehands:capsule radius="0.01" length="0.05" xyz="0 0 0.2" tag="fingertip"/>
+    <safehands:capsule name="tip" radius="0.01" length="0.05" xyz="0 0 0.2" tag="fingertip" friction="1.5" contype="2" conaffinity="3"/>
   </link>
   <link name="slider">
     <inertial><mass value="0.1"/><inertia ixx="1e-4" iyy="1e-4" izz="1e-4" ixy="0" ixz="0" iyz="0"/></inertial>
-    <collision><geometry><sphere radius="0.03"/></geometry></collision>
+    <collision name="ball" safehands:friction="0.4"><geometry><sphere radius="0.03"/></geometry></collision>
     <safehands:ellipsoid radii="0.03 0.03 0.04"/>
   </link>
   <link name="wheel">
@@ -48,6 +48,8 @@ const char* kGood = R"(<?xml version="1.0"?>
   <joint name="weld" type="fixed"><parent link="slider"/><child link="tool"/></joint>
   <safehands:actuator name="shoulder_servo" joint="shoulder" kp="5" kd="0.5"/>
   <safehands:coupling follower="spin" leader="shoulder" follower_coef="1" leader_coef="-2" lower="-0.1" upper="0.1"/>
+  <safehands:contact_pair geom1="tip" geom2="base_box"/>
+  <safehands:contact_exclude body1="slider" body2="wheel"/>
 </robot>)";
 
 TEST(UrdfLoader, LoadsEveryFeature) {
@@ -91,6 +93,17 @@ TEST(UrdfLoader, LoadsEveryFeature) {
   EXPECT_EQ(m.geoms[2].tag, "fingertip");
   EXPECT_DOUBLE_EQ(m.geoms[2].size[1], 0.025);
   EXPECT_EQ(m.geoms[4].type, GeomType::kEllipsoid);
+  // contact attributes, pairs and excludes, with the prefix on geom names
+  EXPECT_EQ(m.geoms[2].name, "r:tip");
+  EXPECT_DOUBLE_EQ(m.geoms[2].friction, 1.5);
+  EXPECT_EQ(m.geoms[2].contype, 2u);
+  EXPECT_EQ(m.geoms[2].conaffinity, 3u);
+  EXPECT_DOUBLE_EQ(m.geoms[3].friction, 0.4);
+  EXPECT_DOUBLE_EQ(m.geoms[0].friction, 1.0);
+  ASSERT_EQ(m.contact_pairs.size(), 1u);
+  EXPECT_EQ(m.contact_pairs[0], (std::array<int, 2>{m.geom_id("r:base_box"), m.geom_id("r:tip")}));
+  ASSERT_EQ(m.contact_excludes.size(), 1u);
+  EXPECT_EQ(m.contact_excludes[0], (std::array<int, 2>{m.body_id("r:slider"), m.body_id("r:wheel")}));
   // the inertial rotation is applied: arm inertia has an xz product
   EXPECT_NE(m.body_inertia[2][4], 0.0);
   EXPECT_DOUBLE_EQ(m.qpos0[2], 1.0);
@@ -174,6 +187,10 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"actuator_unknown_joint", robot(link("a") + "<safehands:actuator joint=\"nope\" kp=\"1\" kd=\"0\"/>\n"), "unknown joint 'nope'", 3},
         BadCase{"actuator_missing_kp", robot(link("a") + link("b") + revolute("j", "a", "b") + "<safehands:actuator joint=\"j\" kd=\"0\"/>\n"), "lacks attribute 'kp'", 5},
         BadCase{"mimic_unknown", robot(link("a") + link("b") + revolute("j", "a", "b", "<mimic joint=\"ghost\"/>")), "unknown leader joint", 0},
+        BadCase{"pair_unknown_geom", robot(link("a") + "<safehands:contact_pair geom1=\"x\" geom2=\"y\"/>\n"), "unknown collision geom 'x'", 3},
+        BadCase{"exclude_unknown_link", robot(link("a") + "<safehands:contact_exclude body1=\"a\" body2=\"zz\"/>\n"), "unknown link 'zz'", 3},
+        BadCase{"bad_contype", robot("<link name=\"a\">" + kInertial + "\n<safehands:capsule radius=\"0.1\" length=\"0.1\" contype=\"-1\"/></link>\n"), "contype must be a non-negative integer", 3},
+        BadCase{"zero_radius_capsule", robot("<link name=\"a\">" + kInertial + "\n<safehands:capsule radius=\"0\" length=\"0.1\"/></link>\n"), "size must be positive", 3},
         BadCase{"floating_below_root", robot(link("a") + link("b") + link("c") + revolute("j", "a", "b") + "<joint name=\"f\" type=\"floating\"><parent link=\"b\"/><child link=\"c\"/></joint>\n"), "floating joint must attach", 6}),
     [](const ::testing::TestParamInfo<BadCase>& info) { return std::string(info.param.name); });
 
