@@ -68,9 +68,9 @@ TEST(JointLimit, FullEffortDriveCannotPushPastTheLimit) {
               sim.contacts.joint_impulse(0)[1]);
 }
 
-// Leader J1 driven through its range; follower J0 undriven, held by the band
-// 0.00705 J0 - 0.00805 J1 in [-0.001, 0.001] (the Shadow Hand's distal coupling).
-TEST(CouplingBand, FollowerStaysInsideTheBandWhileLeaderSweeps) {
+// Two light links on hinges about y, zero gravity: leader J1 with a position servo, follower J0
+// undriven, held only by the Shadow Hand's distal band 0.00705 J0 - 0.00805 J1 in [-1e-3, 1e-3].
+Model coupled_pair() {
   ModelBuilder b;
   b.options().gravity = {0, 0, 0};
   BodySpec s;
@@ -79,9 +79,6 @@ TEST(CouplingBand, FollowerStaysInsideTheBandWhileLeaderSweeps) {
   s.joint.name = "J1";
   s.joint.type = JointType::kRevolute;
   s.joint.axis = {0, 1, 0};
-  s.joint.limited = true;
-  s.joint.lower = 0;
-  s.joint.upper = 1.571;
   s.joint.damping = 0.01;
   s.joint.armature = 0.001;
   s.mass = 0.01;
@@ -92,24 +89,15 @@ TEST(CouplingBand, FollowerStaysInsideTheBandWhileLeaderSweeps) {
   s.parent = middle;
   s.pos = {0, 0, 0.025};
   s.joint.name = "J0";
-  s.joint.damping = 0.01;
   s.com = {0, 0, 0.01};
   b.add_body(s);
-  ActuatorSpec a;
-  a.name = "J1_servo";
-  a.joint = "J1";
-  a.kp = 1;
-  a.kd = 0.1;
-  b.add_actuator(a);
-  CouplingSpec c;
-  c.follower = "J0";
-  c.leader = "J1";
-  c.follower_coef = 0.00705;
-  c.leader_coef = -0.00805;
-  c.lower = -0.001;
-  c.upper = 0.001;
-  b.add_coupling(c);
-  Sim<double> sim(b.compile());
+  b.add_actuator({"J1_servo", "J1", 1.0, 0.1});
+  b.add_coupling({"J0", "J1", 0.00705, -0.00805, -0.001, 0.001});
+  return b.compile();
+}
+
+TEST(CouplingBand, FollowerStaysInsideTheBandWhileLeaderSweeps) {
+  Sim<double> sim(coupled_pair());
   const double h = sim.model.opt.timestep;
   double worst = 0;
   for (int i = 0; i < 480; ++i) {
@@ -126,32 +114,7 @@ TEST(CouplingBand, FollowerStaysInsideTheBandWhileLeaderSweeps) {
 
 TEST(CouplingBand, FollowerTracksTheLeaderAtTheUpperEdge) {
   // J1 held at 1.10: the band puts J0 within 1.14184 J1 +- 0.14184 (shadow_hand_reference)
-  ModelBuilder b;
-  b.options().gravity = {0, 0, 0};
-  BodySpec s;
-  s.name = "middle";
-  s.pos = {0, 0, 1};
-  s.joint.name = "J1";
-  s.joint.type = JointType::kRevolute;
-  s.joint.axis = {0, 1, 0};
-  s.joint.armature = 0.001;
-  s.mass = 0.01;
-  s.inertia = {1e-6, 1e-6, 1e-6, 0, 0, 0};
-  const int middle = b.add_body(s);
-  s.name = "distal";
-  s.parent = middle;
-  s.pos = {0, 0, 0.025};
-  s.joint.name = "J0";
-  s.joint.damping = 0.01;
-  b.add_body(s);
-  ActuatorSpec a;
-  a.name = "J1_servo";
-  a.joint = "J1";
-  a.kp = 1;
-  a.kd = 0.1;
-  b.add_actuator(a);
-  b.add_coupling({"J0", "J1", 0.00705, -0.00805, -0.001, 0.001});
-  Sim<double> sim(b.compile());
+  Sim<double> sim(coupled_pair());
   sim.data.ctrl.set(0, 0, 1.10);
   for (int i = 0; i < 360; ++i) sim.step();
   const double j1 = sim.q(0), j0 = sim.q(1);

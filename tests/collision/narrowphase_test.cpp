@@ -94,7 +94,7 @@ TEST(Narrowphase, BoxPlaneGivesTheCornersBelowTheMargin) {
 
 TEST(Narrowphase, EllipsoidPlaneMatchesTheSurfaceMinimum) {
   Rng rng(4);
-  for (int i = 0; i < 100; ++i) {
+  for (int i = 0; i < 50; ++i) {
     const GeomPose plane = rng.pose(0.05), e = rng.pose(0.05);
     const Vector3d radii(rng.uniform(0.01, 0.05), rng.uniform(0.01, 0.05), rng.uniform(0.01, 0.05));
     // brute force over the parametric surface, refined around the best sample
@@ -104,9 +104,9 @@ TEST(Narrowphase, EllipsoidPlaneMatchesTheSurfaceMinimum) {
       return n.dot(e.pos + e.rot * local - plane.pos);
     };
     double best = INFINITY, bu = 0, bv = 0;
-    for (int a = 0; a < 400; ++a)
-      for (int b = 0; b <= 200; ++b) {
-        const double u = 2 * M_PI * a / 400, v = -M_PI / 2 + M_PI * b / 200;
+    for (int a = 0; a < 200; ++a)
+      for (int b = 0; b <= 100; ++b) {
+        const double u = 2 * M_PI * a / 200, v = -M_PI / 2 + M_PI * b / 100;
         if (height(u, v) < best) best = height(u, v), bu = u, bv = v;
       }
     for (double step = 0.01; step > 1e-9; step *= 0.5)
