@@ -198,7 +198,8 @@ double dual_cost(const ConstraintWorkspace& ws, int n) {
 }
 
 // Projected Gauss-Seidel; records sweeps used and the last sweep's cost decrease.
-void pgs(const Model& m, std::span<const Contact> con, ConstraintWorkspace& ws, int n, SolverStats& st) {
+// `cost` is the dual cost at the starting impulses; returns the cost at the end.
+double pgs(const Model& m, std::span<const Contact> con, ConstraintWorkspace& ws, int n, double cost, SolverStats& st) {
   const ContactOptions& o = m.opt.contact;
   auto residual = [&](int r) { return ws.b[r] + ws.AR.col(r).head(n).dot(ws.lambda.head(n)); };
   // one row towards its unconstrained minimum; returns the cost change
@@ -259,7 +260,6 @@ void pgs(const Model& m, std::span<const Contact> con, ConstraintWorkspace& ws, 
   };
   st.sweeps = 0;
   st.improvement = 0;
-  double cost = dual_cost(ws, n);
   int nblock = 0;
   for (int r = 0; r < n; r += ws.row_kind[r] == kRowNormal ? 3 : 1) ws.block_row[nblock++] = r;
   for (int sweep = 0; sweep < o.solver_iterations; ++sweep) {
@@ -281,6 +281,7 @@ void pgs(const Model& m, std::span<const Contact> con, ConstraintWorkspace& ws, 
     cost += change;
     if (-change <= o.solver_tolerance * std::abs(cost)) break;
   }
+  return cost;
 }
 
 // Active-set refinement after PGS (a projected Newton step): rows strictly inside their bounds
@@ -288,7 +289,7 @@ void pgs(const Model& m, std::span<const Contact> con, ConstraintWorkspace& ws, 
 // Accepted only if the result is feasible and lowers the dual cost. PGS converges slowly on the
 // redundant rows of flat contacts (a box has 4 normals for 3 DoFs); this step removes the
 // remaining error in one solve, so resting stacks do not jitter.
-bool refine_active_set(std::span<const Contact> con, ConstraintWorkspace& ws, int n) {
+bool refine_active_set(std::span<const Contact> con, ConstraintWorkspace& ws, int n, double cost_before) {
   int nf = 0;
   for (int r = 0; r < n; ++r) {
     bool free = false;
@@ -320,7 +321,6 @@ bool refine_active_set(std::span<const Contact> con, ConstraintWorkspace& ws, in
   if (llt.info() != Eigen::Success) return false;
   llt.solveInPlace(ws.delta.head(nf));
   // feasibility of the refined impulses, then accept only if the dual cost drops
-  const double cost_before = dual_cost(ws, n);
   for (int i = 0; i < nf; ++i) ws.lambda_saved[i] = ws.lambda[ws.free_rows[i]];
   for (int i = 0; i < nf; ++i) ws.lambda[ws.free_rows[i]] += ws.delta[i];
   bool feasible = true;
@@ -370,9 +370,13 @@ bool solve_env(const Model& m, const ContactModel& cm, ConstraintWorkspace& ws, 
   }
 
   warm_start(ws, n, con, prev, joint_impulse);
-  if (dual_cost(ws, n) > 0) ws.lambda.head(n).setZero();  // a worse start than no impulse at all
-  pgs(m, con, ws, n, st);
-  if (st.sweeps > 1) refine_active_set(con, ws, n);
+  double cost = dual_cost(ws, n);
+  if (cost > 0) {  // a worse start than no impulse at all
+    ws.lambda.head(n).setZero();
+    cost = 0;
+  }
+  cost = pgs(m, con, ws, n, cost, st);
+  if (st.sweeps > 1) refine_active_set(con, ws, n, cost);
 
   // v+ = v* + M-hat^-1 J' lambda
   ws.dv.noalias() = ws.J.topRows(n).transpose() * ws.lambda.head(n);

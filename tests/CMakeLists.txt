@@ -20,10 +20,10 @@ if(SAFEHANDS_WITH_MUJOCO)
   # Debian's mujocoConfig.cmake references a missing qhull include dir; link the library directly
   find_library(MUJOCO_LIBRARY mujoco REQUIRED)
   find_path(MUJOCO_INCLUDE_DIR mujoco/mujoco.h REQUIRED)
-  add_executable(mujoco_crosscheck_tests engine/mujoco_crosscheck_test.cpp)
+  add_executable(mujoco_crosscheck_tests engine/mujoco_crosscheck_test.cpp collision/mujoco_contact_crosscheck_test.cpp)
   target_include_directories(mujoco_crosscheck_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_include_directories(mujoco_crosscheck_tests SYSTEM PRIVATE ${MUJOCO_INCLUDE_DIR})
-  target_link_libraries(mujoco_crosscheck_tests PRIVATE safehands_robots ${MUJOCO_LIBRARY} GTest::gtest_main)
+  target_link_libraries(mujoco_crosscheck_tests PRIVATE safehands_robots safehands_collision ${MUJOCO_LIBRARY} GTest::gtest_main)
   gtest_discover_tests(mujoco_crosscheck_tests DISCOVERY_TIMEOUT 60)
 endif()
 

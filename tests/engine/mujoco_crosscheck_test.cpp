@@ -7,28 +7,15 @@
 #include <memory>
 
 #include "robots/mjcf_export.hpp"
+#include "support/mujoco_helpers.hpp"
 #include "support/test_helpers.hpp"
 #include "support/test_models.hpp"
 
 namespace safehands {
 namespace {
 
-struct MjDeleter {
-  void operator()(mjModel* m) const { mj_deleteModel(m); }
-  void operator()(mjData* d) const { mj_deleteData(d); }
-};
-
-std::unique_ptr<mjModel, MjDeleter> compile_mjcf(const std::string& xml) {
-  char error[1000] = "";
-  mjVFS vfs;
-  mj_defaultVFS(&vfs);
-  mj_makeEmptyFileVFS(&vfs, "model.xml", static_cast<int>(xml.size()));
-  std::memcpy(vfs.filedata[vfs.nfile - 1], xml.data(), xml.size());
-  mjModel* m = mj_loadXML("model.xml", &vfs, error, sizeof(error));
-  mj_deleteVFS(&vfs);
-  EXPECT_NE(m, nullptr) << error << "\n" << xml;
-  return std::unique_ptr<mjModel, MjDeleter>(m);
-}
+using testing::compile_mjcf;
+using testing::MjDeleter;
 
 class MujocoCrossCheck : public ::testing::TestWithParam<unsigned> {};
 
