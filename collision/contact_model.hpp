@@ -36,7 +36,7 @@ enum class PairKind {
 struct GeomPair {
   int geom[2];
   PairKind kind;
-  double friction;  // the larger of the two geoms' coefficients (MuJoCo)
+  double friction;  // the larger of the two geoms' coefficients (MuJoCo), or the listed pair's own
 };
 
 // A unilateral or box row on joint coordinates.

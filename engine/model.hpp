@@ -177,6 +177,7 @@ struct Model {
   std::vector<GeomSpec> geoms;
   std::vector<MeshData> meshes;
   std::vector<std::array<int, 2>> contact_pairs;     // geom pairs that may touch despite the filters
+  std::vector<double> contact_pair_friction;         // [per pair] its friction, < 0: the geoms' larger
   std::vector<std::array<int, 2>> contact_excludes;  // body pairs that never touch
 
   // articulations [narticulation]
@@ -208,8 +209,9 @@ class ModelBuilder {
   void add_coupling(const CouplingSpec& spec);
   int add_mesh(MeshData mesh);
   void add_geom(const GeomSpec& spec);
-  // Lets two geoms touch although filtering would skip them (fingertip pairs inside a hand).
-  void add_contact_pair(const std::string& geom_a, const std::string& geom_b);
+  // Lets two geoms touch although filtering would skip them (fingertip pairs inside a hand);
+  // friction >= 0 overrides the pair's coefficient (the Shadow Hand's internal pairs use 0).
+  void add_contact_pair(const std::string& geom_a, const std::string& geom_b, double friction = -1);
   // Keeps two bodies from ever touching.
   void add_contact_exclude(const std::string& body_a, const std::string& body_b);
   int body_count() const { return static_cast<int>(bodies_.size()); }
@@ -228,6 +230,7 @@ class ModelBuilder {
   std::vector<GeomSpec> geoms_;
   std::vector<MeshData> meshes_;
   std::vector<std::array<std::string, 2>> contact_pairs_, contact_excludes_;
+  std::vector<double> contact_pair_friction_;
 };
 
 // Checks that a body's mass properties are physical; throws ModelError naming `where`.

@@ -1,4 +1,5 @@
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -178,8 +179,10 @@ void ModelBuilder::add_geom(const GeomSpec& spec) {
     throw ModelError(where + ": friction must be finite and >= 0");
   geoms_.push_back(spec);
 }
-void ModelBuilder::add_contact_pair(const std::string& geom_a, const std::string& geom_b) {
+void ModelBuilder::add_contact_pair(const std::string& geom_a, const std::string& geom_b, double friction) {
+  if (!std::isfinite(friction)) throw ModelError("contact pair '" + geom_a + "' - '" + geom_b + "': friction not finite");
   contact_pairs_.push_back({geom_a, geom_b});
+  contact_pair_friction_.push_back(friction);
 }
 void ModelBuilder::add_contact_exclude(const std::string& body_a, const std::string& body_b) {
   contact_excludes_.push_back({body_a, body_b});
@@ -200,7 +203,7 @@ void validate_convex_mesh(const std::string& where, const MeshData& mesh) {
     for (int i = 0; i < 3; ++i) lo[i] = std::min(lo[i], v[i]), hi[i] = std::max(hi[i], v[i]);
   const double extent = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
   if (!(extent > 0) || !std::isfinite(extent)) throw ModelError(where + ": degenerate mesh (zero extent)");
-  const double tol = 1e-6 * extent;
+  const double tol = 1e-5 * extent;  // allows 6-decimal OBJ files in metres
   bool any_face = false;
   for (size_t fi = 0; fi < mesh.faces.size(); ++fi) {
     const Vec3d& a = mesh.vertices[mesh.faces[fi][0]];
@@ -376,11 +379,16 @@ Model ModelBuilder::compile() const {
     for (int h = 0; h < g; ++h)
       if (!m.geoms[g].name.empty() && m.geoms[g].name == m.geoms[h].name)
         throw ModelError("geom '" + m.geoms[g].name + "': duplicate geom name");
-  for (const auto& [a, b] : contact_pairs_) {
+  for (size_t k = 0; k < contact_pairs_.size(); ++k) {
+    const auto& [a, b] = contact_pairs_[k];
     const int ga = m.geom_id(a), gb = m.geom_id(b);
     if (ga < 0 || gb < 0) throw ModelError("contact pair '" + a + "' - '" + b + "': unknown geom '" + (ga < 0 ? a : b) + "'");
     if (ga == gb) throw ModelError("contact pair '" + a + "' - '" + b + "': a geom cannot touch itself");
-    m.contact_pairs.push_back({std::min(ga, gb), std::max(ga, gb)});
+    const std::array<int, 2> key{std::min(ga, gb), std::max(ga, gb)};
+    if (std::find(m.contact_pairs.begin(), m.contact_pairs.end(), key) != m.contact_pairs.end())
+      throw ModelError("contact pair '" + a + "' - '" + b + "': listed twice");
+    m.contact_pairs.push_back(key);
+    m.contact_pair_friction.push_back(contact_pair_friction_[k]);
   }
   for (const auto& [a, b] : contact_excludes_) {
     const int ba = m.body_id(a), bb = m.body_id(b);

@@ -510,7 +510,9 @@ class Loader {
         const std::string a = P + attr(e, "geom1", "contact pair"), b = P + attr(e, "geom2", "contact pair");
         for (const std::string& g : {a, b})
           if (!geom_names_.count(g)) fail(e, "contact pair: unknown collision geom '" + g + "'");
-        b_.add_contact_pair(a, b);
+        const double friction = number(e, "friction", "contact pair", -1);
+        if (e->Attribute("friction") && !(friction >= 0)) fail(e, "contact pair: friction must be >= 0");
+        b_.add_contact_pair(a, b, friction);
       } else if (tag == "safehands:contact_exclude") {
         const std::string a = attr(e, "body1", "contact exclude"), b = attr(e, "body2", "contact exclude");
         for (const std::string& l : {a, b})

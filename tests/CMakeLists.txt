@@ -11,9 +11,9 @@ target_include_directories(engine_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(engine_tests PRIVATE safehands_engine GTest::gtest_main)
 gtest_discover_tests(engine_tests DISCOVERY_TIMEOUT 60)
 
-add_executable(robots_tests robots/urdf_loader_test.cpp)
+add_executable(robots_tests robots/urdf_loader_test.cpp robots/shadow_hand_test.cpp)
 target_include_directories(robots_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(robots_tests PRIVATE safehands_robots GTest::gtest_main)
+target_link_libraries(robots_tests PRIVATE safehands_robots safehands_collision GTest::gtest_main)
 gtest_discover_tests(robots_tests DISCOVERY_TIMEOUT 60)
 
 if(SAFEHANDS_WITH_MUJOCO)
