@@ -38,3 +38,8 @@ add_executable(collision_tests
 target_include_directories(collision_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(collision_tests PRIVATE safehands_collision GTest::gtest_main)
 gtest_discover_tests(collision_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(tasks_tests tasks/scenes_test.cpp)
+target_include_directories(tasks_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(tasks_tests PRIVATE safehands_tasks GTest::gtest_main)
+gtest_discover_tests(tasks_tests DISCOVERY_TIMEOUT 60)
