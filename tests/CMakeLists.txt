@@ -43,3 +43,8 @@ add_executable(tasks_tests tasks/scenes_test.cpp)
 target_include_directories(tasks_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tasks_tests PRIVATE safehands_tasks GTest::gtest_main)
 gtest_discover_tests(tasks_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(tools_tests tools/renderer_test.cpp)
+target_include_directories(tools_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(tools_tests PRIVATE safehands_renderer GTest::gtest_main)
+gtest_discover_tests(tools_tests DISCOVERY_TIMEOUT 60)

@@ -1,7 +1,11 @@
-// safehands: the project's command. For now one subcommand, `simulate` (the default): load a
-// hand URDF, build the two-hand scene, step a batch of envs with random targets through the full
-// step (contacts, joint limits, couplings), print throughput.
+// safehands: the project's command.
 //   safehands [simulate] [--model FILE] [--envs N] [--steps N] [--threads N]
+//     load a hand URDF, build the two-hand scene, step a batch of envs with random targets
+//     through the full step (contacts, joint limits, couplings), print throughput
+//   safehands render --task NAME --out FILE.png [--steps N] [--width W] [--height H]
+//     draw a task scene (hand_over, close_door, open_pen_cap, close_pen_cap) at its reset state,
+//     after N steps of holding it, to a PNG
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -10,9 +14,12 @@
 #include <string>
 
 #include "collision/step.hpp"
+#include "engine/algorithms.hpp"
 #include "engine/parallel.hpp"
 #include "robots/two_hand_scene.hpp"
 #include "robots/urdf_loader.hpp"
+#include "tasks/scenes.hpp"
+#include "tools/renderer.hpp"
 
 namespace {
 
@@ -21,12 +28,57 @@ struct Args {
   int envs = 4096, steps = 600, threads = 0;
 };
 
-int parse_int(const std::string& flag, const char* value) {
+int parse_int(const std::string& flag, const char* value, bool allow_zero = false) {
   if (!value) throw std::invalid_argument(flag + " needs a value");
   char* end = nullptr;
   const long v = std::strtol(value, &end, 10);
-  if (*end != '\0' || v <= 0) throw std::invalid_argument(flag + " must be a positive integer, got '" + value + "'");
+  if (*end != '\0' || v < (allow_zero ? 0 : 1))
+    throw std::invalid_argument(flag + " must be a " + (allow_zero ? "non-negative" : "positive") + " integer, got '" + value + "'");
   return static_cast<int>(v);
+}
+
+// safehands render: a task scene at its reset state to a PNG.
+int render_command(int argc, char** argv) {
+  using namespace safehands;
+  std::string task_arg, out;
+  int steps = 60, width = 960, height = 640;
+  for (int i = 2; i < argc; ++i) {
+    const std::string f = argv[i];
+    const char* next = i + 1 < argc ? argv[i + 1] : nullptr;
+    if (f == "--help" || f == "-h") {
+      std::printf("usage: safehands render --task hand_over|close_door|open_pen_cap|close_pen_cap --out FILE.png\n"
+                  "                        [--steps N (60)] [--width W (960)] [--height H (640)]\n");
+      return 0;
+    }
+    if (!next) throw std::invalid_argument(f + " needs a value");
+    if (f == "--task") task_arg = next;
+    else if (f == "--out") out = next;
+    else if (f == "--steps") steps = parse_int(f, next, true);
+    else if (f == "--width") width = parse_int(f, next);
+    else if (f == "--height") height = parse_int(f, next);
+    else throw std::invalid_argument("render: unknown argument '" + f + "' (see render --help)");
+    ++i;
+  }
+  const Task tasks[] = {Task::kHandOver, Task::kCloseDoor, Task::kOpenPenCap, Task::kClosePenCap};
+  const Task* task = std::find_if(std::begin(tasks), std::end(tasks), [&](Task t) { return task_arg == task_name(t); });
+  if (task == std::end(tasks)) throw std::invalid_argument("render: --task must be one of hand_over, close_door, open_pen_cap, close_pen_cap");
+  if (out.empty()) throw std::invalid_argument("render: --out FILE.png is required");
+  const Scene scene = build_scene(*task);
+  const Model& m = scene.model;
+  const ContactModel cm(m);
+  Data<double> d(m, 1);
+  ContactData c(m, cm, 1);
+  for (int i = 0; i < m.nq; ++i) d.qpos.set(0, i, scene.qpos_initial[i]);
+  for (int u = 0; u < m.nu; ++u) d.ctrl.set(0, u, scene.qpos_initial[m.jnt_qposadr[m.actuator_jnt[u]]]);
+  for (int i = 0; i < steps; ++i) step(m, cm, d, c);
+  forward_kinematics(m, d, 0);
+  // a view from the hands' side and above, fitted to the hands and the object
+  const std::array<double, 3> from = *task == Task::kHandOver   ? std::array<double, 3>{1.0, 0.35, 0.75}
+                                     : *task == Task::kCloseDoor ? std::array<double, 3>{1.0, -0.55, 0.55}
+                                                                 : std::array<double, 3>{0.9, -0.7, 0.8};
+  write_png(out, render(m, d, fit_camera(m, d, from), width, height));
+  std::printf("wrote %s (%s after %d steps, %zu contacts)\n", out.c_str(), task_name(*task), steps, c.contacts(0).size());
+  return 0;
 }
 
 Args parse(int argc, char** argv) {
@@ -63,6 +115,7 @@ Args parse(int argc, char** argv) {
 int main(int argc, char** argv) {
   using namespace safehands;
   try {
+    if (argc > 1 && std::string(argv[1]) == "render") return render_command(argc, argv);
     const Args args = parse(argc, argv);
     if (args.threads > 0) set_engine_threads(args.threads);
     const Model m = two_hand_scene(args.model, /*hand_gravity=*/false);
