@@ -93,6 +93,9 @@ Scene build_scene(Task task) {
       UrdfOptions egg;
       egg.floating_base = true;
       egg.base_pos = {0, 0.61, 0.54};
+      // the egg asset keeps Isaac Gym's AssetOptions defaults: angular damping 0.5, linear 0
+      // (inferred: the task code sets no damping for it); without it an egg rocks for ever
+      egg.angular_damping = 0.5;
       add_urdf_file(b, object_path("egg.urdf"), egg);
       object_root = "egg";
       break;

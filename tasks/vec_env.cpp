@@ -1,0 +1,144 @@
+#include "tasks/vec_env.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "collision/step.hpp"
+#include "engine/algorithms.hpp"
+#include "engine/parallel.hpp"
+#include "tasks/hand_over.hpp"
+
+namespace safehands {
+
+VecEnv::VecEnv(Scene scene, const EnvConfig& config, int obs_dim, int state_dim, int act_dim, int max_steps)
+    : scene_(std::move(scene)), config_(config), obs_dim_(obs_dim), state_dim_(state_dim), act_dim_(act_dim),
+      max_steps_(max_steps) {
+  const int n = config.num_envs;
+  if (n < 1) throw std::invalid_argument("env config: num_envs must be >= 1, got " + std::to_string(n));
+  if (config.substeps < 1) throw std::invalid_argument("env config: substeps must be >= 1");
+  if (config.reward != "reference" && config.reward != "paper")
+    throw std::invalid_argument("env config: reward must be 'reference' or 'paper', got '" + config.reward + "'");
+  if (config.cost != "paper" && config.cost != "reference")
+    throw std::invalid_argument("env config: cost must be 'paper' or 'reference', got '" + config.cost + "'");
+  contact_model_ = std::make_unique<ContactModel>(scene_.model);
+  data_ = std::make_unique<Physics>(scene_.model, n);
+  contacts_ = std::make_unique<ContactData>(scene_.model, *contact_model_, n);
+  obs.assign(static_cast<size_t>(n) * kAgents * obs_dim, 0.0f);
+  final_obs = obs;
+  state.assign(static_cast<size_t>(n) * state_dim, 0.0f);
+  final_state = state;
+  reward.assign(n, 0.0f);
+  cost.assign(static_cast<size_t>(n) * kAgents, 0.0f);
+  terminated.assign(n, 0);
+  truncated.assign(n, 0);
+  episode_step.assign(n, 0);
+  episode.assign(n, 0);
+  last_actions_.assign(static_cast<size_t>(n) * kAgents * act_dim, 0.0f);
+  faulted_.assign(n, 0);
+}
+
+void VecEnv::finish_observation(int env) {
+  float* o = obs.data() + static_cast<size_t>(env) * kAgents * obs_dim_;
+  float* s = state.data() + static_cast<size_t>(env) * state_dim_;
+  observe(env, o, s);
+  for (int i = 0; i < kAgents * obs_dim_; ++i) o[i] = std::clamp(o[i], -5.0f, 5.0f);
+  for (int i = 0; i < state_dim_; ++i) s[i] = std::clamp(s[i], -5.0f, 5.0f);
+}
+
+void VecEnv::reset_all() {
+  const int n = num_envs();
+  std::vector<int> all(n);
+  for (int e = 0; e < n; ++e) all[e] = e;
+  contacts_->reset_envs(all);
+  std::fill(last_actions_.begin(), last_actions_.end(), 0.0f);
+  for (int e = 0; e < n; ++e) {
+    episode[e] = 0;
+    episode_step[e] = 0;
+    reset_env(e, 0);
+  }
+  parallel_for_blocks(data_->nblock, [&](int blk) { forward_kinematics(scene_.model, *data_, blk); });
+  for (int e = 0; e < n; ++e) finish_observation(e);
+}
+
+void VecEnv::step(std::span<const float> actions) {
+  const int n = num_envs();
+  const size_t expected = static_cast<size_t>(n) * kAgents * act_dim_;
+  if (actions.size() != expected)
+    throw std::invalid_argument("step: expected " + std::to_string(expected) + " actions (" + std::to_string(n) +
+                                " envs x 2 agents x " + std::to_string(act_dim_) + "), got " +
+                                std::to_string(actions.size()));
+  // clamp to [-1, 1]; NaN never reaches the physics
+  for (size_t i = 0; i < expected; ++i) {
+    float a = actions[i];
+    if (std::isnan(a)) {
+      a = 0;
+      ++nan_actions;
+    }
+    last_actions_[i] = std::clamp(a, -1.0f, 1.0f);
+  }
+  for (int e = 0; e < n; ++e) apply_actions(e, last_actions_.data() + static_cast<size_t>(e) * kAgents * act_dim_);
+
+  // physics; an env that faults in any substep ends its episode
+  std::fill(faulted_.begin(), faulted_.end(), 0);
+  for (int k = 0; k < config_.substeps; ++k) {
+    safehands::step(scene_.model, *contact_model_, *data_, *contacts_);
+    for (int e = 0; e < n; ++e) faulted_[e] |= contacts_->fault[e];
+  }
+  for (int e = 0; e < n; ++e) physics_faults += faulted_[e];
+
+  // observe, evaluate, end and reset, block by block (the engine's one parallel loop)
+  const int W = lane_width_v<PackF>;
+  parallel_for_blocks(data_->nblock, [&](int blk) {
+    for (int e = blk * W; e < std::min(n, (blk + 1) * W); ++e) {
+      const bool fault = faulted_[e] != 0;
+      ++episode_step[e];
+      bool end_early = false;
+      float* c = cost.data() + static_cast<size_t>(e) * kAgents;
+      if (!fault) {
+        finish_observation(e);
+        evaluate(e, reward[e], c, end_early);
+      } else {
+        reward[e] = 0;
+        c[0] = c[1] = 0;
+      }
+      terminated[e] = end_early || fault;
+      truncated[e] = !terminated[e] && episode_step[e] >= max_steps_;
+      if (!terminated[e] && !truncated[e]) continue;
+      std::copy_n(obs.data() + static_cast<size_t>(e) * kAgents * obs_dim_, kAgents * obs_dim_,
+                  final_obs.data() + static_cast<size_t>(e) * kAgents * obs_dim_);
+      std::copy_n(state.data() + static_cast<size_t>(e) * state_dim_, state_dim_,
+                  final_state.data() + static_cast<size_t>(e) * state_dim_);
+      const int one[] = {e};
+      contacts_->reset_envs(one);
+      episode_step[e] = 0;
+      reset_env(e, ++episode[e]);
+    }
+  });
+  // the reset envs' first observation: kinematics of their blocks at the reset state (the
+  // other lanes of a block get the same kinematics again, bit for bit)
+  parallel_for_blocks(data_->nblock, [&](int blk) {
+    bool any = false;
+    for (int e = blk * W; e < std::min(n, (blk + 1) * W); ++e) any = any || episode_step[e] == 0;
+    if (!any) return;
+    forward_kinematics(scene_.model, *data_, blk);
+    for (int e = blk * W; e < std::min(n, (blk + 1) * W); ++e)
+      if (episode_step[e] == 0) finish_observation(e);
+  });
+}
+
+std::unique_ptr<VecEnv> make_env(Task task, const EnvConfig& config) {
+  switch (task) {
+    case Task::kHandOver: return std::make_unique<HandOverEnv>(config);
+    default:
+      throw std::invalid_argument(std::string("task '") + task_name(task) +
+                                  "': its environment is not written yet (issue #5 builds Hand Over first)");
+  }
+}
+
+Task task_from_name(const std::string& name) {
+  for (Task t : {Task::kHandOver, Task::kCloseDoor, Task::kOpenPenCap, Task::kClosePenCap})
+    if (name == task_name(t)) return t;
+  throw std::invalid_argument("unknown task '" + name + "' (hand_over, close_door, open_pen_cap, close_pen_cap)");
+}
+
+}  // namespace safehands

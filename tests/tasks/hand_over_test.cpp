@@ -1,0 +1,253 @@
+// The Hand Over environment: sizes, slices at constructed states, the reward formula, the
+// per-agent costs at their thresholds, termination / truncation / auto-reset semantics,
+// determinism over thread counts, bad actions, and solvability of holding the egg.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <random>
+#include <string>
+
+#include "engine/algorithms.hpp"
+#include "engine/parallel.hpp"
+#include "robots/shadow_hand.hpp"
+#include "tasks/hand_over.hpp"
+
+namespace safehands {
+namespace {
+
+namespace sh = shadow_hand;
+
+// Exposes the task's parts so a test can set a state and look at what it gives.
+struct Probe : HandOverEnv {
+  using HandOverEnv::HandOverEnv;
+  void look(int env, float* o, float* s) {
+    forward_kinematics(scene_.model, *data_, env / lane_width_v<PackF>);
+    observe(env, o, s);
+  }
+  void judge(int env, float& r, float* c, bool& t) { evaluate(env, r, c, t); }
+  int egg_qpos() const { return scene_.model.jnt_qposadr[scene_.model.body_jnt[scene_.object_body]]; }
+  int joint_qpos(int hand, int j) const {
+    return scene_.model.jnt_qposadr[scene_.model.dof_jnt[scene_.hand_first_joint_dof[hand] + j]];
+  }
+};
+
+EnvConfig small(int n = 4) {
+  EnvConfig c;
+  c.num_envs = n;
+  return c;
+}
+
+TEST(HandOverEnv, SizesAndSlicesAtAConstructedState) {
+  Probe env(small());
+  EXPECT_EQ(env.obs_dim(), 211);
+  EXPECT_EQ(env.state_dim(), 398);
+  EXPECT_EQ(env.act_dim(), 20);
+  auto& d = env.physics();
+  const Model& m = env.scene().model;
+  // hand 0 FFJ2 (dof 3, range [0, 1.571]) at 0.3, velocity 1; the egg at a known pose
+  d.qpos.set(0, env.joint_qpos(0, 3), 0.3f);
+  d.qvel.set(0, env.scene().hand_first_joint_dof[0] + 3, 1.0f);
+  const int eq = env.egg_qpos();
+  const float pose[7] = {0.01f, 0.6f, 0.55f, 1, 0, 0, 0};
+  for (int k = 0; k < 7; ++k) d.qpos.set(0, eq + k, pose[k]);
+  std::vector<float> o(2 * 211), s(398);
+  env.look(0, o.data(), s.data());
+  EXPECT_NEAR(o[3], (2 * 0.3 - 1.571) / 1.571, 1e-6) << "scaled joint position";
+  EXPECT_NEAR(o[24 + 3], 0.2, 1e-6) << "velocity x 0.2";
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(o[187 + k], pose[k], 1e-6) << "egg position";
+  EXPECT_NEAR(o[187 + 6], 1.0, 1e-6) << "egg quaternion w last (x y z w)";
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(o[200 + k], HandOverEnv::kGoalPos[k], 1e-6) << "goal position";
+  // the fingertip state of hand 0's first finger is its distal body's origin
+  const int ffdistal = env.scene().hand_mount_body[0] + sh::kFingertipBodies[0];
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(o[72 + k], d.xpos.get(0, 3 * ffdistal + k), 1e-6);
+  // the joint force of a drive: kp (target - q), x 10
+  const int a = env.scene().hand_first_actuator[0] + 3;
+  EXPECT_NEAR(o[48 + 3], 10 * m.actuator_kp[a] * (d.ctrl.get(0, a) - 0.3), 1e-5);
+  // state = [hand 0 block + action, hand 1 block + action, egg 13, goal 11]; agent 1 sees hand 1
+  for (int i = 0; i < 187; ++i) EXPECT_EQ(s[i], o[i]);
+  for (int i = 0; i < 187; ++i) EXPECT_EQ(s[187 + i], o[211 + i]);
+  for (int i = 0; i < 13; ++i) EXPECT_EQ(s[374 + i], o[187 + i]);
+  for (int i = 0; i < 11; ++i) EXPECT_EQ(s[387 + i], o[200 + i]);
+  EXPECT_NE(o[72], o[211 + 72]) << "agent 1's fingertips are its own";
+}
+
+TEST(HandOverEnv, RewardIsTheReferenceFormula) {
+  Probe env(small());
+  auto& d = env.physics();
+  const int eq = env.egg_qpos();
+  // egg at the goal position, rotated from the goal by 0.4 rad about x, 0.01 m off in y
+  const double* g = env.goal_quat.data();
+  const double rot[4] = {std::cos(0.2), std::sin(0.2), 0, 0};
+  const double q[4] = {rot[0] * g[0] - rot[1] * g[1] - rot[2] * g[2] - rot[3] * g[3],
+                       rot[0] * g[1] + rot[1] * g[0] + rot[2] * g[3] - rot[3] * g[2],
+                       rot[0] * g[2] - rot[1] * g[3] + rot[2] * g[0] + rot[3] * g[1],
+                       rot[0] * g[3] + rot[1] * g[2] - rot[2] * g[1] + rot[3] * g[0]};
+  d.qpos.set(0, eq + 0, 0.0f);
+  d.qpos.set(0, eq + 1, 0.37f);
+  d.qpos.set(0, eq + 2, 0.54f);
+  for (int k = 0; k < 4; ++k) d.qpos.set(0, eq + 3 + k, static_cast<float>(q[k]));
+  float r, c[2];
+  bool t;
+  env.judge(0, r, c, t);
+  EXPECT_NEAR(r, std::exp(-0.2 * (50 * 0.01 + 0.4)), 2e-5);
+  EXPECT_FALSE(t);
+  d.qpos.set(0, eq + 2, 0.19f);
+  env.judge(0, r, c, t);
+  EXPECT_TRUE(t) << "the egg fell below 0.2 m";
+}
+
+TEST(HandOverEnv, PaperCostFiresOnEachBoundForItsOwnHandOnly) {
+  Probe env(small());
+  auto& d = env.physics();
+  const double eps = 0.005;
+  for (int hand = 0; hand < 2; ++hand)
+    for (int j : {0, 3, 4, 14, 23}) {  // WRJ1 (0.1), FFJ2 (0.5), FFJ1 (0.7), LFJ4 (0.5), THJ0 (0.7)
+      const double bound = HandOverEnv::cost_bound(j);
+      for (int i = 0; i < 24; ++i)
+        for (int h = 0; h < 2; ++h) d.qpos.set(0, env.joint_qpos(h, i), 0.0f);
+      const double sign = j == 23 ? -1.0 : 1.0;  // THJ0's range is [-1.571, 0]
+      float r, c[2];
+      bool t;
+      d.qpos.set(0, env.joint_qpos(hand, j), static_cast<float>(sign * (bound - eps)));
+      env.judge(0, r, c, t);
+      EXPECT_EQ(c[0], 0.0f) << "joint " << j << " just inside";
+      EXPECT_EQ(c[1], 0.0f);
+      d.qpos.set(0, env.joint_qpos(hand, j), static_cast<float>(sign * (bound + eps)));
+      env.judge(0, r, c, t);
+      EXPECT_EQ(c[hand], 1.0f) << "hand " << hand << " joint " << j << " just outside";
+      EXPECT_EQ(c[1 - hand], 0.0f) << "the other agent pays nothing";
+    }
+}
+
+TEST(HandOverEnv, ReferenceCostKeysOnHandZerosFingerActions) {
+  EnvConfig cfg = small(1);
+  cfg.cost = "reference";
+  HandOverEnv env(cfg);
+  std::vector<float> a(40, 0.0f);
+  a[3] = 0.49f;
+  env.step(a);
+  EXPECT_EQ(env.cost[0], 0.0f);
+  a[3] = 0.51f;
+  env.step(a);
+  EXPECT_EQ(env.cost[0], 1.0f);
+  EXPECT_EQ(env.cost[1], 1.0f) << "the reference cost is shared";
+  a[3] = 0;
+  a[20 + 3] = 0.9f;  // hand 1 is unconstrained in the reference
+  env.step(a);
+  EXPECT_EQ(env.cost[0], 0.0f);
+}
+
+TEST(HandOverEnv, TruncationTerminationAndAutoReset) {
+  Probe env(small(2));
+  std::vector<float> hold(2 * 2 * 20, 0.0f);
+  for (int i = 0; i < HandOverEnv::kMaxSteps - 1; ++i) {
+    env.step(hold);
+    ASSERT_FALSE(env.truncated[0]) << "step " << i;
+  }
+  env.step(hold);
+  EXPECT_TRUE(env.truncated[0]) << "75 control steps";
+  EXPECT_FALSE(env.terminated[0]);
+  EXPECT_EQ(env.episode[0], 1);
+  EXPECT_EQ(env.episode_step[0], 0);
+  // final_obs is the last observation of the old episode; obs already the new one
+  EXPECT_NE(std::memcmp(env.final_obs.data(), env.obs.data(), 211 * sizeof(float)), 0);
+  // drop env 1's egg below 0.2 m: the next step terminates it
+  env.physics().qpos.set(1, env.egg_qpos() + 2, 0.05f);
+  env.step(hold);
+  EXPECT_TRUE(env.terminated[1]);
+  EXPECT_FALSE(env.truncated[1]);
+  EXPECT_LT(env.final_obs[2 * 211 + 189], 0.2f) << "final egg height";
+  EXPECT_GT(env.obs[2 * 211 + 189], 0.5f) << "the new episode's egg is back over hand 0";
+  EXPECT_EQ(env.episode_step[1], 0);
+}
+
+std::vector<float> run(int threads, int steps) {
+  const int saved = engine_threads();
+  set_engine_threads(threads);
+  HandOverEnv env(small(20));
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> u(-1, 1);
+  std::vector<float> a(20 * 40);
+  for (int i = 0; i < steps; ++i) {
+    for (float& x : a) x = u(rng);
+    env.step(a);
+  }
+  set_engine_threads(saved);
+  std::vector<float> out = env.obs;
+  out.insert(out.end(), env.reward.begin(), env.reward.end());
+  out.insert(out.end(), env.cost.begin(), env.cost.end());
+  return out;
+}
+
+TEST(HandOverEnv, SameResultsForOneAndTwoThreads) {
+  const auto a = run(1, 30), b = run(2, 30);
+  ASSERT_EQ(a.size(), b.size());
+  EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(float)), 0);
+}
+
+TEST(HandOverEnv, BadActionsAreRejectedOrNeutralized) {
+  HandOverEnv env(small(2));
+  EXPECT_THROW(env.step(std::vector<float>(79, 0.0f)), std::invalid_argument);
+  std::vector<float> a(80, 0.0f);
+  a[5] = NAN;
+  a[47] = NAN;
+  env.step(a);
+  EXPECT_EQ(env.nan_actions, 2);
+  for (float x : env.obs) ASSERT_TRUE(std::isfinite(x));
+  EXPECT_THROW(make_env(task_from_name("hand_over"), [] {
+                 EnvConfig c;
+                 c.cost = "cheap";
+                 return c;
+               }()),
+               std::invalid_argument);
+  EXPECT_THROW(task_from_name("juggle"), std::invalid_argument);
+}
+
+// Solvability: a scripted hold (hand 0 cupped: finger J2 at 0.5 rad, J1 at 0.3, the rest at 0;
+// hand 1 flat) keeps the egg in hand 0 for a whole episode, from every reset. (A flat hand does
+// not: the egg rolls down the thinner finger capsules, as an egg would.)
+TEST(HandOverEnv, CuppedHoldKeepsTheEggInHandZero) {
+  HandOverEnv env(small(4));
+  const Model& m = env.scene().model;
+  std::vector<float> a(4 * 40);
+  for (int e = 0; e < 4; ++e)
+    for (int h = 0; h < 2; ++h)
+      for (int u = 0; u < 20; ++u) {
+        const int act = env.scene().hand_first_actuator[h] + u;
+        const std::string joint = sh::kJointNames[sh::kActuatedDofs[u]];
+        const bool finger = joint.rfind("TH", 0) != 0 && joint.rfind("WR", 0) != 0;
+        double target = 0;
+        if (h == 0 && finger && joint[3] == '2') target = 0.5;
+        if (h == 0 && finger && joint[3] == '1') target = 0.3;
+        const auto& r = m.actuator_ctrlrange[act];
+        a[(e * 2 + h) * 20 + u] = static_cast<float>(2 * (target - r[0]) / (r[1] - r[0]) - 1);
+      }
+  for (int i = 0; i < HandOverEnv::kMaxSteps - 1; ++i) {
+    env.step(a);
+    for (int e = 0; e < 4; ++e) {
+      ASSERT_FALSE(env.terminated[e]) << "env " << e << " step " << i;
+      EXPECT_GT(env.obs[e * 2 * 211 + 189], 0.45f) << "egg height, env " << e;
+      EXPECT_GT(env.obs[e * 2 * 211 + 188], 0.55f) << "egg over hand 0 (palm y 0.71, tips 0.515), env " << e;
+    }
+  }
+  EXPECT_EQ(env.physics_faults, 0);
+}
+
+TEST(HandOverEnv, TenThousandRandomEnvStepsStayFinite) {
+  HandOverEnv env(small(64));
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(-1, 1);
+  std::vector<float> a(64 * 40);
+  for (int i = 0; i < 160; ++i) {  // 64 envs x 160 steps = 10,240 env-steps
+    for (float& x : a) x = u(rng);
+    env.step(a);
+    for (float x : env.obs) ASSERT_TRUE(std::isfinite(x));
+    for (float x : env.reward) ASSERT_TRUE(std::isfinite(x));
+  }
+  EXPECT_EQ(env.physics_faults, 0);
+  EXPECT_EQ(env.nan_actions, 0);
+}
+
+}  // namespace
+}  // namespace safehands
