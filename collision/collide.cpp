@@ -61,7 +61,16 @@ bool may_touch(const Model& m, const ContactModel& cm, const GeomPair& pair, con
   const GeomPose &pa = ws.geom_pose[a], &pb = ws.geom_pose[b];
   if (m.geoms[a].type == GeomType::kPlane)
     return pa.rot.col(2).dot(pb.pos - pa.pos) - cm.geom_rbound[b] < margin;
-  return (pb.pos - pa.pos).norm() - cm.geom_rbound[a] - cm.geom_rbound[b] < margin;
+  if ((pb.pos - pa.pos).norm() - cm.geom_rbound[a] - cm.geom_rbound[b] >= margin) return false;
+  // a sphere or capsule near an ellipsoid (the egg among the fingers): a tighter bound spares
+  // most calls to GJK
+  const GeomSpec &ga = m.geoms[a], &gb = m.geoms[b];  // ordered by type: the ellipsoid is b
+  if (gb.type == GeomType::kEllipsoid && (ga.type == GeomType::kSphere || ga.type == GeomType::kCapsule)) {
+    const double half = ga.type == GeomType::kCapsule ? ga.size[1] : 0.0;
+    return ellipsoid_capsule_distance_bound(pb, Vector3d(gb.size[0], gb.size[1], gb.size[2]), pa, ga.size[0], half) <
+           margin;
+  }
+  return true;
 }
 
 }  // namespace

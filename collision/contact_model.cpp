@@ -132,8 +132,9 @@ ContactModel::ContactModel(const Model& m) {
     joint_rows.push_back({JointRow::kBandLower, c});
     joint_rows.push_back({JointRow::kBandUpper, c});
   }
-  for (int i = 0; i < m.nv; ++i)
-    if (m.dof_friction[i] > 0) joint_rows.push_back({JointRow::kFrictionLoss, i});
+  if (m.opt.contact.joint_friction_loss)
+    for (int i = 0; i < m.nv; ++i)
+      if (m.dof_friction[i] > 0) joint_rows.push_back({JointRow::kFrictionLoss, i});
 
   max_contacts = m.opt.contact.max_contacts;
   max_rows = 3 * max_contacts + static_cast<int>(joint_rows.size());

@@ -310,6 +310,15 @@ int collide_box_box(const GeomPose& a, const Vector3d& ha, const GeomPose& b, co
   return k;
 }
 
+double ellipsoid_capsule_distance_bound(const GeomPose& e, const Vector3d& radii, const GeomPose& c, double radius,
+                                        double half_length) {
+  const Vector3d inv_s = radii.cwiseInverse();
+  const Vector3d u0 = (e.rot.transpose() * (c.pos - half_length * c.rot.col(2) - e.pos)).cwiseProduct(inv_s);
+  const Vector3d du = (e.rot.transpose() * (2 * half_length * c.rot.col(2))).cwiseProduct(inv_s);
+  const double t = du.squaredNorm() > 0 ? std::clamp(-u0.dot(du) / du.squaredNorm(), 0.0, 1.0) : 0.0;
+  return radii.minCoeff() * ((u0 + t * du).norm() - 1) - radius;
+}
+
 int collide_fcl(const fcl::CollisionGeometryd& a, const GeomPose& pa, const fcl::CollisionGeometryd& b,
                 const GeomPose& pb, double margin, ContactPoint* out) {
   fcl::Transform3d ta = fcl::Transform3d::Identity(), tb = fcl::Transform3d::Identity();

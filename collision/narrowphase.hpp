@@ -50,6 +50,12 @@ int collide_capsule_capsule(const GeomPose& a, double ra, double ha, const GeomP
 // returns -1 when the deepest axis is an edge-edge axis (the caller then uses FCL).
 int collide_box_box(const GeomPose& a, const Eigen::Vector3d& ha, const GeomPose& b, const Eigen::Vector3d& hb,
                     double margin, ContactPoint* out);
+// A lower bound on the distance between an ellipsoid (semi-axes `radii`) and a capsule (a sphere
+// when half_length = 0), cheap enough for culling: with S the semi-axes,
+// |x - y| >= s_min (|S^-1 R'(x - c)| - 1) for every point y of the ellipsoid, minimized in closed
+// form along the capsule's segment.
+double ellipsoid_capsule_distance_bound(const GeomPose& ellipsoid, const Eigen::Vector3d& radii, const GeomPose& capsule,
+                                        double radius, double half_length);
 // The general path through FCL (libccd GJK/EPA for convex pairs).
 int collide_fcl(const fcl::CollisionGeometry<double>& a, const GeomPose& pa, const fcl::CollisionGeometry<double>& b,
                 const GeomPose& pb, double margin, ContactPoint* out);

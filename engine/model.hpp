@@ -121,6 +121,7 @@ struct ContactOptions {
   double margin_max = 0.05;         // m, cap of the velocity-scaled margin
   double limit_margin = 0.01;       // rad or m: a joint limit or band row is active this close
   double max_speed = 1e3;           // |qvel| above this flags the env as faulted
+  bool joint_friction_loss = true;  // solve the joints' dry friction (box rows) at all
 };
 
 struct Options {

@@ -1,6 +1,7 @@
 #include "tasks/vec_env.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 #include "collision/step.hpp"
@@ -79,14 +80,17 @@ void VecEnv::step(std::span<const float> actions) {
   for (int e = 0; e < n; ++e) apply_actions(e, last_actions_.data() + static_cast<size_t>(e) * kAgents * act_dim_);
 
   // physics; an env that faults in any substep ends its episode
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
   std::fill(faulted_.begin(), faulted_.end(), 0);
   for (int k = 0; k < config_.substeps; ++k) {
     safehands::step(scene_.model, *contact_model_, *data_, *contacts_);
     for (int e = 0; e < n; ++e) faulted_[e] |= contacts_->fault[e];
   }
   for (int e = 0; e < n; ++e) physics_faults += faulted_[e];
+  const auto t1 = Clock::now();
 
-  // observe, evaluate, end and reset, block by block (the engine's one parallel loop)
+  // observe and evaluate, block by block (the engine's one parallel loop)
   const int W = lane_width_v<PackF>;
   parallel_for_blocks(data_->nblock, [&](int blk) {
     for (int e = blk * W; e < std::min(n, (blk + 1) * W); ++e) {
@@ -103,7 +107,18 @@ void VecEnv::step(std::span<const float> actions) {
       }
       terminated[e] = end_early || fault;
       truncated[e] = !terminated[e] && episode_step[e] >= max_steps_;
+    }
+  });
+  const auto t2 = Clock::now();
+
+  // finished envs: keep their last observation, reset them in place, observe the new episode
+  // (kinematics of their blocks at the reset state; the block's other lanes get the same
+  // kinematics again, bit for bit)
+  parallel_for_blocks(data_->nblock, [&](int blk) {
+    bool any = false;
+    for (int e = blk * W; e < std::min(n, (blk + 1) * W); ++e) {
       if (!terminated[e] && !truncated[e]) continue;
+      any = true;
       std::copy_n(obs.data() + static_cast<size_t>(e) * kAgents * obs_dim_, kAgents * obs_dim_,
                   final_obs.data() + static_cast<size_t>(e) * kAgents * obs_dim_);
       std::copy_n(state.data() + static_cast<size_t>(e) * state_dim_, state_dim_,
@@ -113,17 +128,15 @@ void VecEnv::step(std::span<const float> actions) {
       episode_step[e] = 0;
       reset_env(e, ++episode[e]);
     }
-  });
-  // the reset envs' first observation: kinematics of their blocks at the reset state (the
-  // other lanes of a block get the same kinematics again, bit for bit)
-  parallel_for_blocks(data_->nblock, [&](int blk) {
-    bool any = false;
-    for (int e = blk * W; e < std::min(n, (blk + 1) * W); ++e) any = any || episode_step[e] == 0;
     if (!any) return;
     forward_kinematics(scene_.model, *data_, blk);
     for (int e = blk * W; e < std::min(n, (blk + 1) * W); ++e)
-      if (episode_step[e] == 0) finish_observation(e);
+      if (terminated[e] || truncated[e]) finish_observation(e);
   });
+  const auto t3 = Clock::now();
+  times.physics += std::chrono::duration<double>(t1 - t0).count();
+  times.observe += std::chrono::duration<double>(t2 - t1).count();
+  times.reset += std::chrono::duration<double>(t3 - t2).count();
 }
 
 std::unique_ptr<VecEnv> make_env(Task task, const EnvConfig& config) {

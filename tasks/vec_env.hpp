@@ -60,6 +60,9 @@ class VecEnv {
   std::vector<std::int64_t> episode;      // [N] episodes started so far
   std::int64_t nan_actions = 0;           // NaN action entries replaced by 0
   std::int64_t physics_faults = 0;        // envs ended because their physics went bad
+  struct Times {
+    double physics = 0, observe = 0, reset = 0;  // seconds spent in step(), by part
+  } times;
 
   // Physics state, for tests and tools.
   Physics& physics() { return *data_; }

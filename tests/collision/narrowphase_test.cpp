@@ -163,6 +163,27 @@ TEST(Narrowphase, SphereBoxAgreesWithFclAndBoxBoxWithTheConstruction) {
   EXPECT_GT(face_contacts, 150);
 }
 
+TEST(Narrowphase, EllipsoidCapsuleCullingBoundNeverExceedsTheDistance) {
+  Rng rng(6);
+  int tight = 0;
+  for (int i = 0; i < 300; ++i) {
+    const GeomPose e = rng.pose(0.02), c = rng.pose(0.12);
+    const Vector3d radii(rng.uniform(0.02, 0.05), rng.uniform(0.02, 0.05), rng.uniform(0.02, 0.05));
+    const double r = rng.uniform(0.005, 0.015), h = rng.uniform(0.0, 0.03);
+    const double bound = ellipsoid_capsule_distance_bound(e, radii, c, r, h);
+    fcl::Ellipsoidd fe(radii.x(), radii.y(), radii.z());
+    fcl::Capsuled fc(r, 2 * h + 1e-9);
+    ContactPoint p[kMaxPairPoints];
+    if (collide_fcl(fe, e, fc, c, kBigMargin, p) < 1) continue;
+    // culling only asks "can they be closer than a positive margin?": for separated pairs the
+    // bound must not exceed the distance, and an overlapping pair must never look separated
+    if (p[0].dist > 0) EXPECT_LE(bound, p[0].dist + 1e-6) << "pose " << i;
+    else EXPECT_LE(bound, 0.0) << "overlapping, pose " << i;
+    tight += bound > 0.5 * p[0].dist && p[0].dist > 0;
+  }
+  EXPECT_GT(tight, 50) << "the bound is useful, not only safe";
+}
+
 TEST(Narrowphase, StackedBoxesGiveAFourPointFaceManifold) {
   const GeomPose lower{Vector3d(0, 0, 0), Eigen::Matrix3d::Identity()};
   const GeomPose upper{Vector3d(0.003, -0.002, 0.05 - 1e-4),

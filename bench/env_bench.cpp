@@ -1,0 +1,112 @@
+// Env-steps per second of the task environments with random actions, for env and thread counts
+// given as arguments, with the share of time in physics, observations and resets; and MuJoCo
+// 2.2.2 stepping the same Hand Over scene (hands and egg, contacts on, the same 2 substeps per
+// control step), for ratio_vs_mujoco = ours per core / MuJoCo per core.
+//   env_bench --benchmark_format=json
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <cstring>
+#include <random>
+
+#include "engine/parallel.hpp"
+#include "tasks/hand_over.hpp"
+#ifdef SAFEHANDS_WITH_MUJOCO
+#include <mujoco/mujoco.h>
+
+#include "robots/mjcf_export.hpp"
+#endif
+
+namespace safehands {
+namespace {
+
+#ifdef SAFEHANDS_WITH_MUJOCO
+// MuJoCo control steps per second on one core: the Hand Over scene with gravity on for the hands
+// (MuJoCo 2.2.2 has no per-body switch; the hands are on fixed bases and hold their pose).
+double mujoco_control_steps_per_second() {
+  static const double rate = [] {
+    Scene scene = build_scene(Task::kHandOver);
+    ModelBuilder unused;
+    (void)unused;
+    // export with gravity everywhere: rebuild a copy of the model with every body's gravity on
+    Model m = scene.model;
+    for (auto& g : m.body_gravity) g = 1;
+    std::string xml;
+    try {
+      xml = to_mjcf(m, {.contacts = true});
+    } catch (const std::exception&) {
+      return 0.0;
+    }
+    mjVFS vfs;
+    mj_defaultVFS(&vfs);
+    mj_makeEmptyFileVFS(&vfs, "ho.xml", static_cast<int>(xml.size()));
+    std::memcpy(vfs.filedata[vfs.nfile - 1], xml.data(), xml.size());
+    char err[1000] = "";
+    mjModel* mm = mj_loadXML("ho.xml", &vfs, err, sizeof(err));
+    mj_deleteVFS(&vfs);
+    if (!mm) return 0.0;
+    mjData* md = mj_makeData(mm);
+    std::mt19937 rng(1);
+    std::uniform_real_distribution<double> u(0, 1);
+    long n = 0;
+    const auto t0 = std::chrono::steady_clock::now();
+    while (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < 1.0) {
+      for (int a = 0; a < mm->nu; ++a)
+        md->ctrl[a] = mm->actuator_ctrlrange[2 * a] + u(rng) * (mm->actuator_ctrlrange[2 * a + 1] - mm->actuator_ctrlrange[2 * a]);
+      mj_step(mm, md);
+      mj_step(mm, md);
+      ++n;
+    }
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    mj_deleteData(md);
+    mj_deleteModel(mm);
+    return n / s;
+  }();
+  return rate;
+}
+#endif
+
+void BM_HandOver(benchmark::State& state) {
+  const int nenv = static_cast<int>(state.range(0));
+  const int threads = static_cast<int>(state.range(1));
+  const int saved = engine_threads();
+  set_engine_threads(threads);
+  EnvConfig cfg;
+  cfg.num_envs = nenv;
+  HandOverEnv env(cfg);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> u(-1, 1);
+  std::vector<float> a(static_cast<size_t>(nenv) * 2 * env.act_dim());
+  for (int i = 0; i < 5; ++i) {
+    for (float& x : a) x = u(rng);
+    env.step(a);
+  }
+  env.times = {};
+  const auto t0 = std::chrono::steady_clock::now();
+  for (auto _ : state) {
+    for (float& x : a) x = u(rng);
+    env.step(a);
+  }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  set_engine_threads(saved);
+  state.SetItemsProcessed(state.iterations() * nenv);
+  const double total = env.times.physics + env.times.observe + env.times.reset;
+  state.counters["physics_share"] = env.times.physics / total;
+  state.counters["observe_share"] = env.times.observe / total;
+  state.counters["reset_share"] = env.times.reset / total;
+  state.counters["threads"] = threads;
+  state.counters["faults"] = static_cast<double>(env.physics_faults);
+#ifdef SAFEHANDS_WITH_MUJOCO
+  const double ours_per_core = static_cast<double>(state.iterations()) * nenv / seconds / threads;
+  state.counters["mujoco_steps_per_s"] = mujoco_control_steps_per_second();
+  state.counters["ratio_vs_mujoco"] = ours_per_core / mujoco_control_steps_per_second();
+#else
+  (void)seconds;
+#endif
+}
+BENCHMARK(BM_HandOver)->Args({64, 1})->Args({1024, 1})->Args({1024, 2})->UseRealTime()->Unit(benchmark::kMillisecond);
+
+}  // namespace
+}  // namespace safehands
+
+BENCHMARK_MAIN();
