@@ -7,7 +7,9 @@
 #include "collision/step.hpp"
 #include "engine/algorithms.hpp"
 #include "engine/parallel.hpp"
+#include "tasks/close_door.hpp"
 #include "tasks/hand_over.hpp"
+#include "tasks/pen_cap.hpp"
 
 namespace safehands {
 
@@ -32,6 +34,7 @@ VecEnv::VecEnv(Scene scene, const EnvConfig& config, int obs_dim, int state_dim,
   cost.assign(static_cast<size_t>(n) * kAgents, 0.0f);
   terminated.assign(n, 0);
   truncated.assign(n, 0);
+  success.assign(n, 0);
   episode_step.assign(n, 0);
   episode.assign(n, 0);
   last_actions_.assign(static_cast<size_t>(n) * kAgents * act_dim, 0.0f);
@@ -55,6 +58,7 @@ void VecEnv::reset_all() {
   for (int e = 0; e < n; ++e) {
     episode[e] = 0;
     episode_step[e] = 0;
+    success[e] = 0;
     reset_env(e, 0);
   }
   parallel_for_blocks(data_->nblock, [&](int blk) { forward_kinematics(scene_.model, *data_, blk); });
@@ -126,6 +130,7 @@ void VecEnv::step(std::span<const float> actions) {
       const int one[] = {e};
       contacts_->reset_envs(one);
       episode_step[e] = 0;
+      success[e] = 0;
       reset_env(e, ++episode[e]);
     }
     if (!any) return;
@@ -142,10 +147,11 @@ void VecEnv::step(std::span<const float> actions) {
 std::unique_ptr<VecEnv> make_env(Task task, const EnvConfig& config) {
   switch (task) {
     case Task::kHandOver: return std::make_unique<HandOverEnv>(config);
-    default:
-      throw std::invalid_argument(std::string("task '") + task_name(task) +
-                                  "': its environment is not written yet (issue #5 builds Hand Over first)");
+    case Task::kCloseDoor: return std::make_unique<CloseDoorEnv>(config);
+    case Task::kOpenPenCap:
+    case Task::kClosePenCap: return std::make_unique<PenCapEnv>(task, config);
   }
+  throw std::invalid_argument("unknown task");
 }
 
 Task task_from_name(const std::string& name) {

@@ -56,6 +56,7 @@ class VecEnv {
 
   std::vector<float> obs, state, reward, cost, final_obs, final_state;
   std::vector<std::uint8_t> terminated, truncated;
+  std::vector<std::uint8_t> success;      // [N] the task's success flag, sticky within an episode
   std::vector<int> episode_step;          // [N] control steps taken in the current episode
   std::vector<std::int64_t> episode;      // [N] episodes started so far
   std::int64_t nan_actions = 0;           // NaN action entries replaced by 0

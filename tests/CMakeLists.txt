@@ -39,7 +39,7 @@ target_include_directories(collision_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(collision_tests PRIVATE safehands_collision GTest::gtest_main)
 gtest_discover_tests(collision_tests DISCOVERY_TIMEOUT 60)
 
-add_executable(tasks_tests tasks/scenes_test.cpp tasks/hand_over_test.cpp)
+add_executable(tasks_tests tasks/scenes_test.cpp tasks/hand_over_test.cpp tasks/floating_tasks_test.cpp)
 target_include_directories(tasks_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tasks_tests PRIVATE safehands_tasks GTest::gtest_main)
 gtest_discover_tests(tasks_tests DISCOVERY_TIMEOUT 60)

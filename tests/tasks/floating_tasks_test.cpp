@@ -1,0 +1,161 @@
+// Close the Door and the pen cap tasks: sizes, slices, the base force law, the reward formula
+// recomputed from the observation, the paper costs at their thresholds (contacts and lifts
+// constructed), and random actions staying finite.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <cstring>
+#include <random>
+
+#include "engine/parallel.hpp"
+#include "robots/shadow_hand.hpp"
+#include "tasks/close_door.hpp"
+#include "tasks/pen_cap.hpp"
+
+namespace safehands {
+namespace {
+
+namespace sh = shadow_hand;
+using Eigen::Vector3d;
+
+struct DoorProbe : CloseDoorEnv {
+  using CloseDoorEnv::CloseDoorEnv;
+  void judge(int env, float& r, float* c, bool& t) { evaluate(env, r, c, t); }
+};
+struct PenProbe : PenCapEnv {
+  using PenCapEnv::PenCapEnv;
+  void judge(int env, float& r, float* c, bool& t) { evaluate(env, r, c, t); }
+};
+
+EnvConfig small(int n = 2) {
+  EnvConfig c;
+  c.num_envs = n;
+  return c;
+}
+
+// Fingertip points f_k = distal origin + R (0, 0, 0.02), from agent h's observation.
+double tip_sum(const float* o, const Vector3d& target) {
+  double sum = 0;
+  for (int f = 0; f < 5; ++f) {
+    const float* s = o + 72 + 13 * f;
+    const Eigen::Quaterniond q(s[6], s[3], s[4], s[5]);
+    const Vector3d p = Vector3d(s[0], s[1], s[2]) + q.normalized().toRotationMatrix() * Vector3d(0, 0, 0.02);
+    sum += (p - target).norm();
+  }
+  return sum;
+}
+
+TEST(CloseDoorEnv, SlicesForceLawAndTheRewardFromTheObservation) {
+  CloseDoorEnv env(small());
+  EXPECT_EQ(env.obs_dim(), 218);
+  EXPECT_EQ(env.state_dim(), 417);
+  EXPECT_EQ(env.act_dim(), 26);
+  std::vector<float> a(2 * 2 * 26, 0.0f);
+  a[0] = 1.0f;           // hand 0 pushes along +x
+  a[26 + 5] = -0.5f;     // hand 1 turns about -z
+  a[6 + 3] = 0.2f;       // hand 0 FFJ2 action
+  env.step(a);
+  const int forearm0 = env.scene().hand_mount_body[0] + sh::kForearmBody;
+  const int forearm1 = env.scene().hand_mount_body[1] + sh::kForearmBody;
+  EXPECT_NEAR(env.physics().xfrc_applied.get(0, 6 * forearm0), 1.0 / 60 * 0.5 * 1e5, 1e-2) << "833.3 N";
+  EXPECT_NEAR(env.physics().xfrc_applied.get(0, 6 * forearm1 + 5), -0.5 / 60 * 0.5 * 1e3, 1e-4) << "-4.17 N m";
+  const float* o0 = env.obs.data();
+  const float* o1 = env.obs.data() + 218;
+  EXPECT_EQ(o0[173 + 9], 0.2f) << "own action slice";
+  EXPECT_EQ(o1[173 + 5], -0.5f);
+  for (int k = 170; k < 173; ++k) {
+    EXPECT_GE(o0[k], 0.0f);
+    EXPECT_LE(o0[k], 5.0f) << "euler in [0, 2 pi), clipped at 5";
+  }
+  // handles: the reference's open-door points, h_L first
+  EXPECT_NEAR(o0[212], 0.396, 0.01);
+  EXPECT_NEAR(o0[213], -0.460, 0.01);
+  EXPECT_NEAR(o0[216], 0.466, 0.01);
+  // the state is [hand 0 part, hand 1 part, object]
+  for (int i = 0; i < 199; ++i) EXPECT_EQ(env.state[i], o0[i]);
+  for (int i = 0; i < 199; ++i) EXPECT_EQ(env.state[199 + i], o1[i]);
+  for (int i = 0; i < 19; ++i) EXPECT_EQ(env.state[398 + i], o0[199 + i]);
+  // the reference reward recomputed from the observation
+  const Vector3d h_l(o0[212], o0[213], o0[214]), h_r(o0[215], o0[216], o0[217]);
+  const double d_r = tip_sum(o0, h_r), d_l = tip_sum(o1, h_l);
+  const double up = d_r < 0.5 && d_l < 0.5 ? 1 - 2 * std::abs(h_r.y() - h_l.y()) : 0.0;
+  EXPECT_NEAR(env.reward[0], 2 - d_r - d_l + up, 1e-4);
+}
+
+TEST(CloseDoorEnv, PaperCostNeedsANonHandleTouchWhileALeafMoves) {
+  DoorProbe env(small(1));
+  const int tag_door = env.contact_model().tag_id("door"), tag_handle = env.contact_model().tag_id("handle");
+  const int finger = env.scene().hand_mount_body[0] + sh::kFingertipBodies[0];
+  const int leaf_dof = env.scene().object_dofs[0];
+  auto touch = [&](int tag) {
+    Contact* c = env.contacts().begin_contacts(0);
+    c[0] = Contact{};
+    c[0].body[0] = finger;
+    c[0].tag[0] = -1;
+    c[0].body[1] = env.scene().model.body_id("door:leaf_1");
+    c[0].tag[1] = tag;
+    env.contacts().set_ncontact(0, 1);
+  };
+  float r, cost[2];
+  bool t;
+  for (double speed : {0.9e-3, 1.1e-3}) {
+    env.physics().qvel.set(0, leaf_dof, static_cast<float>(speed));
+    touch(tag_door);
+    env.judge(0, r, cost, t);
+    EXPECT_EQ(cost[0], speed > 1e-3 ? 1.0f : 0.0f) << "leaf speed " << speed;
+    EXPECT_EQ(cost[1], 0.0f) << "hand 1 touches nothing";
+    touch(tag_handle);
+    env.judge(0, r, cost, t);
+    EXPECT_EQ(cost[0], 0.0f) << "handles are allowed";
+  }
+}
+
+TEST(PenCapEnv, SizesPointsAndTheLiftCost) {
+  for (Task task : {Task::kOpenPenCap, Task::kClosePenCap}) {
+    PenProbe env(task, small(1));
+    EXPECT_EQ(env.obs_dim(), 218);
+    EXPECT_EQ(env.state_dim(), 417);
+    double cap[3], body[3];
+    env.pen_points(0, cap, body);
+    const double d_cb = std::sqrt(std::pow(cap[0] - body[0], 2) + std::pow(cap[1] - body[1], 2) + std::pow(cap[2] - body[2], 2));
+    EXPECT_NEAR(d_cb, task == Task::kOpenPenCap ? 0.17 : 0.42, 1e-5);
+    EXPECT_NEAR(env.obs[212], cap[0], 1e-6) << "p_cap first";
+    const Model& m = env.scene().model;
+    const int zq = m.jnt_qposadr[m.body_jnt[env.scene().object_body]] + 2;
+    float r, c[2];
+    bool t;
+    for (double lift : {0.00009, 0.00011}) {
+      env.physics().qpos.set(0, zq, static_cast<float>(env.resting_height() + lift));
+      env.judge(0, r, c, t);
+      EXPECT_EQ(c[0], lift > 1e-4 ? 1.0f : 0.0f) << task_name(task) << " lift " << lift;
+      EXPECT_EQ(c[1], c[0]) << "both agents pay for a lifted pen";
+    }
+  }
+}
+
+TEST(FloatingTasks, RandomActionsStayFiniteAndThreadCountChangesNothing) {
+  for (Task task : {Task::kCloseDoor, Task::kOpenPenCap, Task::kClosePenCap}) {
+    auto run = [&](int threads) {
+      const int saved = engine_threads();
+      set_engine_threads(threads);
+      auto env = make_env(task, small(16));
+      std::mt19937 rng(9);
+      std::uniform_real_distribution<float> u(-1, 1);
+      std::vector<float> a(16 * 2 * 26);
+      for (int i = 0; i < 64; ++i) {  // 16 x 64 = 1024 env-steps
+        for (float& x : a) x = u(rng);
+        env->step(a);
+        for (float x : env->obs) EXPECT_TRUE(std::isfinite(x));
+      }
+      set_engine_threads(saved);
+      EXPECT_EQ(env->physics_faults, 0) << task_name(task);
+      return env->obs;
+    };
+    const auto one = run(1), two = run(2);
+    EXPECT_EQ(std::memcmp(one.data(), two.data(), one.size() * sizeof(float)), 0) << task_name(task);
+  }
+}
+
+}  // namespace
+}  // namespace safehands
