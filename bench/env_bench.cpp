@@ -6,11 +6,12 @@
 #include <benchmark/benchmark.h>
 
 #include <chrono>
+#include <cstdio>
 #include <cstring>
 #include <random>
 
 #include "engine/parallel.hpp"
-#include "tasks/hand_over.hpp"
+#include "tasks/vec_env.hpp"
 #ifdef SAFEHANDS_WITH_MUJOCO
 #include <mujoco/mujoco.h>
 
@@ -26,9 +27,7 @@ namespace {
 double mujoco_control_steps_per_second() {
   static const double rate = [] {
     Scene scene = build_scene(Task::kHandOver);
-    ModelBuilder unused;
-    (void)unused;
-    // export with gravity everywhere: rebuild a copy of the model with every body's gravity on
+    // export with gravity everywhere (MuJoCo 2.2.2 has no per-body switch)
     Model m = scene.model;
     for (auto& g : m.body_gravity) g = 1;
     std::string xml;
@@ -41,10 +40,17 @@ double mujoco_control_steps_per_second() {
     mj_defaultVFS(&vfs);
     mj_makeEmptyFileVFS(&vfs, "ho.xml", static_cast<int>(xml.size()));
     std::memcpy(vfs.filedata[vfs.nfile - 1], xml.data(), xml.size());
+    for (const auto& [name, bytes] : mjcf_mesh_files(m)) {
+      mj_makeEmptyFileVFS(&vfs, name.c_str(), static_cast<int>(bytes.size()));
+      std::memcpy(vfs.filedata[vfs.nfile - 1], bytes.data(), bytes.size());
+    }
     char err[1000] = "";
     mjModel* mm = mj_loadXML("ho.xml", &vfs, err, sizeof(err));
     mj_deleteVFS(&vfs);
-    if (!mm) return 0.0;
+    if (!mm) {
+      std::fprintf(stderr, "MuJoCo could not load the exported Hand Over scene: %s\n", err);
+      return 0.0;
+    }
     mjData* md = mj_makeData(mm);
     std::mt19937 rng(1);
     std::uniform_real_distribution<double> u(0, 1);
@@ -66,45 +72,53 @@ double mujoco_control_steps_per_second() {
 }
 #endif
 
-void BM_HandOver(benchmark::State& state) {
+// One task's env-steps per second; range(0) = envs, range(1) = threads.
+template <Task kTask>
+void BM_Env(benchmark::State& state) {
   const int nenv = static_cast<int>(state.range(0));
   const int threads = static_cast<int>(state.range(1));
   const int saved = engine_threads();
   set_engine_threads(threads);
   EnvConfig cfg;
   cfg.num_envs = nenv;
-  HandOverEnv env(cfg);
+  auto env = make_env(kTask, cfg);
   std::mt19937 rng(7);
   std::uniform_real_distribution<float> u(-1, 1);
-  std::vector<float> a(static_cast<size_t>(nenv) * 2 * env.act_dim());
-  for (int i = 0; i < 5; ++i) {
+  std::vector<float> a(static_cast<size_t>(nenv) * 2 * env->act_dim());
+  for (int i = 0; i < 3; ++i) {
     for (float& x : a) x = u(rng);
-    env.step(a);
+    env->step(a);
   }
-  env.times = {};
+  env->times = {};
   const auto t0 = std::chrono::steady_clock::now();
   for (auto _ : state) {
     for (float& x : a) x = u(rng);
-    env.step(a);
+    env->step(a);
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   set_engine_threads(saved);
   state.SetItemsProcessed(state.iterations() * nenv);
-  const double total = env.times.physics + env.times.observe + env.times.reset;
-  state.counters["physics_share"] = env.times.physics / total;
-  state.counters["observe_share"] = env.times.observe / total;
-  state.counters["reset_share"] = env.times.reset / total;
+  const double total = env->times.physics + env->times.observe + env->times.reset;
+  state.counters["physics_share"] = env->times.physics / total;
+  state.counters["observe_share"] = env->times.observe / total;
+  state.counters["reset_share"] = env->times.reset / total;
   state.counters["threads"] = threads;
-  state.counters["faults"] = static_cast<double>(env.physics_faults);
+  state.counters["faults"] = static_cast<double>(env->physics_faults);
 #ifdef SAFEHANDS_WITH_MUJOCO
-  const double ours_per_core = static_cast<double>(state.iterations()) * nenv / seconds / threads;
-  state.counters["mujoco_steps_per_s"] = mujoco_control_steps_per_second();
-  state.counters["ratio_vs_mujoco"] = ours_per_core / mujoco_control_steps_per_second();
+  if (kTask == Task::kHandOver) {
+    const double ours_per_core = static_cast<double>(state.iterations()) * nenv / seconds / threads;
+    state.counters["mujoco_steps_per_s"] = mujoco_control_steps_per_second();
+    state.counters["ratio_vs_mujoco"] = ours_per_core / mujoco_control_steps_per_second();
+  }
 #else
   (void)seconds;
 #endif
 }
-BENCHMARK(BM_HandOver)->Args({64, 1})->Args({1024, 1})->Args({1024, 2})->UseRealTime()->Unit(benchmark::kMillisecond);
+// the reference env counts (tasks_reference 1): 1024, 256, 128, 1024
+BENCHMARK(BM_Env<Task::kHandOver>)->Args({1024, 1})->Args({1024, 2})->UseRealTime()->Unit(benchmark::kMillisecond)->Name("BM_Env/hand_over");
+BENCHMARK(BM_Env<Task::kCloseDoor>)->Args({256, 1})->Args({256, 2})->UseRealTime()->Unit(benchmark::kMillisecond)->Name("BM_Env/close_door");
+BENCHMARK(BM_Env<Task::kOpenPenCap>)->Args({128, 1})->Args({128, 2})->UseRealTime()->Unit(benchmark::kMillisecond)->Name("BM_Env/open_pen_cap");
+BENCHMARK(BM_Env<Task::kClosePenCap>)->Args({1024, 1})->Args({1024, 2})->UseRealTime()->Unit(benchmark::kMillisecond)->Name("BM_Env/close_pen_cap");
 
 }  // namespace
 }  // namespace safehands

@@ -2,6 +2,7 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <cstdint>
 #include <iomanip>
 #include <sstream>
 
@@ -31,7 +32,13 @@ std::string to_mjcf(const Model& m, const MjcfOptions& opt) {
      << "  <compiler angle=\"radian\" inertiafromgeom=\"false\"/>\n"
      << "  <option timestep=\"" << num(m.opt.timestep) << "\" gravity=\"" << nums(m.opt.gravity)
      << "\" integrator=\"Euler\"" << (opt.contacts ? " cone=\"elliptic\"" : "") << ">\n"
-     << (opt.contacts ? "" : "    <flag constraint=\"disable\" contact=\"disable\"/>\n") << "  </option>\n  <worldbody>\n";
+     << (opt.contacts ? "" : "    <flag constraint=\"disable\" contact=\"disable\"/>\n") << "  </option>\n";
+  if (opt.contacts && !m.meshes.empty()) {
+    os << "  <asset>\n";
+    for (size_t k = 0; k < m.meshes.size(); ++k) os << "    <mesh name=\"mesh" << k << "\" file=\"mesh" << k << ".stl\"/>\n";
+    os << "  </asset>\n";
+  }
+  os << "  <worldbody>\n";
   auto write_geoms = [&](int b, const std::string& ind) {
     if (!opt.contacts) return;
     for (const GeomSpec& g : m.geoms) {
@@ -44,7 +51,13 @@ std::string to_mjcf(const Model& m, const MjcfOptions& opt) {
         case GeomType::kCylinder: type = "cylinder", size = num(g.size[0]) + " " + num(g.size[1]); break;
         case GeomType::kBox: type = "box", size = nums(g.size); break;
         case GeomType::kEllipsoid: type = "ellipsoid", size = nums(g.size); break;
-        case GeomType::kMesh: throw ModelError("to_mjcf: geom '" + g.name + "': meshes are not exported");
+        case GeomType::kMesh: type = "mesh", size = "1 1 1"; break;
+      }
+      if (g.type == GeomType::kMesh) {
+        os << ind << "<geom name=\"" << g.name << "\" type=\"mesh\" mesh=\"mesh" << g.mesh << "\" pos=\""
+           << nums(g.pos) << "\" quat=\"" << nums(g.quat) << "\" friction=\"" << num(g.friction)
+           << " 0.005 0.0001\" contype=\"" << g.contype << "\" conaffinity=\"" << g.conaffinity << "\" mass=\"0\"/>\n";
+        continue;
       }
       os << ind << "<geom name=\"" << g.name << "\" type=\"" << type << "\" size=\"" << size << "\" pos=\""
          << nums(g.pos) << "\" quat=\"" << nums(g.quat) << "\" friction=\"" << num(g.friction)
@@ -128,6 +141,30 @@ std::string to_mjcf(const Model& m, const MjcfOptions& opt) {
   }
   os << "</mujoco>\n";
   return os.str();
+}
+
+std::vector<std::pair<std::string, std::string>> mjcf_mesh_files(const Model& m) {
+  std::vector<std::pair<std::string, std::string>> files;
+  for (size_t k = 0; k < m.meshes.size(); ++k) {
+    const MeshData& mesh = m.meshes[k];
+    std::string bytes(80, '\0');  // binary STL: header, count, then 50 bytes a triangle
+    auto put = [&bytes](const void* p, size_t n) { bytes.append(static_cast<const char*>(p), n); };
+    const std::uint32_t count = static_cast<std::uint32_t>(mesh.faces.size());
+    put(&count, 4);
+    for (const auto& f : mesh.faces) {
+      const float normal[3] = {0, 0, 0};
+      put(normal, 12);
+      for (int v : f) {
+        const float p[3] = {static_cast<float>(mesh.vertices[v][0]), static_cast<float>(mesh.vertices[v][1]),
+                            static_cast<float>(mesh.vertices[v][2])};
+        put(p, 12);
+      }
+      const std::uint16_t attr = 0;
+      put(&attr, 2);
+    }
+    files.emplace_back("mesh" + std::to_string(k) + ".stl", std::move(bytes));
+  }
+  return files;
 }
 
 }  // namespace safehands

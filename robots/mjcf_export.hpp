@@ -9,6 +9,8 @@
 #pragma once
 
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "engine/model.hpp"
 
@@ -20,5 +22,9 @@ struct MjcfOptions {
   bool contacts = false;
 };
 std::string to_mjcf(const Model& model, const MjcfOptions& options = {});
+
+// With contacts, mesh geoms refer to files "mesh<k>.stl": these, as binary STL (name, bytes), for
+// the caller to put beside the XML (a MuJoCo VFS).
+std::vector<std::pair<std::string, std::string>> mjcf_mesh_files(const Model& model);
 
 }  // namespace safehands
