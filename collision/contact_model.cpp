@@ -63,6 +63,7 @@ PairKind pair_kind(GeomType a, GeomType b) {  // a <= b in enum order
   if (a == G::kSphere && b == G::kCapsule) return PairKind::kSphereCapsule;
   if (a == G::kSphere && b == G::kBox) return PairKind::kSphereBox;
   if (a == G::kCapsule && b == G::kCapsule) return PairKind::kCapsuleCapsule;
+  if (a == G::kCapsule && b == G::kBox) return PairKind::kCapsuleBox;
   if (a == G::kBox && b == G::kBox) return PairKind::kBoxBox;
   return PairKind::kFcl;
 }

@@ -30,7 +30,7 @@ namespace safehands {
 // or is cheap in closed form; FCL (GJK/EPA through libccd, or FCL's own box-box) otherwise.
 enum class PairKind {
   kPlaneSphere, kPlaneCapsule, kPlaneBox, kPlaneEllipsoid, kPlaneMesh,
-  kSphereSphere, kSphereCapsule, kSphereBox, kCapsuleCapsule, kBoxBox, kFcl
+  kSphereSphere, kSphereCapsule, kSphereBox, kCapsuleCapsule, kCapsuleBox, kBoxBox, kFcl
 };
 
 struct GeomPair {

@@ -310,6 +310,64 @@ int collide_box_box(const GeomPose& a, const Vector3d& ha, const GeomPose& b, co
   return k;
 }
 
+// Signed distance from a point to a box (half-extents h, box frame) and the outward normal.
+double box_signed_distance(const Vector3d& q, const Vector3d& h, Vector3d& normal) {
+  const Vector3d d = q.cwiseAbs() - h;
+  const Vector3d sign(q.x() < 0 ? -1 : 1, q.y() < 0 ? -1 : 1, q.z() < 0 ? -1 : 1);
+  if (d.maxCoeff() > 0) {
+    const Vector3d outside = d.cwiseMax(0.0);
+    const double len = outside.norm();
+    normal = outside.cwiseProduct(sign) / len;
+    return len;
+  }
+  int axis = 0;
+  const double depth = d.maxCoeff(&axis);
+  normal = Vector3d::Zero();
+  normal[axis] = sign[axis];
+  return depth;
+}
+
+int collide_capsule_box(const GeomPose& c, double radius, double half_length, const GeomPose& box, const Vector3d& half,
+                        double margin, ContactPoint* out) {
+  // the segment in the box frame; the signed distance along it is convex in t
+  const Vector3d a = box.rot.transpose() * (c.pos - half_length * c.rot.col(2) - box.pos);
+  const Vector3d b = box.rot.transpose() * (c.pos + half_length * c.rot.col(2) - box.pos);
+  auto sd = [&](double t, Vector3d& n) { return box_signed_distance(a + t * (b - a), half, n); };
+  // golden-section search for the deepest point of the segment
+  constexpr double kInvPhi = 0.6180339887498949;
+  double lo = 0, hi = 1, x1 = hi - kInvPhi, x2 = kInvPhi;
+  Vector3d n;
+  double f1 = sd(x1, n), f2 = sd(x2, n);
+  for (int it = 0; it < 40; ++it) {
+    if (f1 < f2) {
+      hi = x2, x2 = x1, f2 = f1, x1 = hi - kInvPhi * (hi - lo), f1 = sd(x1, n);
+    } else {
+      lo = x1, x1 = x2, f1 = f2, x2 = lo + kInvPhi * (hi - lo), f2 = sd(x2, n);
+    }
+  }
+  const double t_min = 0.5 * (lo + hi);
+  Vector3d n0, n1, nm;
+  const double s0 = sd(0, n0), s1 = sd(1, n1), sm = sd(t_min, nm);
+  int k = 0;
+  auto emit = [&](double t, double s, const Vector3d& n_local, int feature) {
+    const double dist = s - radius;
+    if (dist >= margin) return;
+    const Vector3d q = box.pos + box.rot * (a + t * (b - a));
+    const Vector3d n_world = box.rot * n_local;  // box -> capsule
+    out[k].normal = -n_world;                     // first geom (capsule) -> second (box)
+    out[k].dist = dist;
+    out[k].pos = q - n_world * (0.5 * (s + radius));
+    out[k].feature = feature;
+    ++k;
+  };
+  // both ends (a capsule lying on a face rests on two points), and an interior minimum when the
+  // segment dips lower between them (a capsule across an edge)
+  emit(0, s0, n0, 0);
+  emit(1, s1, n1, 1);
+  if (sm < std::min(s0, s1) - 1e-7) emit(t_min, sm, nm, 2);
+  return k;
+}
+
 double ellipsoid_capsule_distance_bound(const GeomPose& e, const Vector3d& radii, const GeomPose& c, double radius,
                                         double half_length) {
   const Vector3d inv_s = radii.cwiseInverse();
@@ -372,6 +430,7 @@ int collide_pair(const Model& m, const ContactModel& cm, const GeomPair& pair, c
     case PairKind::kSphereCapsule: return collide_sphere_capsule(pa, sa[0], pb, sb[0], sb[1], margin, out);
     case PairKind::kSphereBox: return collide_sphere_box(pa, sa[0], pb, sb, margin, out);
     case PairKind::kCapsuleCapsule: return collide_capsule_capsule(pa, sa[0], sa[1], pb, sb[0], sb[1], margin, out);
+    case PairKind::kCapsuleBox: return collide_capsule_box(pa, sa[0], sa[1], pb, sb, margin, out);
     case PairKind::kBoxBox: {
       const int n = collide_box_box(pa, sa, pb, sb, margin, out);
       if (n >= 0) return n;

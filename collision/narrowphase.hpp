@@ -46,6 +46,9 @@ int collide_sphere_box(const GeomPose& s, double rs, const GeomPose& box, const 
                        double margin, ContactPoint* out);
 int collide_capsule_capsule(const GeomPose& a, double ra, double ha, const GeomPose& b, double rb, double hb,
                             double margin, ContactPoint* out);
+// Up to 3 points: both capsule ends and the deepest interior point when it is lower than both.
+int collide_capsule_box(const GeomPose& capsule, double radius, double half_length, const GeomPose& box,
+                        const Eigen::Vector3d& half, double margin, ContactPoint* out);
 // Face contacts by clipping the incident face against the reference face (up to 4 points);
 // returns -1 when the deepest axis is an edge-edge axis (the caller then uses FCL).
 int collide_box_box(const GeomPose& a, const Eigen::Vector3d& ha, const GeomPose& b, const Eigen::Vector3d& hb,

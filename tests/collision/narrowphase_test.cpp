@@ -184,6 +184,45 @@ TEST(Narrowphase, EllipsoidCapsuleCullingBoundNeverExceedsTheDistance) {
   EXPECT_GT(tight, 50) << "the bound is useful, not only safe";
 }
 
+TEST(Narrowphase, CapsuleBoxAgreesWithFclAndRestsOnTwoPoints) {
+  Rng rng(7);
+  int separated = 0;
+  for (int i = 0; i < 300; ++i) {
+    const GeomPose c = rng.pose(0.1), box = rng.pose(0.02);
+    const double r = rng.uniform(0.005, 0.02), h = rng.uniform(0.005, 0.05);
+    const Vector3d half(rng.uniform(0.01, 0.05), rng.uniform(0.01, 0.05), rng.uniform(0.01, 0.05));
+    ContactPoint ours[kMaxPairPoints], ref[kMaxPairPoints];
+    const int n = collide_capsule_box(c, r, h, box, half, kBigMargin, ours);
+    fcl::Capsuled fc(r, 2 * h);
+    fcl::Boxd fb(2 * half.x(), 2 * half.y(), 2 * half.z());
+    if (collide_fcl(fc, c, fb, box, kBigMargin, ref) < 1 || ref[0].dist <= 0) continue;
+    ++separated;
+    ASSERT_GE(n, 1);
+    double closest = INFINITY;
+    for (int k = 0; k < n; ++k) closest = std::min(closest, ours[k].dist);
+    // brute force: the exact point-box distance at dense samples of the segment
+    double brute = INFINITY;
+    for (int k = 0; k <= 20000; ++k) {
+      const Vector3d q = box.rot.transpose() * (c.pos + (-1 + 2 * k / 20000.0) * h * c.rot.col(2) - box.pos);
+      brute = std::min(brute, (q - q.cwiseMax(-half).cwiseMin(half)).norm() - r);
+    }
+    EXPECT_NEAR(closest, brute, 1e-7) << "separation, pose " << i;
+    EXPECT_LE(closest, brute + 1e-12) << "the exact minimum is below any sample";
+    EXPECT_NEAR(closest, ref[0].dist, 1e-3 * ref[0].dist + 1e-5) << "FCL's GJK (tolerance-limited), pose " << i;
+  }
+  EXPECT_GT(separated, 100);
+  // a pen-like capsule lying on a table top, 0.1 mm deep: two points, one at each end
+  const GeomPose table{Vector3d(0, 0, 0.3), Eigen::Matrix3d::Identity()};
+  const GeomPose pen{Vector3d(0.02, 0.01, 0.6 + 0.011 - 1e-4), Eigen::AngleAxisd(M_PI / 2, Vector3d::UnitX()).toRotationMatrix()};
+  ContactPoint p[kMaxPairPoints];
+  ASSERT_EQ(collide_capsule_box(pen, 0.011, 0.15, table, Vector3d(0.25, 0.5, 0.3), 0.002, p), 2);
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_NEAR(p[k].dist, -1e-4, 1e-12);
+    EXPECT_NEAR((p[k].normal + Vector3d::UnitZ()).norm(), 0, 1e-12) << "capsule -> box is down";
+  }
+  EXPECT_NEAR(std::abs(p[0].pos.y() - p[1].pos.y()), 0.3, 1e-9) << "the two ends";
+}
+
 TEST(Narrowphase, StackedBoxesGiveAFourPointFaceManifold) {
   const GeomPose lower{Vector3d(0, 0, 0), Eigen::Matrix3d::Identity()};
   const GeomPose upper{Vector3d(0.003, -0.002, 0.05 - 1e-4),
