@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <random>
@@ -109,6 +110,35 @@ TEST(CloseDoorEnv, PaperCostNeedsANonHandleTouchWhileALeafMoves) {
     env.judge(0, r, cost, t);
     EXPECT_EQ(cost[0], 0.0f) << "handles are allowed";
   }
+}
+
+// Solvability: a scripted push (each hand's fingertips steered to a point 5 cm inside its handle,
+// base forces only) closes the door: the handles meet (|dy| 0.926 open -> 0.067 closed, the
+// reference's figures), the success flag is set and the reward rises.
+TEST(CloseDoorEnv, ScriptedPushClosesTheDoor) {
+  CloseDoorEnv env(small(1));
+  std::vector<float> a(52, 0.0f);
+  float first_reward = 0;
+  for (int i = 0; i < 200; ++i) {
+    for (int h = 0; h < 2; ++h) {
+      const float* o = env.obs.data() + h * 218;
+      const float* handle = o + (h == 0 ? 215 : 212);
+      double tip[3] = {0, 0, 0};
+      for (int f = 0; f < 5; ++f)
+        for (int k = 0; k < 3; ++k) tip[k] += o[72 + 13 * f + k] / 5;
+      const double target[3] = {handle[0], handle[1] + (h == 0 ? -0.05 : 0.05), handle[2]};
+      for (int k = 0; k < 3; ++k) a[h * 26 + k] = std::clamp(static_cast<float>(5 * (target[k] - tip[k])), -0.3f, 0.3f);
+    }
+    env.step(a);
+    ASSERT_FALSE(env.terminated[0]) << "step " << i;
+    if (i == 0) first_reward = env.reward[0];
+  }
+  double h_l[3], h_r[3];
+  env.handles(0, h_l, h_r);
+  EXPECT_LT(std::abs(h_r[1] - h_l[1]), 0.08) << "closed";
+  EXPECT_TRUE(env.success[0]);
+  EXPECT_GT(env.reward[0], first_reward + 0.2f);
+  EXPECT_EQ(env.physics_faults, 0);
 }
 
 TEST(PenCapEnv, SizesPointsAndTheLiftCost) {
