@@ -22,12 +22,9 @@ FloatingHandsEnv::FloatingHandsEnv(Task task, const EnvConfig& config, int max_s
 void FloatingHandsEnv::reset_env(int env, std::uint64_t) {
   const Model& m = scene_.model;
   Physics& d = *data_;
-  for (int i = 0; i < m.nq; ++i) d.qpos.set(env, i, static_cast<float>(scene_.qpos_initial[i]));
-  for (int i = 0; i < m.nv; ++i) d.qvel.set(env, i, 0.0f);
+  set_initial_state(scene_, d, env);
   for (int i = 0; i < m.nv; ++i) d.qfrc_applied.set(env, i, 0.0f);
   for (int i = 0; i < 6 * m.nbody; ++i) d.xfrc_applied.set(env, i, 0.0f);
-  for (int u = 0; u < m.nu; ++u)
-    d.ctrl.set(env, u, static_cast<float>(scene_.qpos_initial[m.jnt_qposadr[m.actuator_jnt[u]]]));
   d.time.set(env, 0, 0.0f);
 }
 

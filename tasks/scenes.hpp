@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/data.hpp"
 #include "engine/model.hpp"
 
 namespace safehands {
@@ -34,5 +35,16 @@ struct Scene {
 };
 
 Scene build_scene(Task task);
+
+// Puts env `env` of `d` in the scene's reset state: qpos_initial, zero velocity, every drive
+// holding its joint's initial position.
+template <class T>
+void set_initial_state(const Scene& s, Data<T>& d, int env) {
+  const Model& m = s.model;
+  using S = lane_scalar_t<T>;
+  for (int i = 0; i < m.nq; ++i) d.qpos.set(env, i, static_cast<S>(s.qpos_initial[i]));
+  for (int i = 0; i < m.nv; ++i) d.qvel.set(env, i, S(0));
+  for (int u = 0; u < m.nu; ++u) d.ctrl.set(env, u, static_cast<S>(s.qpos_initial[m.jnt_qposadr[m.actuator_jnt[u]]]));
+}
 
 }  // namespace safehands

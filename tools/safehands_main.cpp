@@ -68,8 +68,7 @@ int render_command(int argc, char** argv) {
   const ContactModel cm(m);
   Data<double> d(m, 1);
   ContactData c(m, cm, 1);
-  for (int i = 0; i < m.nq; ++i) d.qpos.set(0, i, scene.qpos_initial[i]);
-  for (int u = 0; u < m.nu; ++u) d.ctrl.set(0, u, scene.qpos_initial[m.jnt_qposadr[m.actuator_jnt[u]]]);
+  set_initial_state(scene, d, 0);
   for (int i = 0; i < steps; ++i) step(m, cm, d, c);
   forward_kinematics(m, d, 0);
   // a view from the hands' side and above, fitted to the hands and the object

@@ -127,8 +127,7 @@ TEST(Scenes, OneSecondAtRestWithoutFaults) {
     const ContactModel cm(m);
     Data<double> d(m, 1);
     ContactData c(m, cm, 1);
-    for (int i = 0; i < m.nq; ++i) d.qpos.set(0, i, s.qpos_initial[i]);
-    for (int u = 0; u < m.nu; ++u) d.ctrl.set(0, u, s.qpos_initial[m.jnt_qposadr[m.actuator_jnt[u]]]);
+    set_initial_state(s, d, 0);
     const int obj_q = m.jnt_qposadr[m.body_jnt[s.object_body] >= 0 ? m.body_jnt[s.object_body] : m.dof_jnt[s.object_dofs[0]]];
     const double z0 = s.qpos_initial[obj_q + 2];
     size_t max_contacts = 0;
