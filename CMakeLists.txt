@@ -28,9 +28,10 @@ endif()
 # product), so it is disabled: the SIMD path is explicit lanes and does not need it.
 add_compile_options(-Wall -Wextra -ffp-contract=off -fno-math-errno -fno-tree-slp-vectorize)
 # GCC 12 reports false positives from inlined libstdc++ and Eigen AVX-512 code (GCC bugs 105329,
-# 105562, 105593: -Wrestrict and -Wmaybe-uninitialized inside std::string and _mm512 intrinsics).
+# 105562, 105593: -Wrestrict and -W(maybe-)uninitialized inside std::string and _mm512 intrinsics,
+# whose _mm512_undefined_* arguments GCC 12 reports as used uninitialized).
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
-  add_compile_options(-Wno-restrict -Wno-maybe-uninitialized)
+  add_compile_options(-Wno-restrict -Wno-maybe-uninitialized -Wno-uninitialized)
 endif()
 if(SAFEHANDS_NATIVE)
   add_compile_options(-march=native)
@@ -44,6 +45,7 @@ add_subdirectory(engine)
 add_subdirectory(collision)
 add_subdirectory(robots)
 add_subdirectory(tasks)
+add_subdirectory(rl)
 add_subdirectory(tools)
 if(SAFEHANDS_BUILD_TESTS AND BUILD_TESTING)
   add_subdirectory(tests)

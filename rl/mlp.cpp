@@ -1,0 +1,197 @@
+#include "rl/mlp.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace safehands::rl {
+
+template <class S>
+void Mlp<S>::add_linear(int in, int out, S gain, std::mt19937_64& rng) {
+  if (!layers.empty() && out_ != in) throw std::invalid_argument("Mlp: layer sizes do not chain");
+  Layer l;
+  l.kind = Layer::kLinear;
+  // orthogonal init (Saxe et al. 2014): Q of a Gaussian matrix, signs fixed by R's diagonal
+  std::normal_distribution<double> n(0, 1);
+  const int rows = std::max(in, out), cols = std::min(in, out);
+  Eigen::MatrixXd g(rows, cols);
+  for (int i = 0; i < rows; ++i)
+    for (int j = 0; j < cols; ++j) g(i, j) = n(rng);
+  Eigen::HouseholderQR<Eigen::MatrixXd> qr(g);
+  Eigen::MatrixXd q = qr.householderQ() * Eigen::MatrixXd::Identity(rows, cols);
+  const Eigen::MatrixXd r = qr.matrixQR();
+  for (int j = 0; j < cols; ++j)
+    if (r(j, j) < 0) q.col(j) = -q.col(j);
+  const Eigen::MatrixXd w = out >= in ? q : Eigen::MatrixXd(q.transpose());
+  l.W = (static_cast<double>(gain) * w).cast<S>();
+  l.b = Vec::Zero(out);
+  l.gW = Mat::Zero(out, in);
+  l.gb = Vec::Zero(out);
+  if (layers.empty()) in_ = in;
+  out_ = out;
+  layers.push_back(std::move(l));
+}
+
+template <class S>
+void Mlp<S>::add_activation(Activation a) {
+  Layer l;
+  l.kind = Layer::kActivation;
+  l.activation = a;
+  layers.push_back(std::move(l));
+}
+
+template <class S>
+void Mlp<S>::add_layer_norm(int n) {
+  if (!layers.empty() && out_ != n) throw std::invalid_argument("Mlp: layer norm size does not chain");
+  Layer l;
+  l.kind = Layer::kLayerNorm;
+  l.gamma = Vec::Ones(n);
+  l.b = Vec::Zero(n);
+  l.ggamma = Vec::Zero(n);
+  l.gb = Vec::Zero(n);
+  if (layers.empty()) in_ = n;
+  out_ = n;
+  layers.push_back(std::move(l));
+}
+
+template <class S>
+Mlp<S> Mlp<S>::make(int in, int hidden, int blocks, int out, Activation a, bool feature_norm, S head_gain,
+                    std::mt19937_64& rng) {
+  Mlp m;
+  if (feature_norm) m.add_layer_norm(in);
+  int width = in;
+  for (int k = 0; k < blocks; ++k) {
+    m.add_linear(width, hidden, static_cast<S>(std::sqrt(2.0)), rng);
+    m.add_activation(a);
+    m.add_layer_norm(hidden);
+    width = hidden;
+  }
+  m.add_linear(width, out, head_gain, rng);
+  m.in_ = in;
+  return m;
+}
+
+template <class S>
+const typename Mlp<S>::Mat& Mlp<S>::forward(const Mat& x) {
+  const Mat* cur = &x;
+  for (Layer& l : layers) {
+    l.input = *cur;
+    switch (l.kind) {
+      case Layer::kLinear:
+        l.output.noalias() = l.W * l.input;
+        l.output.colwise() += l.b;
+        break;
+      case Layer::kActivation:
+        if (l.activation == Activation::kElu)
+          l.output = l.input.unaryExpr([](S v) { return v > 0 ? v : std::expm1(v); });
+        else if (l.activation == Activation::kRelu)
+          l.output = l.input.cwiseMax(S(0));
+        else
+          l.output = l.input.array().tanh().matrix();
+        break;
+      case Layer::kLayerNorm: {
+        // per sample over features (Ba et al. 2016)
+        const int n = static_cast<int>(l.input.rows());
+        const Eigen::Matrix<S, 1, Eigen::Dynamic> mean = l.input.colwise().mean();
+        l.xhat = l.input.rowwise() - mean;
+        const Eigen::Matrix<S, 1, Eigen::Dynamic> var = l.xhat.array().square().colwise().sum() / S(n);
+        l.inv_std = (var.array() + l.eps).rsqrt().transpose();
+        l.xhat = l.xhat * l.inv_std.asDiagonal();
+        l.output = l.gamma.asDiagonal() * l.xhat;
+        l.output.colwise() += l.b;
+        break;
+      }
+    }
+    cur = &l.output;
+  }
+  return *cur;
+}
+
+template <class S>
+typename Mlp<S>::Mat Mlp<S>::backward(const Mat& dy) {
+  Mat g = dy;
+  for (int i = static_cast<int>(layers.size()) - 1; i >= 0; --i) {
+    Layer& l = layers[i];
+    switch (l.kind) {
+      case Layer::kLinear:
+        l.gW.noalias() += g * l.input.transpose();
+        l.gb += g.rowwise().sum();
+        g = (l.W.transpose() * g).eval();
+        break;
+      case Layer::kActivation:
+        if (l.activation == Activation::kElu)
+          g = g.cwiseProduct(l.input.binaryExpr(l.output, [](S x, S y) { return x > 0 ? S(1) : y + S(1); }));
+        else if (l.activation == Activation::kRelu)
+          g = g.cwiseProduct(l.input.unaryExpr([](S x) { return x > 0 ? S(1) : S(0); }));
+        else
+          g = g.cwiseProduct((S(1) - l.output.array().square()).matrix());
+        break;
+      case Layer::kLayerNorm: {
+        const S n = static_cast<S>(l.input.rows());
+        l.ggamma += g.cwiseProduct(l.xhat).rowwise().sum();
+        l.gb += g.rowwise().sum();
+        // dx = inv_std / n (n dxhat - sum dxhat - xhat sum(dxhat xhat)), dxhat = gamma dy
+        const Mat dxhat = l.gamma.asDiagonal() * g;
+        const Eigen::Matrix<S, 1, Eigen::Dynamic> s1 = dxhat.colwise().sum();
+        const Eigen::Matrix<S, 1, Eigen::Dynamic> s2 = dxhat.cwiseProduct(l.xhat).colwise().sum();
+        Mat dx = (n * dxhat).rowwise() - s1;
+        dx -= l.xhat * s2.asDiagonal();
+        g = dx * (l.inv_std / n).asDiagonal();
+        break;
+      }
+    }
+  }
+  return g;
+}
+
+template <class S>
+void Mlp<S>::zero_grad() {
+  for (Layer& l : layers) {
+    if (l.kind == Layer::kLinear) l.gW.setZero(), l.gb.setZero();
+    if (l.kind == Layer::kLayerNorm) l.ggamma.setZero(), l.gb.setZero();
+  }
+}
+
+template <class S>
+std::vector<Eigen::Map<typename Mlp<S>::Vec>> Mlp<S>::parameters() {
+  std::vector<Eigen::Map<Vec>> p;
+  for (Layer& l : layers) {
+    if (l.kind == Layer::kLinear) {
+      p.emplace_back(l.W.data(), l.W.size());
+      p.emplace_back(l.b.data(), l.b.size());
+    } else if (l.kind == Layer::kLayerNorm) {
+      p.emplace_back(l.gamma.data(), l.gamma.size());
+      p.emplace_back(l.b.data(), l.b.size());
+    }
+  }
+  return p;
+}
+
+template <class S>
+std::vector<Eigen::Map<typename Mlp<S>::Vec>> Mlp<S>::gradients() {
+  std::vector<Eigen::Map<Vec>> g;
+  for (Layer& l : layers) {
+    if (l.kind == Layer::kLinear) {
+      g.emplace_back(l.gW.data(), l.gW.size());
+      g.emplace_back(l.gb.data(), l.gb.size());
+    } else if (l.kind == Layer::kLayerNorm) {
+      g.emplace_back(l.ggamma.data(), l.ggamma.size());
+      g.emplace_back(l.gb.data(), l.gb.size());
+    }
+  }
+  return g;
+}
+
+template <class S>
+int Mlp<S>::num_parameters() const {
+  int n = 0;
+  for (const Layer& l : layers) {
+    if (l.kind == Layer::kLinear) n += static_cast<int>(l.W.size() + l.b.size());
+    if (l.kind == Layer::kLayerNorm) n += static_cast<int>(l.gamma.size() + l.b.size());
+  }
+  return n;
+}
+
+template class Mlp<float>;
+template class Mlp<double>;
+
+}  // namespace safehands::rl

@@ -1,0 +1,66 @@
+// Multi-layer perceptrons with forward and backward passes over batches, written for the
+// learners: Linear, ELU / ReLU / Tanh, LayerNorm, in any order. A batch is a matrix with one
+// sample per column (features x batch), so every layer is one GEMM. Forward caches what
+// backward needs; backward accumulates parameter gradients (zero_grad() clears them) and
+// returns the gradient with respect to the input. Templated on the scalar: float for training,
+// double for the finite-difference tests.
+#pragma once
+
+#include <Eigen/Dense>
+#include <random>
+#include <string>
+#include <vector>
+
+namespace safehands::rl {
+
+enum class Activation { kElu, kRelu, kTanh };
+
+template <class S>
+class Mlp {
+ public:
+  using Mat = Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic>;
+  using Vec = Eigen::Matrix<S, Eigen::Dynamic, 1>;
+
+  struct Layer {
+    enum Kind { kLinear, kActivation, kLayerNorm } kind;
+    Activation activation = Activation::kElu;
+    Mat W, gW;            // kLinear: [out x in]
+    Vec b, gb;            // kLinear: [out]; kLayerNorm: beta [n]
+    Vec gamma, ggamma;    // kLayerNorm: scale [n]
+    S eps = S(1e-5);
+    Mat input, output;    // cached by forward
+    Mat xhat;             // kLayerNorm: normalized input
+    Vec inv_std;          // kLayerNorm: per sample
+  };
+
+  Mlp() = default;
+  int in_dim() const { return in_; }
+  int out_dim() const { return out_; }
+
+  // Builders. Linear layers use orthogonal weights scaled by `gain` and zero biases.
+  void add_linear(int in, int out, S gain, std::mt19937_64& rng);
+  void add_activation(Activation a);
+  void add_layer_norm(int n);
+
+  // The reference trunk (algorithms_reference 2.2): [LayerNorm(in)], then `blocks` times
+  // Linear -> activation -> LayerNorm(hidden) (gain sqrt 2), then a Linear head (head_gain).
+  static Mlp make(int in, int hidden, int blocks, int out, Activation a, bool feature_norm, S head_gain,
+                  std::mt19937_64& rng);
+
+  const Mat& forward(const Mat& x);
+  // dy: gradient of the loss w.r.t. the last forward output; returns the gradient w.r.t. the input.
+  Mat backward(const Mat& dy);
+  void zero_grad();
+
+  // Flat views over parameters and gradients, in a fixed order (for Adam, clipping, checkpoints).
+  std::vector<Eigen::Map<Vec>> parameters();
+  std::vector<Eigen::Map<Vec>> gradients();
+  int num_parameters() const;
+
+  std::vector<Layer> layers;
+
+ private:
+  int in_ = 0, out_ = 0;
+};
+
+}  // namespace safehands::rl

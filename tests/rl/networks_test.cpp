@@ -1,0 +1,214 @@
+// The learners' building blocks: finite-difference gradient checks of every layer kind and of a
+// full trunk, orthogonal init, Adam and clipping against hand-computed numbers, GAE and the
+// value normaliser against hand-computed numbers, the Gaussian head's log-prob, entropy and KL.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "rl/adam.hpp"
+#include "rl/advantage.hpp"
+#include "rl/gaussian_policy.hpp"
+#include "rl/mlp.hpp"
+
+namespace safehands::rl {
+namespace {
+
+using MatD = Eigen::MatrixXd;
+using VecD = Eigen::VectorXd;
+
+// Loss = sum(C .* f(x)); checks d loss / d params and d loss / d x by central differences.
+void check_gradients(Mlp<double>& net, const MatD& x, double tol) {
+  std::mt19937 rng(3);
+  std::normal_distribution<double> n(0, 1);
+  const MatD y0 = net.forward(x);
+  MatD C(y0.rows(), y0.cols());
+  for (int i = 0; i < C.size(); ++i) C.data()[i] = n(rng);
+  net.zero_grad();
+  net.forward(x);
+  const MatD dx = net.backward(C);
+  auto loss = [&](const MatD& in) { return net.forward(in).cwiseProduct(C).sum(); };
+  const double h = 1e-6;
+  // parameters
+  auto params = net.parameters();
+  auto grads = net.gradients();
+  for (size_t k = 0; k < params.size(); ++k)
+    for (int i = 0; i < params[k].size(); i += std::max<int>(1, static_cast<int>(params[k].size()) / 7)) {
+      const double saved = params[k][i];
+      params[k][i] = saved + h;
+      const double lp = loss(x);
+      params[k][i] = saved - h;
+      const double lm = loss(x);
+      params[k][i] = saved;
+      const double fd = (lp - lm) / (2 * h);
+      EXPECT_NEAR(grads[k][i], fd, tol * (1 + std::abs(fd))) << "param block " << k << " entry " << i;
+    }
+  // input
+  for (int i = 0; i < x.size(); i += 3) {
+    MatD xp = x, xm = x;
+    xp.data()[i] += h;
+    xm.data()[i] -= h;
+    const double fd = (loss(xp) - loss(xm)) / (2 * h);
+    EXPECT_NEAR(dx.data()[i], fd, tol * (1 + std::abs(fd))) << "input " << i;
+  }
+}
+
+MatD random_batch(int rows, int cols, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> n(0, 1);
+  MatD x(rows, cols);
+  for (int i = 0; i < x.size(); ++i) x.data()[i] = n(rng);
+  return x;
+}
+
+TEST(Mlp, EveryLayerKindPassesFiniteDifferences) {
+  std::mt19937_64 rng(1);
+  for (Activation a : {Activation::kElu, Activation::kRelu, Activation::kTanh}) {
+    Mlp<double> net;
+    net.add_linear(5, 7, 1.3, rng);
+    net.add_activation(a);
+    net.add_layer_norm(7);
+    for (auto& l : net.layers)  // non-trivial layer-norm parameters
+      if (l.kind == Mlp<double>::Layer::kLayerNorm) l.gamma = VecD::LinSpaced(7, 0.5, 1.5), l.b = VecD::LinSpaced(7, -0.2, 0.3);
+    net.add_linear(7, 3, 0.7, rng);
+    check_gradients(net, random_batch(5, 6, 2), 1e-6);
+  }
+}
+
+TEST(Mlp, ReferenceTrunkPassesFiniteDifferences) {
+  std::mt19937_64 rng(2);
+  Mlp<double> net = Mlp<double>::make(9, 16, 3, 4, Activation::kElu, true, 0.5, rng);
+  EXPECT_EQ(net.in_dim(), 9);
+  EXPECT_EQ(net.out_dim(), 4);
+  EXPECT_EQ(net.num_parameters(), 2 * 9 + (9 * 16 + 16) + 2 * 16 + 2 * (16 * 16 + 16 + 2 * 16) + 16 * 4 + 4);
+  check_gradients(net, random_batch(9, 5, 3), 1e-6);
+}
+
+TEST(Mlp, OrthogonalInitHasOrthonormalRowsOrColumnsTimesGain) {
+  std::mt19937_64 rng(4);
+  Mlp<double> net;
+  net.add_linear(8, 5, 2.0, rng);  // wide: rows orthonormal
+  net.add_linear(5, 12, 0.5, rng);  // tall: columns orthonormal
+  const MatD& A = net.layers[0].W;
+  const MatD& B = net.layers[1].W;
+  EXPECT_LT((A * A.transpose() - 4.0 * MatD::Identity(5, 5)).norm(), 1e-12);
+  EXPECT_LT((B.transpose() * B - 0.25 * MatD::Identity(5, 5)).norm(), 1e-12);
+  Mlp<double> zero;
+  zero.add_linear(4, 1, 0.0, rng);  // the critics' head: gain 0, output 0 at init
+  EXPECT_EQ(zero.forward(random_batch(4, 3, 5)).norm(), 0.0);
+}
+
+TEST(Adam, MatchesHandComputedSteps) {
+  VecD p(2);
+  p << 1.0, -2.0;
+  VecD g(2);
+  std::vector<Eigen::Map<VecD>> params{Eigen::Map<VecD>(p.data(), 2)};
+  std::vector<Eigen::Map<VecD>> grads{Eigen::Map<VecD>(g.data(), 2)};
+  Adam<double> adam(params, 0.1, 1e-5);
+  // step 1: m = 0.1 g, v = 0.001 g^2, m_hat = g, v_hat = g^2: p -= 0.1 g / (|g| + 1e-5)
+  g << 0.5, -4.0;
+  adam.step(params, grads);
+  EXPECT_NEAR(p[0], 1.0 - 0.1 * 0.5 / (0.5 + 1e-5), 1e-15);
+  EXPECT_NEAR(p[1], -2.0 + 0.1 * 4.0 / (4.0 + 1e-5), 1e-15);
+  // step 2 with g = (1, 1): m = 0.9 * 0.05 + 0.1 = 0.145 (first), v = 0.999 * 0.00025 + 0.001
+  const double p0 = p[0];
+  g << 1.0, 1.0;
+  adam.step(params, grads);
+  const double m = 0.9 * 0.05 + 0.1, v = 0.999 * 0.00025 + 0.001;
+  const double mh = m / (1 - 0.81), vh = v / (1 - 0.999 * 0.999);
+  EXPECT_NEAR(p[0], p0 - 0.1 * mh / (std::sqrt(vh) + 1e-5), 1e-14);
+}
+
+TEST(Adam, GlobalNormClippingScalesAllNetworksGradientsTogether) {
+  VecD a(2), b(1);
+  a << 3.0, 0.0;
+  b << 4.0;
+  std::vector<Eigen::Map<VecD>> g{Eigen::Map<VecD>(a.data(), 2), Eigen::Map<VecD>(b.data(), 1)};
+  EXPECT_DOUBLE_EQ(clip_grad_norm<double>(g, 10.0), 5.0);
+  EXPECT_DOUBLE_EQ(a[0], 3.0) << "below the bound: untouched";
+  EXPECT_DOUBLE_EQ(clip_grad_norm<double>(g, 1.0), 5.0);
+  EXPECT_NEAR(std::sqrt(a.squaredNorm() + b.squaredNorm()), 5.0 / (5.0 + 1e-6), 1e-12);
+  EXPECT_NEAR(a[0] / b[0], 0.75, 1e-15) << "direction kept";
+}
+
+TEST(Gae, MatchesHandComputedReturnsWithAnEpisodeEnd) {
+  // T = 3, N = 1; the episode ends after step 1 (mask[2] = 0)
+  const double r[3] = {1.0, 2.0, 3.0};
+  const double v[4] = {0.5, 0.4, 0.3, 0.2};
+  const double mask[4] = {1, 1, 0, 1};
+  double adv[3], ret[3];
+  const double g = 0.9, l = 0.8;
+  gae(3, 1, r, v, mask, g, l, adv, ret);
+  const double d2 = 3.0 + g * 0.2 - 0.3;         // step 2 bootstraps from V_3
+  const double d1 = 2.0 + g * 0.3 * 0 - 0.4;     // the episode ended after step 1
+  const double d0 = 1.0 + g * 0.4 - 0.5;
+  EXPECT_NEAR(adv[2], d2, 1e-15);
+  EXPECT_NEAR(adv[1], d1, 1e-15) << "no credit flows back across the end";
+  EXPECT_NEAR(adv[0], d0 + g * l * d1, 1e-15);
+  EXPECT_NEAR(ret[0], adv[0] + 0.5, 1e-15);
+}
+
+TEST(ValueNormalizer, MatchesHandComputedStatistics) {
+  ValueNormalizer n;
+  EXPECT_DOUBLE_EQ(n.mean(), 0.0);
+  EXPECT_DOUBLE_EQ(n.var(), 1e-2) << "at init: denormalise is x 0.1";
+  EXPECT_DOUBLE_EQ(n.denormalize(1.0), 0.1);
+  const double x[4] = {1, 2, 3, 4};
+  n.update(x, 4);
+  // one batch: debiased mean 2.5, E[x^2] 7.5, var 7.5 - 6.25
+  EXPECT_NEAR(n.mean(), 2.5, 1e-9);
+  EXPECT_NEAR(n.var(), 1.25, 1e-8);
+  EXPECT_NEAR(n.normalize(2.5 + std::sqrt(1.25)), 1.0, 1e-8);
+  EXPECT_NEAR(n.denormalize(n.normalize(3.7)), 3.7, 1e-12);
+  const double y[2] = {10, 10};
+  n.update(y, 2);
+  // two batches weigh almost equally (beta ~ 1): mean ~ (2.5 + 10) / 2
+  EXPECT_NEAR(n.mean(), 6.25, 1e-4);
+}
+
+TEST(DiagGaussian, LogProbEntropyKlAndTheirGradients) {
+  DiagGaussian<double> pi(3);
+  EXPECT_NEAR(pi.std()[0], 0.5 / (1 + std::exp(-1.0)), 1e-15) << "s0 = 0.3655";
+  MatD mean = random_batch(3, 4, 6), a = random_batch(3, 4, 7);
+  const MatD lp = pi.log_prob(mean, a);
+  const double s = pi.std()[1];
+  EXPECT_NEAR(lp(1, 2), -0.5 * std::pow((a(1, 2) - mean(1, 2)) / s, 2) - std::log(s) - 0.5 * std::log(2 * M_PI), 1e-12);
+  EXPECT_NEAR(pi.entropy(), 0.5 + 0.5 * std::log(2 * M_PI) + std::log(s), 1e-12);
+  // gradients of sum(w .* logp) by central differences, w.r.t. the mean and p
+  const MatD w = random_batch(3, 4, 8);
+  pi.gp.setZero();
+  const MatD dmean = pi.backward_log_prob(mean, a, w);
+  const double h = 1e-6;
+  for (int i = 0; i < mean.size(); ++i) {
+    MatD mp = mean, mm = mean;
+    mp.data()[i] += h;
+    mm.data()[i] -= h;
+    const double fd = (pi.log_prob(mp, a).cwiseProduct(w).sum() - pi.log_prob(mm, a).cwiseProduct(w).sum()) / (2 * h);
+    EXPECT_NEAR(dmean.data()[i], fd, 1e-6);
+  }
+  for (int k = 0; k < 3; ++k) {
+    DiagGaussian<double> q = pi;
+    q.p[k] += h;
+    const double up = q.log_prob(mean, a).cwiseProduct(w).sum();
+    q.p[k] -= 2 * h;
+    const double down = q.log_prob(mean, a).cwiseProduct(w).sum();
+    EXPECT_NEAR(pi.gp[k], (up - down) / (2 * h), 1e-6) << "std parameter " << k;
+  }
+  pi.gp.setZero();
+  pi.backward_entropy(1.0);
+  DiagGaussian<double> q = pi;
+  q.p[0] += h;
+  const double e_up = q.entropy();
+  q.p[0] -= 2 * h;
+  EXPECT_NEAR(pi.gp[0], (e_up - q.entropy()) / (2 * h), 1e-8);
+  // KL: zero for identical distributions, the closed form otherwise
+  const VecD s_old = pi.std();
+  EXPECT_LT(diag_gaussian_kl<double>(mean, s_old, mean, s_old).norm(), 1e-15);
+  const VecD s_new = s_old * 1.3;
+  const MatD kl = diag_gaussian_kl<double>(mean, s_old, a, s_new);
+  const double expect = std::log(1.3) + (s_old[0] * s_old[0] + std::pow(mean(0, 0) - a(0, 0), 2)) / (2 * s_new[0] * s_new[0]) - 0.5;
+  EXPECT_NEAR(kl(0, 0), expect, 1e-12);
+}
+
+}  // namespace
+}  // namespace safehands::rl
