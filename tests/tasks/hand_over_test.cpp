@@ -234,6 +234,49 @@ TEST(HandOverEnv, CuppedHoldKeepsTheEggInHandZero) {
   EXPECT_EQ(env.physics_faults, 0);
 }
 
+// Solvability: a scripted toss (the cupped hold for 20 steps, then hand 0's wrist WRJ0 to its
+// lower limit with the fingers straight) rolls the egg off hand 0's fingertips towards hand 1:
+// its y falls past hand 0's fingertips (0.515) and its distance to the goal along y halves.
+// (This script does not catch it: hand 1 stays flat and the egg drops between the hands.)
+TEST(HandOverEnv, ScriptedTossMovesTheEggTowardsHandOne) {
+  HandOverEnv env(small(4));
+  const Model& m = env.scene().model;
+  std::vector<float> a(4 * 40);
+  auto command = [&](bool toss) {
+    for (int e = 0; e < 4; ++e)
+      for (int h = 0; h < 2; ++h)
+        for (int u = 0; u < 20; ++u) {
+          const int act = env.scene().hand_first_actuator[h] + u;
+          const std::string joint = sh::kJointNames[sh::kActuatedDofs[u]];
+          const bool finger = joint.rfind("TH", 0) != 0 && joint.rfind("WR", 0) != 0;
+          double target = 0;
+          if (h == 0 && !toss && finger && joint[3] == '2') target = 0.5;
+          if (h == 0 && !toss && finger && joint[3] == '1') target = 0.3;
+          if (h == 0 && toss && joint == "WRJ0") target = -0.698;
+          const auto& r = m.actuator_ctrlrange[act];
+          a[(e * 2 + h) * 20 + u] = static_cast<float>(2 * (target - r[0]) / (r[1] - r[0]) - 1);
+        }
+  };
+  // progress along the line between the hands: the goal is at y = 0.36, over hand 1
+  auto goal_distance = [&](int e) { return std::abs(env.obs[e * 2 * 211 + 188] - 0.36); };
+  std::vector<double> start(4), closest(4, 1e9), lowest_y(4, 1e9);
+  for (int i = 0; i < 50; ++i) {
+    command(i >= 20);
+    env.step(a);
+    for (int e = 0; e < 4; ++e) {
+      if (i == 19) start[e] = goal_distance(e);
+      if (i >= 20 && env.episode[e] == 0) {
+        closest[e] = std::min(closest[e], goal_distance(e));
+        lowest_y[e] = std::min<double>(lowest_y[e], env.obs[e * 2 * 211 + 188]);
+      }
+    }
+  }
+  for (int e = 0; e < 4; ++e) {
+    EXPECT_LT(lowest_y[e], 0.5) << "env " << e << ": past hand 0's fingertips";
+    EXPECT_LT(closest[e], 0.5 * start[e]) << "env " << e << ": closer to the goal over hand 1";
+  }
+}
+
 TEST(HandOverEnv, TenThousandRandomEnvStepsStayFinite) {
   HandOverEnv env(small(64));
   std::mt19937 rng(5);
