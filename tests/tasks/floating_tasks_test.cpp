@@ -187,5 +187,23 @@ TEST(FloatingTasks, RandomActionsStayFiniteAndThreadCountChangesNothing) {
   }
 }
 
+TEST(FloatingTasks, TenThousandRandomEnvStepsEachStayFinite) {
+  for (Task task : {Task::kCloseDoor, Task::kOpenPenCap, Task::kClosePenCap}) {
+    auto env = make_env(task, small(64));
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<float> u(-1, 1);
+    std::vector<float> a(64 * 2 * 26);
+    bool finite = true;
+    for (int i = 0; i < 160; ++i) {  // 64 envs x 160 steps = 10,240 env-steps
+      for (float& x : a) x = u(rng);
+      env->step(a);
+      for (float x : env->obs) finite = finite && std::isfinite(x);
+      for (float x : env->reward) finite = finite && std::isfinite(x);
+    }
+    EXPECT_TRUE(finite) << task_name(task);
+    EXPECT_EQ(env->physics_faults, 0) << task_name(task);
+  }
+}
+
 }  // namespace
 }  // namespace safehands
