@@ -10,6 +10,7 @@
 #include "rl/advantage.hpp"
 #include "rl/gaussian_policy.hpp"
 #include "rl/mlp.hpp"
+#include "rl/surrogate.hpp"
 
 namespace safehands::rl {
 namespace {
@@ -208,6 +209,75 @@ TEST(DiagGaussian, LogProbEntropyKlAndTheirGradients) {
   const MatD kl = diag_gaussian_kl<double>(mean, s_old, a, s_new);
   const double expect = std::log(1.3) + (s_old[0] * s_old[0] + std::pow(mean(0, 0) - a(0, 0), 2)) / (2 * s_new[0] * s_new[0]) - 0.5;
   EXPECT_NEAR(kl(0, 0), expect, 1e-12);
+}
+
+}  // namespace
+}  // namespace safehands::rl
+
+namespace safehands::rl {
+namespace {
+
+// Central differences of a per-sample loss function against its analytic gradient, at random
+// points away from the kinks.
+template <class F>
+void check_loss(F loss, int n, const std::vector<double>& x0, double tol) {
+  std::vector<double> grad(n), scratch(n);
+  loss(x0.data(), grad.data());
+  const double h = 1e-7;
+  for (int i = 0; i < n; ++i) {
+    std::vector<double> xp = x0, xm = x0;
+    xp[i] += h;
+    xm[i] -= h;
+    const double fd = (loss(xp.data(), scratch.data()) - loss(xm.data(), scratch.data())) / (2 * h);
+    EXPECT_NEAR(grad[i], fd, tol) << "sample " << i;
+  }
+}
+
+TEST(Surrogates, RewardAndCostSurrogatesPassFiniteDifferences) {
+  const int n = 40;
+  std::mt19937 rng(12);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::vector<double> log_ratio(n), h(n), adv(n);
+  for (int i = 0; i < n; ++i) {
+    log_ratio[i] = 0.4 * u(rng);        // ratios from 0.67 to 1.5: both sides of the clip
+    h[i] = 1 + 0.08 * u(rng);           // a clipped earlier-agents factor
+    adv[i] = u(rng);
+  }
+  const double eps = 0.2;
+  auto reward = [&](const double* lr, double* g) { return clipped_surrogate(lr, h.data(), adv.data(), n, eps, g); };
+  auto cost = [&](const double* lr, double* g) { return clipped_cost_surrogate(lr, h.data(), adv.data(), n, eps, g); };
+  check_loss(reward, n, log_ratio, 1e-6);
+  check_loss(cost, n, log_ratio, 1e-6);
+  // at rho = h = 1 both equal mean(A), and the cost surrogate bounds the reward one from above
+  std::vector<double> zero(n, 0.0), ones(n, 1.0), g(n);
+  double mean_adv = 0;
+  for (double a : adv) mean_adv += a / n;
+  EXPECT_NEAR(clipped_surrogate(zero.data(), ones.data(), adv.data(), n, eps, g.data()), mean_adv, 1e-15);
+  EXPECT_GE(clipped_cost_surrogate(log_ratio.data(), h.data(), adv.data(), n, eps, g.data()),
+            clipped_surrogate(log_ratio.data(), h.data(), adv.data(), n, eps, g.data()));
+}
+
+TEST(Surrogates, ClippedValueLossWithCorrectAndReferenceHuber) {
+  const int n = 30;
+  std::mt19937 rng(13);
+  std::uniform_real_distribution<double> u(-1, 1);
+  std::vector<double> v(n), v_old(n), y(n);
+  for (int i = 0; i < n; ++i) {
+    v_old[i] = u(rng);
+    v[i] = v_old[i] + 0.5 * u(rng);  // some beyond the 0.2 clip
+    y[i] = 30 * u(rng);              // errors on both sides of the Huber threshold
+  }
+  for (bool bug : {false, true}) {
+    auto loss = [&](const double* vv, double* g) {
+      return clipped_value_loss(vv, v_old.data(), y.data(), n, 0.2, 10.0, bug, g);
+    };
+    check_loss(loss, n, v, 1e-6);
+  }
+  double d;
+  EXPECT_DOUBLE_EQ(huber(-15.0, 10.0, false, d), 100.0);
+  EXPECT_DOUBLE_EQ(d, -10.0);
+  EXPECT_DOUBLE_EQ(huber(-15.0, 10.0, true, d), 0.0) << "the reference's bug, on request";
+  EXPECT_DOUBLE_EQ(huber(3.0, 10.0, false, d), 4.5);
 }
 
 }  // namespace
