@@ -144,6 +144,46 @@ typename Mlp<S>::Mat Mlp<S>::backward(const Mat& dy) {
 }
 
 template <class S>
+typename Mlp<S>::Mat Mlp<S>::jvp(const std::vector<Vec>& tangent) const {
+  Mat t = Mat::Zero(in_, layers.empty() ? 0 : layers.front().input.cols());
+  size_t k = 0;
+  for (const Layer& l : layers) {
+    switch (l.kind) {
+      case Layer::kLinear: {
+        const Eigen::Map<const Mat> dW(tangent[k].data(), l.W.rows(), l.W.cols());
+        Mat next = l.W * t + dW * l.input;
+        next.colwise() += tangent[k + 1];
+        t = std::move(next);
+        k += 2;
+        break;
+      }
+      case Layer::kActivation:
+        if (l.activation == Activation::kElu)
+          t = t.cwiseProduct(l.input.binaryExpr(l.output, [](S x, S y) { return x > 0 ? S(1) : y + S(1); }));
+        else if (l.activation == Activation::kRelu)
+          t = t.cwiseProduct(l.input.unaryExpr([](S x) { return x > 0 ? S(1) : S(0); }));
+        else
+          t = t.cwiseProduct((S(1) - l.output.array().square()).matrix());
+        break;
+      case Layer::kLayerNorm: {
+        // d xhat = inv_std (dx - mean(dx) - xhat mean(xhat dx)); dy = dgamma xhat + gamma dxhat + dbeta
+        const Eigen::Matrix<S, 1, Eigen::Dynamic> m1 = t.colwise().mean();
+        const Eigen::Matrix<S, 1, Eigen::Dynamic> m2 = t.cwiseProduct(l.xhat).colwise().mean();
+        Mat dxhat = t.rowwise() - m1;
+        dxhat -= l.xhat * m2.asDiagonal();
+        dxhat = dxhat * l.inv_std.asDiagonal();
+        Mat next = tangent[k].asDiagonal() * l.xhat + l.gamma.asDiagonal() * dxhat;
+        next.colwise() += tangent[k + 1];
+        t = std::move(next);
+        k += 2;
+        break;
+      }
+    }
+  }
+  return t;
+}
+
+template <class S>
 void Mlp<S>::zero_grad() {
   for (Layer& l : layers) {
     if (l.kind == Layer::kLinear) l.gW.setZero(), l.gb.setZero();

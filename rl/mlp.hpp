@@ -50,6 +50,10 @@ class Mlp {
   const Mat& forward(const Mat& x);
   // dy: gradient of the loss w.r.t. the last forward output; returns the gradient w.r.t. the input.
   Mat backward(const Mat& dy);
+  // Forward-mode derivative at the last forward input: the change of the output for parameter
+  // tangents laid out as parameters() (the input held fixed). With backward() it gives exact
+  // Jacobian-vector and vector-Jacobian products, hence the Fisher-vector product.
+  Mat jvp(const std::vector<Vec>& tangent) const;
   void zero_grad();
 
   // Flat views over parameters and gradients, in a fixed order (for Adam, clipping, checkpoints).

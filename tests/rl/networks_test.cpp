@@ -8,6 +8,7 @@
 
 #include "rl/adam.hpp"
 #include "rl/advantage.hpp"
+#include "rl/fisher.hpp"
 #include "rl/gaussian_policy.hpp"
 #include "rl/mlp.hpp"
 #include "rl/surrogate.hpp"
@@ -278,6 +279,80 @@ TEST(Surrogates, ClippedValueLossWithCorrectAndReferenceHuber) {
   EXPECT_DOUBLE_EQ(d, -10.0);
   EXPECT_DOUBLE_EQ(huber(-15.0, 10.0, true, d), 0.0) << "the reference's bug, on request";
   EXPECT_DOUBLE_EQ(huber(3.0, 10.0, false, d), 4.5);
+}
+
+}  // namespace
+}  // namespace safehands::rl
+
+namespace safehands::rl {
+namespace {
+
+TEST(Fisher, ProductMatchesTheExplicitFisherOfATinyPolicy) {
+  std::mt19937_64 rng(21);
+  Mlp<double> net = Mlp<double>::make(3, 4, 1, 2, Activation::kElu, true, 0.7, rng);
+  DiagGaussian<double> pi(2);
+  pi.p << 0.3, -0.4;
+  const MatD x = random_batch(3, 5, 22);
+  const int B = 5, A = 2, P = net.num_parameters();
+  net.forward(x);
+  // explicit Jacobian rows d mu(a, b) / d theta, one backward pass per output entry
+  MatD J(A * B, P);
+  for (int b = 0; b < B; ++b)
+    for (int a = 0; a < A; ++a) {
+      MatD e = MatD::Zero(A, B);
+      e(a, b) = 1;
+      net.zero_grad();
+      net.forward(x);
+      net.backward(e);
+      int col = 0;
+      for (const auto& g : net.gradients())
+        for (int i = 0; i < g.size(); ++i) J(b * A + a, col++) = g[i];
+    }
+  const VecD s = pi.std();
+  MatD W = MatD::Zero(A * B, A * B);
+  for (int b = 0; b < B; ++b)
+    for (int a = 0; a < A; ++a) W(b * A + a, b * A + a) = 1 / (s[a] * s[a]) / B;
+  const MatD F = J.transpose() * W * J;
+  // a random direction
+  PolicyVector<double> v;
+  std::normal_distribution<double> n(0, 1);
+  VecD flat(P);
+  for (int i = 0; i < P; ++i) flat[i] = n(rng);
+  int col = 0;
+  for (const auto& g : net.gradients()) {
+    v.net.emplace_back(flat.segment(col, g.size()));
+    col += static_cast<int>(g.size());
+  }
+  v.p = VecD::Random(2);
+  net.forward(x);
+  net.zero_grad();
+  const PolicyVector<double> Fv = fisher_vector_product(net, pi, v, 0.1);
+  const VecD expect = F * flat + 0.1 * flat;
+  col = 0;
+  for (const auto& block : Fv.net)
+    for (int i = 0; i < block.size(); ++i, ++col) EXPECT_NEAR(block[i], expect[col], 1e-10 * (1 + std::abs(expect[col])));
+  for (int k = 0; k < 2; ++k) {
+    const double r = pi.dstd_dp()[k] / s[k];
+    EXPECT_NEAR(Fv.p[k], 2 * r * r * v.p[k] + 0.1 * v.p[k], 1e-14) << "std block";
+  }
+  for (const auto& g : net.gradients()) EXPECT_EQ(g.norm(), 0.0) << "the caller's gradients are kept";
+}
+
+struct PlainVector {  // the interface conjugate_gradient needs, over Eigen
+  VecD x;
+  double dot(const PlainVector& o) const { return x.dot(o.x); }
+  void axpy(double a, const PlainVector& o) { x += a * o.x; }
+  void scale(double a) { x *= a; }
+};
+
+TEST(ConjugateGradient, SolvesRandomSpdSystems) {
+  for (unsigned seed : {1u, 2u, 3u}) {
+    const MatD R = random_batch(20, 20, seed);
+    const MatD A = R * R.transpose() + 0.5 * MatD::Identity(20, 20);
+    const PlainVector b{random_batch(20, 1, seed + 10).col(0)};
+    const PlainVector x = conjugate_gradient([&](const PlainVector& d) { return PlainVector{A * d.x}; }, b, 60, 1e-24);
+    EXPECT_LT((A * x.x - b.x).norm(), 1e-8 * b.x.norm()) << "seed " << seed;
+  }
 }
 
 }  // namespace
