@@ -1,0 +1,41 @@
+// The rollout buffer all four learners share (the reference's per-agent SeparatedReplayBuffer,
+// algorithms_reference 2.3, as one object): T steps of N envs for each agent, with slot T
+// holding the bootstrap observation. Agent-major layouts, so one agent's whole rollout is one
+// matrix (features x T*N, sample index t*N + n) for the networks' GEMMs:
+//   obs       [agents][T+1][N][obs_dim]      state  [T+1][N][state_dim] (shared)
+//   action    [agents][T][N][act_dim]        logp   [agents][T][N][act_dim] (per dimension)
+//   value_r, value_c [agents][T+1][N] (normalised critic outputs)
+//   reward    [T][N] (shared), cost [agents][T][N], mask [T+1][N] (0: the episode ended before t)
+//   adv_r, ret_r, adv_c, ret_c [agents][T][N] after compute_returns()
+#pragma once
+
+#include <Eigen/Dense>
+#include <vector>
+
+#include "rl/advantage.hpp"
+
+namespace safehands::rl {
+
+struct RolloutBuffer {
+  RolloutBuffer(int T, int N, int agents, int obs_dim, int state_dim, int act_dim);
+
+  int T, N, agents, obs_dim, state_dim, act_dim;
+  std::vector<float> obs, state, action, logp, value_r, value_c, reward, cost, mask;
+  std::vector<float> adv_r, ret_r, adv_c, ret_c;
+
+  // Views of one agent's data as matrices with one sample per column.
+  Eigen::Map<Eigen::MatrixXf> obs_matrix(int agent, int t0, int steps);
+  Eigen::Map<Eigen::MatrixXf> state_matrix(int t0, int steps);
+  Eigen::Map<Eigen::MatrixXf> action_matrix(int agent);
+  Eigen::Map<Eigen::MatrixXf> logp_matrix(int agent);
+  float* value_r_at(int agent, int t) { return value_r.data() + (size_t(agent) * (T + 1) + t) * N; }
+  float* value_c_at(int agent, int t) { return value_c.data() + (size_t(agent) * (T + 1) + t) * N; }
+
+  // GAE for reward and cost of every agent, from its denormalised values (gamma, lambda).
+  void compute_returns(const std::vector<ValueNormalizer>& reward_norm, const std::vector<ValueNormalizer>& cost_norm,
+                       float gamma, float lambda);
+  // The last slot becomes the first of the next rollout.
+  void after_update();
+};
+
+}  // namespace safehands::rl
