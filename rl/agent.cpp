@@ -1,0 +1,78 @@
+#include "rl/agent.hpp"
+
+#include <cmath>
+
+#include "rl/surrogate.hpp"
+
+namespace safehands::rl {
+
+namespace {
+Mlp<float> build(int in, int out, const NetworkConfig& c, float head_gain, std::mt19937_64& rng) {
+  return Mlp<float>::make(in, c.hidden, c.blocks, out, Activation::kElu, c.feature_norm, head_gain, rng);
+}
+}  // namespace
+
+Agent::Agent(int obs_dim, int state_dim, int act_dim, const NetworkConfig& c, std::uint64_t seed)
+    : config(c),
+      actor([&] {
+        std::mt19937_64 rng(seed * 3 + 0);
+        return build(obs_dim, act_dim, c, 0.01f, rng);  // actor_gain 0.01
+      }()),
+      critic_r([&] {
+        std::mt19937_64 rng(seed * 3 + 1);
+        return build(state_dim, 1, c, 0.0f, rng);  // critics start at 0
+      }()),
+      critic_c([&] {
+        std::mt19937_64 rng(seed * 3 + 2);
+        return build(state_dim, 1, c, 0.0f, rng);
+      }()),
+      dist(act_dim),
+      actor_opt(actor_params(), c.actor_lr, c.adam_eps),
+      critic_r_opt(critic_r.parameters(), c.critic_lr, c.adam_eps),
+      critic_c_opt(critic_c.parameters(), c.critic_lr, c.adam_eps) {}
+
+std::vector<Eigen::Map<Eigen::VectorXf>> Agent::actor_params() {
+  auto p = actor.parameters();
+  p.emplace_back(dist.p.data(), dist.p.size());
+  return p;
+}
+std::vector<Eigen::Map<Eigen::VectorXf>> Agent::actor_grads() {
+  auto g = actor.gradients();
+  g.emplace_back(dist.gp.data(), dist.gp.size());
+  return g;
+}
+
+float Agent::critic_step(bool cost, const Mat& state, const float* v_old, const float* ret, int n) {
+  Mlp<float>& net = cost ? critic_c : critic_r;
+  ValueNormalizer& norm = cost ? norm_c : norm_r;
+  Adam<float>& opt = cost ? critic_c_opt : critic_r_opt;
+  norm.update(ret, n);
+  std::vector<float> target(n), grad(n);
+  for (int i = 0; i < n; ++i) target[i] = static_cast<float>(norm.normalize(ret[i]));
+  const Mat& v = net.forward(state);
+  const float loss = clipped_value_loss(v.data(), v_old, target.data(), n, config.value_clip, config.huber_delta,
+                                        config.reference_huber, grad.data());
+  net.zero_grad();
+  net.backward(Eigen::Map<const Mat>(grad.data(), 1, n));
+  clip_grad_norm<float>(net.gradients(), config.max_grad_norm);
+  opt.step(net.parameters(), net.gradients());
+  return loss;
+}
+
+float Agent::policy_step(const Mat& obs, const Mat& actions, const float* weight, float entropy_coef) {
+  const int n = static_cast<int>(obs.cols());
+  const Mat& mu = actor.forward(obs);
+  actor.zero_grad();
+  dist.gp.setZero();
+  // loss = -sum_i w_i log_ratio_i: d/d logp(d, i) = -w_i for every dimension d
+  Mat w(dist.p.size(), n);
+  for (int i = 0; i < n; ++i) w.col(i).setConstant(-weight[i]);
+  const Mat dmean = dist.backward_log_prob(mu, actions, w);
+  actor.backward(dmean);
+  if (entropy_coef != 0) dist.backward_entropy(-entropy_coef);
+  const float norm = clip_grad_norm<float>(actor_grads(), config.max_grad_norm);
+  actor_opt.step(actor_params(), actor_grads());
+  return norm;
+}
+
+}  // namespace safehands::rl

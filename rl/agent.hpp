@@ -1,0 +1,68 @@
+// One agent's learnable parts, shared by all four algorithms (algorithms_reference 2.2): an
+// actor (MLP trunk + Gaussian head with the state-independent std), a reward critic and a cost
+// critic on the centralized state (outputs in normalised value units), an Adam per network with
+// global-norm clipping, a value normaliser per critic, and the agent's Lagrange multiplier.
+// The algorithms differ only in the per-sample weights they hand to policy_step().
+#pragma once
+
+#include <cstdint>
+#include <random>
+
+#include "rl/adam.hpp"
+#include "rl/advantage.hpp"
+#include "rl/gaussian_policy.hpp"
+#include "rl/mlp.hpp"
+
+namespace safehands::rl {
+
+struct NetworkConfig {
+  int hidden = 128;          // the CPU default; the reference preset is 512
+  int blocks = 3;            // Linear -> ELU -> LayerNorm blocks (the reference's fc1 + layer_N 2)
+  bool feature_norm = true;  // input LayerNorm
+  float actor_lr = 5e-4f, critic_lr = 5e-3f, adam_eps = 1e-5f, max_grad_norm = 10.0f;
+  float value_clip = 0.2f, huber_delta = 10.0f;
+  bool reference_huber = false;  // the reference's Huber (0 below -delta), off: design.md 1
+  static NetworkConfig reference() {
+    NetworkConfig c;
+    c.hidden = 512;
+    return c;
+  }
+};
+
+class Agent {
+ public:
+  using Mat = Eigen::MatrixXf;
+  Agent(int obs_dim, int state_dim, int act_dim, const NetworkConfig& config, std::uint64_t seed);
+
+  // Mean actions [act_dim x B] for observations [obs_dim x B].
+  const Mat& mean(const Mat& obs) { return actor.forward(obs); }
+  // Critic outputs (normalised units) [1 x B].
+  const Mat& value_r(const Mat& state) { return critic_r.forward(state); }
+  const Mat& value_c(const Mat& state) { return critic_c.forward(state); }
+
+  // One Adam step on a critic towards returns `ret` (raw units; normalised here after updating
+  // the normaliser), with the clipped Huber value loss against the rollout's outputs `v_old`.
+  // Returns the loss before the step.
+  float critic_step(bool cost, const Mat& state, const float* v_old, const float* ret, int n);
+
+  // One Adam step on the actor for the loss -sum_i w_i * log_ratio_i (+ -entropy_coef * H), where
+  // w = d surrogate / d log_ratio from surrogate.hpp; log_ratio_i = sum_d (logp_new - logp_old).
+  // Returns the gradient norm before clipping.
+  float policy_step(const Mat& obs, const Mat& actions, const float* weight, float entropy_coef);
+
+  // Per-dimension log-probs [act_dim x B] of actions under the current actor.
+  Mat log_prob(const Mat& obs, const Mat& actions) { return dist.log_prob(actor.forward(obs), actions); }
+
+  NetworkConfig config;
+  Mlp<float> actor, critic_r, critic_c;
+  DiagGaussian<float> dist;
+  Adam<float> actor_opt, critic_r_opt, critic_c_opt;
+  ValueNormalizer norm_r, norm_c;
+  double lambda = 0.78;  // Lagrange multiplier (MAPPO-L, MACPAO)
+
+ private:
+  std::vector<Eigen::Map<Eigen::VectorXf>> actor_params();
+  std::vector<Eigen::Map<Eigen::VectorXf>> actor_grads();
+};
+
+}  // namespace safehands::rl

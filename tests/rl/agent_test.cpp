@@ -1,0 +1,75 @@
+// The agent's shared steps: a critic step lowers its value loss on a fixed batch; a policy step
+// with positive surrogate weights makes those actions more likely and with negative weights less;
+// gradient clipping bounds the step; critics start at zero.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "rl/agent.hpp"
+#include "rl/surrogate.hpp"
+
+namespace safehands::rl {
+namespace {
+
+Eigen::MatrixXf batch(int rows, int cols, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<float> n(0, 1);
+  Eigen::MatrixXf x(rows, cols);
+  for (int i = 0; i < x.size(); ++i) x.data()[i] = n(rng);
+  return x;
+}
+
+TEST(Agent, CriticStepsFitReturns) {
+  NetworkConfig cfg;
+  cfg.hidden = 32;
+  Agent agent(6, 8, 3, cfg, 1);
+  const Eigen::MatrixXf state = batch(8, 64, 2);
+  EXPECT_EQ(agent.value_r(state).norm(), 0.0f) << "gain-0 heads start at 0";
+  std::vector<float> ret(64);
+  for (int i = 0; i < 64; ++i) ret[i] = 2.0f * state(0, i) + 1.0f;  // a learnable function of the state
+  float first = 0, last = 0;
+  for (int it = 0; it < 200; ++it) {
+    const Eigen::MatrixXf v_old = agent.value_r(state);  // no clipping pressure: v_old = v
+    const float loss = agent.critic_step(false, state, v_old.data(), ret.data(), 64);
+    if (it == 0) first = loss;
+    last = loss;
+  }
+  EXPECT_LT(last, 0.05f * first);
+}
+
+TEST(Agent, PolicyStepFollowsTheSurrogateWeights) {
+  NetworkConfig cfg;
+  cfg.hidden = 32;
+  for (float sign : {1.0f, -1.0f}) {
+    Agent agent(6, 8, 3, cfg, 3);
+    const Eigen::MatrixXf obs = batch(6, 32, 4);
+    const Eigen::MatrixXf actions = agent.mean(obs) + 0.3f * batch(3, 32, 5);
+    const Eigen::MatrixXf logp0 = agent.log_prob(obs, actions);
+    // the PPO surrogate at ratio 1 with advantages of one sign
+    std::vector<float> zero(32, 0.0f), ones(32, 1.0f), adv(32, sign), w(32);
+    clipped_surrogate(zero.data(), ones.data(), adv.data(), 32, 0.2f, w.data());
+    for (int it = 0; it < 5; ++it) agent.policy_step(obs, actions, w.data(), 0.0f);
+    const float change = (agent.log_prob(obs, actions) - logp0).sum();
+    EXPECT_GT(sign * change, 0.0f) << "advantage sign " << sign;
+  }
+}
+
+TEST(Agent, GradientClippingBoundsTheReportedNorm) {
+  NetworkConfig cfg;
+  cfg.hidden = 16;
+  cfg.max_grad_norm = 1e-3f;
+  Agent agent(4, 4, 2, cfg, 6);
+  const Eigen::MatrixXf obs = batch(4, 16, 7);
+  const Eigen::MatrixXf actions = batch(2, 16, 8);
+  std::vector<float> w(16, 100.0f);
+  const float norm = agent.policy_step(obs, actions, w.data(), 0.0f);
+  EXPECT_GT(norm, 1e-2f) << "the raw gradient is large";
+  // what Adam saw: the clipped gradients, left in the buffers
+  double sq = agent.dist.gp.squaredNorm();
+  for (const auto& g : agent.actor.gradients()) sq += g.squaredNorm();
+  EXPECT_LE(std::sqrt(sq), 1e-3 * (1 + 1e-3));
+}
+
+}  // namespace
+}  // namespace safehands::rl
