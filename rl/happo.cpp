@@ -1,0 +1,38 @@
+// HAPPO (Kuba et al. 2022; algorithms_reference 3): agents updated one after the other in a
+// random order; each maximizes the clipped surrogate of its own ratio times the (unclipped)
+// product M of the ratios of the agents updated before it. No cost anywhere.
+#include <algorithm>
+#include <numeric>
+#include <random>
+
+#include "rl/surrogate.hpp"
+#include "rl/trainer.hpp"
+
+namespace safehands::rl {
+
+void update_happo(UpdateContext& ctx) {
+  RolloutBuffer& b = ctx.buffer;
+  const int n = b.T * b.N;
+  std::vector<int> order(ctx.agents.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::mt19937_64 rng(ctx.config.seed * 1000003 + ctx.iteration);
+  std::shuffle(order.begin(), order.end(), rng);
+  std::vector<float> factor(n, 1.0f), w(n);
+  for (int a : order) {
+    Agent& agent = ctx.agents[a];
+    const Eigen::MatrixXf obs = b.obs_matrix(a, 0, b.T), act = b.action_matrix(a), logp_buf = b.logp_matrix(a);
+    const Eigen::MatrixXf logp_old = agent.log_prob(obs, act);
+    const std::vector<float> adv = normalized_advantage(b, a, false, 1e-5f);
+    for (int epoch = 0; epoch < ctx.config.ppo_epochs; ++epoch) {
+      const std::vector<float> lr = log_ratio(agent.log_prob(obs, act), logp_buf);
+      clipped_surrogate(lr.data(), factor.data(), adv.data(), n, ctx.config.clip, w.data());
+      ctx.stats.grad_norm = agent.policy_step(obs, act, w.data(), ctx.config.entropy_coef);
+      ctx.stats.value_loss = critic_steps(agent, b, a, false);
+    }
+    // M <- M * this agent's ratio, full batch, unclipped
+    const std::vector<float> change = log_ratio(agent.log_prob(obs, act), logp_old);
+    for (int i = 0; i < n; ++i) factor[i] *= std::exp(change[i]);
+  }
+}
+
+}  // namespace safehands::rl

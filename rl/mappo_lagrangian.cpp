@@ -1,0 +1,41 @@
+// MAPPO-Lagrangian (Gu et al. 2023; algorithms_reference 4): HAPPO's sequential update with the
+// hybrid advantage A_R - lambda A_C, a cost critic, and a dual-ascent step on each agent's
+// lambda after every actor step.
+#include <algorithm>
+#include <numeric>
+#include <random>
+
+#include "rl/surrogate.hpp"
+#include "rl/trainer.hpp"
+
+namespace safehands::rl {
+
+void update_mappo_lagrangian(UpdateContext& ctx) {
+  RolloutBuffer& b = ctx.buffer;
+  const int n = b.T * b.N;
+  std::vector<int> order(ctx.agents.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::mt19937_64 rng(ctx.config.seed * 1000003 + ctx.iteration);
+  std::shuffle(order.begin(), order.end(), rng);
+  std::vector<float> factor(n, 1.0f), w(n), hybrid(n), ratio(n);
+  for (int a : order) {
+    Agent& agent = ctx.agents[a];
+    const Eigen::MatrixXf obs = b.obs_matrix(a, 0, b.T), act = b.action_matrix(a), logp_buf = b.logp_matrix(a);
+    const Eigen::MatrixXf logp_old = agent.log_prob(obs, act);
+    const std::vector<float> adv_r = normalized_advantage(b, a, false, 1e-8f);
+    const std::vector<float> adv_c = normalized_advantage(b, a, true, 1e-8f);
+    for (int epoch = 0; epoch < ctx.config.ppo_epochs; ++epoch) {
+      for (int i = 0; i < n; ++i) hybrid[i] = adv_r[i] - float(agent.lambda) * adv_c[i];
+      const std::vector<float> lr = log_ratio(agent.log_prob(obs, act), logp_buf);
+      for (int i = 0; i < n; ++i) ratio[i] = std::exp(lr[i]);
+      clipped_surrogate(lr.data(), factor.data(), hybrid.data(), n, ctx.config.clip, w.data());
+      ctx.stats.grad_norm = agent.policy_step(obs, act, w.data(), ctx.config.entropy_coef);
+      lagrange_step(agent, ctx.config, ctx.last_ep_cost[a], ratio, adv_c);
+      ctx.stats.value_loss = critic_steps(agent, b, a, true);
+    }
+    const std::vector<float> change = log_ratio(agent.log_prob(obs, act), logp_old);
+    for (int i = 0; i < n; ++i) factor[i] *= std::exp(change[i]);
+  }
+}
+
+}  // namespace safehands::rl

@@ -1,0 +1,26 @@
+// What a learner needs from an environment: two agents, N envs, Isaac-Gym-style buffers (the
+// tasks' VecEnv provides the same fields). Layouts: obs [N][2][obs_dim], state [N][state_dim],
+// reward [N] (shared), cost [N][2], done [N] (terminated or truncated; envs reset themselves).
+#pragma once
+
+#include <span>
+
+namespace safehands::rl {
+
+class MultiAgentEnv {
+ public:
+  virtual ~MultiAgentEnv() = default;
+  virtual int num_envs() const = 0;
+  virtual int obs_dim() const = 0;
+  virtual int state_dim() const = 0;
+  virtual int act_dim() const = 0;
+  virtual void reset() = 0;
+  virtual void step(std::span<const float> actions) = 0;  // [N][2][act_dim]
+  virtual const float* obs() const = 0;
+  virtual const float* state() const = 0;
+  virtual const float* reward() const = 0;
+  virtual const float* cost() const = 0;
+  virtual bool done(int env) const = 0;
+};
+
+}  // namespace safehands::rl

@@ -1,0 +1,101 @@
+#include "rl/trainer.hpp"
+
+#include <stdexcept>
+
+#include "rl/sampling.hpp"
+
+namespace safehands::rl {
+
+Trainer::Trainer(MultiAgentEnv& env, const TrainConfig& c)
+    : config(c), buffer(c.rollout, env.num_envs(), 2, env.obs_dim(), env.state_dim(), env.act_dim()), env_(env) {
+  if (c.algorithm != "happo" && c.algorithm != "mappo_l" && c.algorithm != "macpao")
+    throw std::invalid_argument("unknown algorithm '" + c.algorithm + "' (happo, mappo_l, macpao)");
+  if (c.macpao_mode != "paper" && c.macpao_mode != "code")
+    throw std::invalid_argument("macpao_mode must be 'paper' or 'code', got '" + c.macpao_mode + "'");
+  for (int a = 0; a < 2; ++a) {
+    agents.emplace_back(env.obs_dim(), env.state_dim(), env.act_dim(), c.network, c.seed * 2 + a);
+    agents.back().lambda = c.lambda_init;
+  }
+  ret_acc_.assign(env.num_envs(), 0.0);
+  cost_acc_.assign(size_t(env.num_envs()) * 2, 0.0);
+  env.reset();
+  const int N = env.num_envs(), od = env.obs_dim(), sd = env.state_dim();
+  for (int n = 0; n < N; ++n) {
+    for (int a = 0; a < 2; ++a)
+      std::copy_n(env.obs() + (size_t(n) * 2 + a) * od, od, buffer.obs_matrix(a, 0, 1).data() + size_t(n) * od);
+    std::copy_n(env.state() + size_t(n) * sd, sd, buffer.state_matrix(0, 1).data() + size_t(n) * sd);
+  }
+}
+
+void Trainer::collect(IterationStats& stats) {
+  const int T = buffer.T, N = buffer.N, od = buffer.obs_dim, sd = buffer.state_dim, ad = buffer.act_dim;
+  std::vector<float> actions(size_t(N) * 2 * ad);
+  double ret_sum = 0, cost_sum[2] = {0, 0};
+  for (int t = 0; t < T; ++t) {
+    const Eigen::MatrixXf state = buffer.state_matrix(t, 1);
+    for (int a = 0; a < 2; ++a) {
+      Agent& ag = agents[a];
+      const Eigen::MatrixXf obs = buffer.obs_matrix(a, t, 1);
+      const Eigen::MatrixXf mean = ag.mean(obs);
+      const Eigen::VectorXf s = ag.dist.std();
+      Eigen::Map<Eigen::MatrixXf> act(buffer.action.data() + (size_t(a) * T + t) * N * ad, ad, N);
+      for (int n = 0; n < N; ++n)
+        for (int d = 0; d < ad; ++d)
+          act(d, n) = mean(d, n) + s[d] * float(counter_normal(config.seed, iteration_, t, n, a, d));
+      Eigen::Map<Eigen::MatrixXf>(buffer.logp.data() + (size_t(a) * T + t) * N * ad, ad, N) = ag.dist.log_prob(mean, act);
+      Eigen::Map<Eigen::MatrixXf>(buffer.value_r_at(a, t), 1, N) = ag.value_r(state);
+      Eigen::Map<Eigen::MatrixXf>(buffer.value_c_at(a, t), 1, N) = ag.value_c(state);
+      for (int n = 0; n < N; ++n)
+        for (int d = 0; d < ad; ++d) actions[(size_t(n) * 2 + a) * ad + d] = act(d, n);
+    }
+    env_.step(actions);
+    for (int n = 0; n < N; ++n) {
+      buffer.reward[size_t(t) * N + n] = env_.reward()[n];
+      for (int a = 0; a < 2; ++a) buffer.cost[(size_t(a) * T + t) * N + n] = env_.cost()[n * 2 + a];
+      const bool done = env_.done(n);
+      buffer.mask[size_t(t + 1) * N + n] = done ? 0.0f : 1.0f;
+      for (int a = 0; a < 2; ++a)
+        std::copy_n(env_.obs() + (size_t(n) * 2 + a) * od, od, buffer.obs_matrix(a, t + 1, 1).data() + size_t(n) * od);
+      std::copy_n(env_.state() + size_t(n) * sd, sd, buffer.state_matrix(t + 1, 1).data() + size_t(n) * sd);
+      // episode bookkeeping: the team reward and each agent's cost, summed over the episode
+      ret_acc_[n] += env_.reward()[n];
+      for (int a = 0; a < 2; ++a) cost_acc_[n * 2 + a] += env_.cost()[n * 2 + a];
+      if (done) {
+        ++stats.episodes;
+        ret_sum += ret_acc_[n];
+        for (int a = 0; a < 2; ++a) cost_sum[a] += cost_acc_[n * 2 + a], cost_acc_[n * 2 + a] = 0;
+        ret_acc_[n] = 0;
+      }
+    }
+  }
+  const Eigen::MatrixXf last_state = buffer.state_matrix(T, 1);
+  for (int a = 0; a < 2; ++a) {
+    Eigen::Map<Eigen::MatrixXf>(buffer.value_r_at(a, T), 1, N) = agents[a].value_r(last_state);
+    Eigen::Map<Eigen::MatrixXf>(buffer.value_c_at(a, T), 1, N) = agents[a].value_c(last_state);
+  }
+  if (stats.episodes > 0) {
+    stats.ep_ret = ret_sum / stats.episodes;
+    for (int a = 0; a < 2; ++a) stats.ep_cost[a] = cost_sum[a] / stats.episodes;
+  }
+  stats.env_steps = long(T) * N;
+}
+
+IterationStats Trainer::iterate() {
+  IterationStats stats;
+  stats.iteration = iteration_;
+  collect(stats);
+  buffer.compute_returns({agents[0].norm_r, agents[1].norm_r}, {agents[0].norm_c, agents[1].norm_c}, config.gamma,
+                         config.gae_lambda);
+  UpdateContext ctx{config, agents, buffer, last_ep_cost, iteration_, stats};
+  if (config.algorithm == "happo") update_happo(ctx);
+  else if (config.algorithm == "mappo_l") update_mappo_lagrangian(ctx);
+  else update_macpao(ctx);
+  if (stats.episodes > 0)
+    for (int a = 0; a < 2; ++a) last_ep_cost[a] = stats.ep_cost[a];
+  for (int a = 0; a < 2; ++a) stats.lambda[a] = agents[a].lambda;
+  buffer.after_update();
+  ++iteration_;
+  return stats;
+}
+
+}  // namespace safehands::rl

@@ -1,0 +1,81 @@
+// The training loop all four algorithms share (algorithms_reference 2.3): rollouts of T steps
+// into the shared buffer, returns and advantages, then the algorithm's sequential per-agent
+// update, and the per-iteration statistics. Each algorithm is a function with the same
+// signature in its own file (happo.cpp, mappo_lagrangian.cpp, macpao.cpp); they differ only in
+// the agent order, the factor they pass to the surrogate, and how cost enters.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "rl/agent.hpp"
+#include "rl/multi_agent_env.hpp"
+#include "rl/rollout_buffer.hpp"
+
+namespace safehands::rl {
+
+struct TrainConfig {
+  std::string algorithm = "macpao";  // happo, mappo_l, macpao
+  std::string macpao_mode = "paper";  // paper (eqs. 5-6) or code (the reference's MAPPO-L variant)
+  int rollout = 8;                   // T, steps per iteration (the reference's episode_length)
+  int ppo_epochs = 5;
+  float gamma = 0.96f, gae_lambda = 0.95f, clip = 0.2f, entropy_coef = 0.0f;
+  float cost_limit = 25.0f;          // d, per episode and agent
+  float lambda_lr = 1e-5f, lambda_init = 0.78f;
+  std::uint64_t seed = 1;
+  NetworkConfig network;
+};
+
+struct IterationStats {
+  long iteration = 0, env_steps = 0;
+  int episodes = 0;                  // finished in this iteration
+  double ep_ret = 0;                 // mean episode return of those (team reward summed per step)
+  double ep_cost[2] = {0, 0};        // mean episode cost per agent
+  double lambda[2] = {0, 0};
+  double value_loss = 0, grad_norm = 0;
+};
+
+class Trainer {
+ public:
+  Trainer(MultiAgentEnv& env, const TrainConfig& config);
+  IterationStats iterate();  // one rollout and one update
+
+  TrainConfig config;
+  std::vector<Agent> agents;
+  RolloutBuffer buffer;
+  double last_ep_cost[2] = {0, 0};  // J_c of the previous iteration's finished episodes (per agent)
+
+ private:
+  void collect(IterationStats& stats);
+  MultiAgentEnv& env_;
+  long iteration_ = 0;
+  std::vector<double> ret_acc_, cost_acc_;  // [N], [N][2] running episode sums
+};
+
+// The per-agent update of each algorithm (given advantages in the buffer).
+struct UpdateContext {
+  const TrainConfig& config;
+  std::vector<Agent>& agents;
+  RolloutBuffer& buffer;
+  const double* last_ep_cost;  // [2]
+  long iteration;
+  IterationStats& stats;
+};
+void update_happo(UpdateContext& ctx);
+void update_mappo_lagrangian(UpdateContext& ctx);
+void update_macpao(UpdateContext& ctx);
+
+// Helpers the updates share (update_common.cpp).
+// Advantages of agent a from the buffer, normalised over the batch ((A - mean) / (std + eps)).
+std::vector<float> normalized_advantage(const RolloutBuffer& b, int agent, bool cost, float eps);
+// sum over action dims of (logp_new - logp_ref) per sample.
+std::vector<float> log_ratio(const Eigen::MatrixXf& logp_new, const Eigen::MatrixXf& logp_ref);
+// Both critics' steps for agent a (reward, and cost when `with_cost`); returns the reward loss.
+float critic_steps(Agent& agent, RolloutBuffer& b, int a, bool with_cost);
+// The Lagrange multiplier step of MAPPO-L (algorithms_reference 4).
+void lagrange_step(Agent& agent, const TrainConfig& c, double ep_cost, const std::vector<float>& ratio,
+                   const std::vector<float>& adv_c);
+
+}  // namespace safehands::rl

@@ -1,0 +1,43 @@
+#include <algorithm>
+#include <cmath>
+
+#include "rl/trainer.hpp"
+
+namespace safehands::rl {
+
+std::vector<float> normalized_advantage(const RolloutBuffer& b, int agent, bool cost, float eps) {
+  const size_t n = size_t(b.T) * b.N;
+  const float* adv = (cost ? b.adv_c : b.adv_r).data() + agent * n;
+  double mean = 0, sq = 0;
+  for (size_t i = 0; i < n; ++i) mean += adv[i];
+  mean /= n;
+  for (size_t i = 0; i < n; ++i) sq += (adv[i] - mean) * (adv[i] - mean);
+  const double std = std::sqrt(sq / std::max<double>(1, n - 1));  // unbiased, as torch.std
+  std::vector<float> out(n);
+  for (size_t i = 0; i < n; ++i) out[i] = float((adv[i] - mean) / (std + eps));
+  return out;
+}
+
+std::vector<float> log_ratio(const Eigen::MatrixXf& logp_new, const Eigen::MatrixXf& logp_ref) {
+  const Eigen::RowVectorXf r = (logp_new - logp_ref).colwise().sum();
+  return std::vector<float>(r.data(), r.data() + r.size());
+}
+
+float critic_steps(Agent& agent, RolloutBuffer& b, int a, bool with_cost) {
+  const int n = b.T * b.N;
+  const Eigen::MatrixXf state = b.state_matrix(0, b.T);
+  const float loss = agent.critic_step(false, state, b.value_r_at(a, 0), b.ret_r.data() + size_t(a) * n, n);
+  if (with_cost) agent.critic_step(true, state, b.value_c_at(a, 0), b.ret_c.data() + size_t(a) * n, n);
+  return loss;
+}
+
+void lagrange_step(Agent& agent, const TrainConfig& c, double ep_cost, const std::vector<float>& ratio,
+                   const std::vector<float>& adv_c) {
+  // lambda <- max(0, lambda + lr ((J_c - d)(1 - gamma) + mean(rho A_C)))  (algorithms_reference 4)
+  double m = 0;
+  for (size_t i = 0; i < ratio.size(); ++i) m += ratio[i] * adv_c[i];
+  m /= std::max<size_t>(1, ratio.size());
+  agent.lambda = std::max(0.0, agent.lambda + c.lambda_lr * ((ep_cost - c.cost_limit) * (1 - c.gamma) + m));
+}
+
+}  // namespace safehands::rl
