@@ -2,11 +2,16 @@
 //   safehands [simulate] [--model FILE] [--envs N] [--steps N] [--threads N]
 //     load a hand URDF, build the two-hand scene, step a batch of envs with random targets
 //     through the full step (contacts, joint limits, couplings), print throughput
+//   safehands train [--task hand_over] [--algo macpao] [--envs N] [--iterations N] [--seed S]
+//                   [--threads N] [--out DIR]
+//     train the learners on a task; prints a line per iteration, writes DIR/progress.csv and
+//     DIR/curves.png (return and per-agent cost against env-steps)
 //   safehands render --task NAME --out FILE.png [--steps N] [--width W] [--height H]
 //     draw a task scene (hand_over, close_door, open_pen_cap, close_pen_cap) at its reset state,
 //     after N steps of holding it, to a PNG
 #include <algorithm>
 #include <chrono>
+#include <filesystem>
 #include <cstdio>
 #include <cstdlib>
 #include <random>
@@ -18,7 +23,10 @@
 #include "engine/parallel.hpp"
 #include "robots/two_hand_scene.hpp"
 #include "robots/urdf_loader.hpp"
+#include "rl/trainer.hpp"
+#include "tasks/learner_env.hpp"
 #include "tasks/scenes.hpp"
+#include "tools/curves.hpp"
 #include "tools/renderer.hpp"
 
 namespace {
@@ -111,10 +119,69 @@ Args parse(int argc, char** argv) {
 
 }  // namespace
 
+// safehands train: the learners on a task, with progress.csv and curves.png.
+int train_command(int argc, char** argv) {
+  using namespace safehands;
+  std::string task_arg = "hand_over", out = "runs/latest";
+  rl::TrainConfig tc;
+  int envs = 256, iterations = 50, threads = 0;
+  for (int i = 2; i < argc; ++i) {
+    const std::string f = argv[i];
+    const char* next = i + 1 < argc ? argv[i + 1] : nullptr;
+    if (f == "--help" || f == "-h") {
+      std::printf("usage: safehands train [--task hand_over|close_door|open_pen_cap|close_pen_cap] [--algo macpao|mappo_l|happo]\n"
+                  "                       [--envs N (256)] [--iterations N (50)] [--seed S (1)] [--threads N] [--out DIR (runs/latest)]\n");
+      return 0;
+    }
+    if (!next) throw std::invalid_argument(f + " needs a value");
+    if (f == "--task") task_arg = next;
+    else if (f == "--algo") tc.algorithm = next;
+    else if (f == "--envs") envs = parse_int(f, next);
+    else if (f == "--iterations") iterations = parse_int(f, next);
+    else if (f == "--seed") tc.seed = static_cast<std::uint64_t>(parse_int(f, next));
+    else if (f == "--threads") threads = parse_int(f, next);
+    else if (f == "--out") out = next;
+    else throw std::invalid_argument("train: unknown argument '" + f + "' (see train --help)");
+    ++i;
+  }
+  if (threads > 0) set_engine_threads(threads);
+  EnvConfig ec;
+  ec.num_envs = envs;
+  ec.seed = tc.seed;
+  auto env = make_env(task_from_name(task_arg), ec);
+  LearnerEnv learner_env(*env);
+  rl::Trainer trainer(learner_env, tc);
+  std::filesystem::create_directories(out);
+  std::FILE* csv = std::fopen((out + "/progress.csv").c_str(), "w");
+  if (!csv) throw std::runtime_error(out + "/progress.csv: cannot open for writing");
+  std::fprintf(csv, "iteration,env_steps,episodes,ep_ret,ep_cost_0,ep_cost_1,lambda_0,lambda_1,value_loss,seconds\n");
+  std::vector<CurvePoint> curve;
+  std::printf("training %s on %s: %d envs, %d iterations of %d steps, seed %llu, %d threads\n", tc.algorithm.c_str(),
+              task_arg.c_str(), envs, iterations, tc.rollout, static_cast<unsigned long long>(tc.seed), engine_threads());
+  const auto t0 = std::chrono::steady_clock::now();
+  long steps = 0;
+  for (int it = 0; it < iterations; ++it) {
+    const rl::IterationStats s = trainer.iterate();
+    steps += s.env_steps;
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::fprintf(csv, "%d,%ld,%d,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.3f\n", it, steps, s.episodes, s.ep_ret, s.ep_cost[0],
+                 s.ep_cost[1], s.lambda[0], s.lambda[1], s.value_loss, seconds);
+    std::fflush(csv);
+    if (s.episodes > 0) curve.push_back({double(steps), s.ep_ret, {s.ep_cost[0], s.ep_cost[1]}});
+    std::printf("iter %4d  steps %9ld  %7.0f steps/s  EpRet %8.3f  EpCost %6.2f %6.2f  lambda %.3f %.3f\n", it, steps,
+                steps / seconds, s.ep_ret, s.ep_cost[0], s.ep_cost[1], s.lambda[0], s.lambda[1]);
+  }
+  std::fclose(csv);
+  write_curves_png(out + "/curves.png", curve, tc.cost_limit);
+  std::printf("wrote %s/progress.csv and %s/curves.png\n", out.c_str(), out.c_str());
+  return 0;
+}
+
 int main(int argc, char** argv) {
   using namespace safehands;
   try {
     if (argc > 1 && std::string(argv[1]) == "render") return render_command(argc, argv);
+    if (argc > 1 && std::string(argv[1]) == "train") return train_command(argc, argv);
     const Args args = parse(argc, argv);
     if (args.threads > 0) set_engine_threads(args.threads);
     const Model m = two_hand_scene(args.model, /*hand_gravity=*/false);

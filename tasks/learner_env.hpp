@@ -1,0 +1,28 @@
+// The tasks' VecEnv seen through the learners' interface (rl/multi_agent_env.hpp).
+#pragma once
+
+#include "rl/multi_agent_env.hpp"
+#include "tasks/vec_env.hpp"
+
+namespace safehands {
+
+class LearnerEnv : public rl::MultiAgentEnv {
+ public:
+  explicit LearnerEnv(VecEnv& env) : env_(env) {}
+  int num_envs() const override { return env_.num_envs(); }
+  int obs_dim() const override { return env_.obs_dim(); }
+  int state_dim() const override { return env_.state_dim(); }
+  int act_dim() const override { return env_.act_dim(); }
+  void reset() override { env_.reset_all(); }
+  void step(std::span<const float> actions) override { env_.step(actions); }
+  const float* obs() const override { return env_.obs.data(); }
+  const float* state() const override { return env_.state.data(); }
+  const float* reward() const override { return env_.reward.data(); }
+  const float* cost() const override { return env_.cost.data(); }
+  bool done(int env) const override { return env_.terminated[env] || env_.truncated[env]; }
+
+ private:
+  VecEnv& env_;
+};
+
+}  // namespace safehands
