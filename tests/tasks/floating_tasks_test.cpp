@@ -188,6 +188,9 @@ TEST(FloatingTasks, RandomActionsStayFiniteAndThreadCountChangesNothing) {
 }
 
 TEST(FloatingTasks, TenThousandRandomEnvStepsEachStayFinite) {
+#ifndef __OPTIMIZE__
+  GTEST_SKIP() << "optimized builds only: 4 s with -O3, minutes at -O0 (the 1,024-step test above runs everywhere)";
+#endif
   for (Task task : {Task::kCloseDoor, Task::kOpenPenCap, Task::kClosePenCap}) {
     auto env = make_env(task, small(64));
     std::mt19937 rng(11);
