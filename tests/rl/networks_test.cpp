@@ -357,3 +357,57 @@ TEST(ConjugateGradient, SolvesRandomSpdSystems) {
 
 }  // namespace
 }  // namespace safehands::rl
+
+#include "rl/cpo.hpp"
+
+namespace safehands::rl {
+namespace {
+
+// The step's effect in scalars: b'x = (r - nu s) / lambda, x'Fx = (q - 2 nu r + nu^2 s) / lambda^2.
+TEST(Cpo, EveryCaseGivesItsAnalyticStep) {
+  const double delta = 0.01;
+  // case 4: no cost gradient, feasible: the trust-region step, x'Fx / 2 = delta
+  CpoDual d = cpo_dual(2.0, 0, 0, -1, delta, false);
+  EXPECT_EQ(d.which_case, 4);
+  EXPECT_NEAR(2.0 / (d.lambda * d.lambda) / 2, delta, 1e-15);
+  // case 3: far inside the constraint (c^2 / s > 2 delta, c < 0): the same step, nu = 0
+  d = cpo_dual(2.0, 0.5, 1.0, -1.0, delta, true);
+  EXPECT_EQ(d.which_case, 3);
+  EXPECT_EQ(d.nu, 0.0);
+  EXPECT_NEAR(2.0 / (d.lambda * d.lambda) / 2, delta, 1e-15);
+  // case 0: infeasible beyond reach (c > 0, c^2 / s > 2 delta): recovery along -v_b at the edge
+  d = cpo_dual(2.0, 0.5, 1.0, 1.0, delta, true);
+  EXPECT_EQ(d.which_case, 0);
+  EXPECT_NEAR(d.nu * d.nu * 1.0 / 2, delta, 1e-15);
+  // cases 2 and 1: near the constraint, both sides; when nu > 0 the step lands on both boundaries
+  for (double c : {-0.05, 0.05}) {
+    const double q = 2.0, r = 0.8, s = 1.0;
+    d = cpo_dual(q, r, s, c, delta, true);
+    EXPECT_EQ(d.which_case, c < 0 ? 2 : 1);
+    const double bx = (r - d.nu * s) / d.lambda, xFx = (q - 2 * d.nu * r + d.nu * d.nu * s) / (d.lambda * d.lambda);
+    EXPECT_LE(xFx / 2, delta * (1 + 1e-9)) << "inside the trust region, c = " << c;
+    EXPECT_LE(c + bx, 1e-9) << "the linearized constraint holds, c = " << c;
+    if (d.nu > 0) {
+      EXPECT_NEAR(c + bx, 0, 1e-9) << "active constraint";
+      EXPECT_NEAR(xFx / 2, delta, 1e-9) << "active trust region";
+    }
+  }
+  // the optimum of the linearized problem by brute force, cases 2 and 1: best g'x = (q - nu r) / lambda
+  for (double c : {-0.05, 0.05}) {
+    const double q = 2.0, r = 0.8, s = 1.0;
+    d = cpo_dual(q, r, s, c, delta, true);
+    const double gx = (q - d.nu * r) / d.lambda;
+    // parametrize x = a v_g + b v_b: scan (a, b) for the best feasible g'x
+    double best = -1e9;
+    for (int i = -1000; i <= 1000; ++i)
+      for (int j = -1000; j <= 1000; ++j) {
+        const double a = i * 5e-4, b = j * 5e-4;
+        const double xFx = a * a * q + 2 * a * b * r + b * b * s, bxx = a * r + b * s;
+        if (xFx / 2 <= delta && c + bxx <= 0) best = std::max(best, a * q + b * r);
+      }
+    EXPECT_NEAR(gx, best, 2e-3) << "the dual's step is the constrained optimum, c = " << c;
+  }
+}
+
+}  // namespace
+}  // namespace safehands::rl
