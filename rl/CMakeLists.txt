@@ -1,6 +1,6 @@
 # rl: the safe multi-agent learners, written with Eigen (networks, Adam, Gaussian policy, GAE,
 # value normaliser; the algorithms follow with issue #6). Depends on Eigen only.
 add_library(safehands_rl mlp.cpp rollout_buffer.cpp agent.cpp trainer.cpp update_common.cpp
-  happo.cpp mappo_lagrangian.cpp macpao.cpp)
+  happo.cpp mappo_lagrangian.cpp macpao.cpp macpo.cpp)
 target_include_directories(safehands_rl PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(safehands_rl PUBLIC Eigen3::Eigen)

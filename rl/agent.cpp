@@ -75,4 +75,31 @@ float Agent::policy_step(const Mat& obs, const Mat& actions, const float* weight
   return norm;
 }
 
+PolicyVector<float> Agent::policy_gradient(const Mat& obs, const Mat& actions, const float* weight) {
+  const int n = static_cast<int>(obs.cols());
+  const Mat& mu = actor.forward(obs);
+  actor.zero_grad();
+  dist.gp.setZero();
+  Mat w(dist.p.size(), n);
+  for (int i = 0; i < n; ++i) w.col(i).setConstant(weight[i]);
+  actor.backward(dist.backward_log_prob(mu, actions, w));
+  PolicyVector<float> g;
+  for (const auto& v : actor.gradients()) g.net.emplace_back(v);
+  g.p = dist.gp;
+  return g;
+}
+
+PolicyVector<float> Agent::policy_parameters() {
+  PolicyVector<float> t;
+  for (const auto& v : actor.parameters()) t.net.emplace_back(v);
+  t.p = dist.p;
+  return t;
+}
+
+void Agent::set_policy_parameters(const PolicyVector<float>& theta) {
+  auto params = actor.parameters();
+  for (size_t k = 0; k < params.size(); ++k) params[k] = theta.net[k];
+  dist.p = theta.p;
+}
+
 }  // namespace safehands::rl

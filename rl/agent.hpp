@@ -10,6 +10,7 @@
 
 #include "rl/adam.hpp"
 #include "rl/advantage.hpp"
+#include "rl/fisher.hpp"
 #include "rl/gaussian_policy.hpp"
 #include "rl/mlp.hpp"
 
@@ -49,6 +50,13 @@ class Agent {
   // w = d surrogate / d log_ratio from surrogate.hpp; log_ratio_i = sum_d (logp_new - logp_old).
   // Returns the gradient norm before clipping.
   float policy_step(const Mat& obs, const Mat& actions, const float* weight, float entropy_coef);
+
+  // The gradient of sum_i w_i log_ratio_i with respect to (network parameters, std parameters),
+  // without a step (MACPO's natural-gradient direction starts from it).
+  PolicyVector<float> policy_gradient(const Mat& obs, const Mat& actions, const float* weight);
+  // Parameters as a vector, and setting them back (line searches).
+  PolicyVector<float> policy_parameters();
+  void set_policy_parameters(const PolicyVector<float>& theta);
 
   // Per-dimension log-probs [act_dim x B] of actions under the current actor.
   Mat log_prob(const Mat& obs, const Mat& actions) { return dist.log_prob(actor.forward(obs), actions); }

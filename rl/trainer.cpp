@@ -8,8 +8,8 @@ namespace safehands::rl {
 
 Trainer::Trainer(MultiAgentEnv& env, const TrainConfig& c)
     : config(c), buffer(c.rollout, env.num_envs(), 2, env.obs_dim(), env.state_dim(), env.act_dim()), env_(env) {
-  if (c.algorithm != "happo" && c.algorithm != "mappo_l" && c.algorithm != "macpao")
-    throw std::invalid_argument("unknown algorithm '" + c.algorithm + "' (happo, mappo_l, macpao)");
+  if (c.algorithm != "happo" && c.algorithm != "mappo_l" && c.algorithm != "macpao" && c.algorithm != "macpo")
+    throw std::invalid_argument("unknown algorithm '" + c.algorithm + "' (happo, mappo_l, macpao, macpo)");
   if (c.macpao_mode != "paper" && c.macpao_mode != "code")
     throw std::invalid_argument("macpao_mode must be 'paper' or 'code', got '" + c.macpao_mode + "'");
   for (int a = 0; a < 2; ++a) {
@@ -89,6 +89,7 @@ IterationStats Trainer::iterate() {
   UpdateContext ctx{config, agents, buffer, last_ep_cost, iteration_, stats};
   if (config.algorithm == "happo") update_happo(ctx);
   else if (config.algorithm == "mappo_l") update_mappo_lagrangian(ctx);
+  else if (config.algorithm == "macpo") update_macpo(ctx);
   else update_macpao(ctx);
   if (stats.episodes > 0)
     for (int a = 0; a < 2; ++a) last_ep_cost[a] = stats.ep_cost[a];

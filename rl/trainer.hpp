@@ -17,13 +17,15 @@
 namespace safehands::rl {
 
 struct TrainConfig {
-  std::string algorithm = "macpao";  // happo, mappo_l, macpao
+  std::string algorithm = "macpao";  // happo, mappo_l, macpao, macpo
   std::string macpao_mode = "paper";  // paper (eqs. 5-6) or code (the reference's MAPPO-L variant)
   int rollout = 8;                   // T, steps per iteration (the reference's episode_length)
   int ppo_epochs = 5;
   float gamma = 0.96f, gae_lambda = 0.95f, clip = 0.2f, entropy_coef = 0.0f;
   float cost_limit = 25.0f;          // d, per episode and agent
   float lambda_lr = 1e-5f, lambda_init = 0.78f;
+  float kl_threshold = 0.016f, cpo_fraction = 0.27f;  // MACPO's trust region and first line-search step
+  int line_search_steps = 10, cg_iterations = 10;
   std::uint64_t seed = 1;
   NetworkConfig network;
 };
@@ -66,6 +68,7 @@ struct UpdateContext {
 void update_happo(UpdateContext& ctx);
 void update_mappo_lagrangian(UpdateContext& ctx);
 void update_macpao(UpdateContext& ctx);
+void update_macpo(UpdateContext& ctx);
 
 // Helpers the updates share (update_common.cpp).
 // Advantages of agent a from the buffer, normalised over the batch ((A - mean) / (std + eps)).

@@ -1,5 +1,5 @@
 // The learners learn: on the two point masses (point_masses.hpp, constrained optimum known),
-// every algorithm raises the return; MAPPO-L and MACPAO (paper and code modes) end with agent 1's
+// every algorithm raises the return; MAPPO-L, MACPO and MACPAO (paper and code modes) end with agent 1's
 // episode cost within 10% of the limit or below, while unsafe HAPPO violates it. Also: same seed,
 // same run; unknown names are errors.
 #include <gtest/gtest.h>
@@ -58,7 +58,7 @@ TEST(Learning, SafeLearnersMeetTheLimitAndHappoDoesNot) {
     bool safe;
   };
   for (const Case& k : {Case{"happo", "paper", false}, Case{"mappo_l", "paper", true}, Case{"macpao", "paper", true},
-                        Case{"macpao", "code", true}}) {
+                        Case{"macpao", "code", true}, Case{"macpo", "paper", true}}) {
     const auto t0 = std::chrono::steady_clock::now();
     const TrainConfig c = small_config(k.algorithm, k.mode);
     const Outcome o = train(c, 200);

@@ -1,0 +1,87 @@
+// MACPO (Gu et al. 2023; algorithms_reference 6, in the textbook form design.md chooses): HAPPO's
+// sequential order and factor, and per agent one CPO step (cpo.hpp) in its policy's parameter
+// space: natural-gradient directions F^-1 g and F^-1 b by conjugate gradient on the exact
+// Fisher-vector product (damping 0.1), the dual step, then a backtracking line search that keeps
+// the true KL under delta, improves the reward surrogate (when feasible) and does not raise the
+// cost surrogate by more than the slack. Critics take one step each before the actor.
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <random>
+
+#include "rl/cpo.hpp"
+#include "rl/trainer.hpp"
+
+namespace safehands::rl {
+
+void update_macpo(UpdateContext& ctx) {
+  RolloutBuffer& b = ctx.buffer;
+  const TrainConfig& cfg = ctx.config;
+  const int n = b.T * b.N;
+  std::vector<int> order(ctx.agents.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::mt19937_64 rng(cfg.seed * 1000003 + ctx.iteration);
+  std::shuffle(order.begin(), order.end(), rng);
+  std::vector<float> factor(n, 1.0f), wg(n), wb(n);
+  for (int a : order) {
+    Agent& agent = ctx.agents[a];
+    ctx.stats.value_loss = critic_steps(agent, b, a, true);
+    const Eigen::MatrixXf obs = b.obs_matrix(a, 0, b.T), act = b.action_matrix(a), logp_buf = b.logp_matrix(a);
+    const Eigen::MatrixXf logp_old = agent.log_prob(obs, act);
+    const std::vector<float> adv_r = normalized_advantage(b, a, false, 1e-5f);
+    const std::vector<float> adv_c = normalized_advantage(b, a, true, 1e-5f);
+    // surrogates S = mean(rho factor A) and their gradients (weights d S / d log_ratio)
+    auto surrogates = [&](double& s_r, double& s_c) {
+      const std::vector<float> lr = log_ratio(agent.log_prob(obs, act), logp_buf);
+      s_r = s_c = 0;
+      for (int i = 0; i < n; ++i) {
+        const double f = std::exp(lr[i]) * factor[i];
+        wg[i] = float(f * adv_r[i] / n);
+        wb[i] = float(f * adv_c[i] / n);
+        s_r += f * adv_r[i] / n;
+        s_c += f * adv_c[i] / n;
+      }
+    };
+    double s_r0, s_c0;
+    surrogates(s_r0, s_c0);
+    const PolicyVector<float> g = agent.policy_gradient(obs, act, wg.data());
+    const PolicyVector<float> bvec = agent.policy_gradient(obs, act, wb.data());
+    // natural directions: the network holds the forward pass of `obs` the Fisher product needs
+    const Eigen::MatrixXf mean_old = agent.mean(obs);
+    const Eigen::VectorXf std_old = agent.dist.std();
+    auto fvp = [&](const PolicyVector<float>& v) { return fisher_vector_product(agent.actor, agent.dist, v, 0.1f); };
+    const PolicyVector<float> vg = conjugate_gradient(fvp, g, cfg.cg_iterations);
+    const PolicyVector<float> vb = conjugate_gradient(fvp, bvec, cfg.cg_iterations);
+    const double q = g.dot(vg), r = g.dot(vb), s = bvec.dot(vb);
+    const double c = (ctx.last_ep_cost[a] - cfg.cost_limit) * (1 - cfg.gamma);
+    const CpoDual dual = cpo_dual(q, r, s, c, cfg.kl_threshold, bvec.dot(bvec) > 1e-8);
+    PolicyVector<float> x = vg;
+    if (dual.which_case > 0) {
+      x.axpy(float(-dual.nu), vb);
+      x.scale(float(1 / dual.lambda));
+    } else {
+      x = vb;
+      x.scale(float(-dual.nu));
+    }
+    const float norm = std::sqrt(x.dot(x));
+    if (norm > 0.5f) x.scale(0.5f / norm);
+    ctx.stats.grad_norm = norm;
+    // backtracking line search on theta0 + fraction 0.5^i x
+    const PolicyVector<float> theta0 = agent.policy_parameters();
+    bool accepted = false;
+    for (int i = 0; i < cfg.line_search_steps && !accepted; ++i) {
+      PolicyVector<float> theta = theta0;
+      theta.axpy(cfg.cpo_fraction * std::pow(0.5f, float(i)), x);
+      agent.set_policy_parameters(theta);
+      double s_r, s_c;
+      surrogates(s_r, s_c);
+      const double kl = diag_gaussian_kl<float>(mean_old, std_old, agent.mean(obs), agent.dist.std()).colwise().sum().mean();
+      accepted = kl < cfg.kl_threshold && (dual.which_case <= 1 || s_r > s_r0) && s_c - s_c0 <= std::max(-c, 0.0);
+    }
+    if (!accepted) agent.set_policy_parameters(theta0);
+    const std::vector<float> change = log_ratio(agent.log_prob(obs, act), logp_old);
+    for (int i = 0; i < n; ++i) factor[i] *= std::exp(change[i]);
+  }
+}
+
+}  // namespace safehands::rl
