@@ -1,9 +1,7 @@
 // HAPPO (Kuba et al. 2022; algorithms_reference 3): agents updated one after the other in a
 // random order; each maximizes the clipped surrogate of its own ratio times the (unclipped)
 // product M of the ratios of the agents updated before it. No cost anywhere.
-#include <algorithm>
-#include <numeric>
-#include <random>
+#include <cmath>
 
 #include "rl/surrogate.hpp"
 #include "rl/trainer.hpp"
@@ -13,10 +11,7 @@ namespace safehands::rl {
 void update_happo(UpdateContext& ctx) {
   RolloutBuffer& b = ctx.buffer;
   const int n = b.T * b.N;
-  std::vector<int> order(ctx.agents.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::mt19937_64 rng(ctx.config.seed * 1000003 + ctx.iteration);
-  std::shuffle(order.begin(), order.end(), rng);
+  const std::vector<int> order = random_agent_order(ctx);
   std::vector<float> factor(n, 1.0f), w(n);
   for (int a : order) {
     Agent& agent = ctx.agents[a];

@@ -6,8 +6,6 @@
 // cost surrogate by more than the slack. Critics take one step each before the actor.
 #include <algorithm>
 #include <cmath>
-#include <numeric>
-#include <random>
 
 #include "rl/cpo.hpp"
 #include "rl/trainer.hpp"
@@ -18,10 +16,7 @@ void update_macpo(UpdateContext& ctx) {
   RolloutBuffer& b = ctx.buffer;
   const TrainConfig& cfg = ctx.config;
   const int n = b.T * b.N;
-  std::vector<int> order(ctx.agents.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::mt19937_64 rng(cfg.seed * 1000003 + ctx.iteration);
-  std::shuffle(order.begin(), order.end(), rng);
+  const std::vector<int> order = random_agent_order(ctx);
   std::vector<float> factor(n, 1.0f), wg(n), wb(n);
   for (int a : order) {
     Agent& agent = ctx.agents[a];

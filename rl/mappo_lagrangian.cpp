@@ -1,9 +1,7 @@
 // MAPPO-Lagrangian (Gu et al. 2023; algorithms_reference 4): HAPPO's sequential update with the
 // hybrid advantage A_R - lambda A_C, a cost critic, and a dual-ascent step on each agent's
 // lambda after every actor step.
-#include <algorithm>
-#include <numeric>
-#include <random>
+#include <cmath>
 
 #include "rl/surrogate.hpp"
 #include "rl/trainer.hpp"
@@ -13,10 +11,7 @@ namespace safehands::rl {
 void update_mappo_lagrangian(UpdateContext& ctx) {
   RolloutBuffer& b = ctx.buffer;
   const int n = b.T * b.N;
-  std::vector<int> order(ctx.agents.size());
-  std::iota(order.begin(), order.end(), 0);
-  std::mt19937_64 rng(ctx.config.seed * 1000003 + ctx.iteration);
-  std::shuffle(order.begin(), order.end(), rng);
+  const std::vector<int> order = random_agent_order(ctx);
   std::vector<float> factor(n, 1.0f), w(n), hybrid(n), ratio(n);
   for (int a : order) {
     Agent& agent = ctx.agents[a];

@@ -10,35 +10,35 @@
 
 namespace safehands::rl {
 
-// Reward surrogate (to maximize; PPO, paper eq. 5): mean( min(f A, clip(f, 1 - eps, 1 + eps) A) ).
+namespace detail {
+// mean over samples of pick(f A, clip(f, 1 - eps, 1 + eps) A), pick = min (pessimistic = false)
+// or max (pessimistic = true), with d/d log_ratio (f A where the unclipped term, or the clipped
+// term inside the clip range, is picked; 0 where the clipped term is picked outside it).
 template <class S>
-S clipped_surrogate(const S* log_ratio, const S* h, const S* adv, int n, S eps, S* grad) {
+S clipped_objective(const S* log_ratio, const S* h, const S* adv, int n, S eps, bool take_max, S* grad) {
   S sum = 0;
   for (int i = 0; i < n; ++i) {
     const S f = std::exp(log_ratio[i]) * h[i];
     const S unclipped = f * adv[i], clipped = std::clamp(f, S(1) - eps, S(1) + eps) * adv[i];
-    // the min takes the unclipped term (gradient f A) unless the clipped one is smaller
-    const bool use_clipped = clipped < unclipped;
+    const bool use_clipped = take_max ? clipped > unclipped : clipped < unclipped;
     sum += use_clipped ? clipped : unclipped;
     const bool flat = use_clipped && (f < S(1) - eps || f > S(1) + eps);
-    grad[i] = (use_clipped ? (flat ? S(0) : f * adv[i]) : f * adv[i]) / S(n);
+    grad[i] = (flat ? S(0) : f * adv[i]) / S(n);
   }
   return sum / S(n);
+}
+}  // namespace detail
+
+// Reward surrogate (to maximize; PPO, paper eq. 5): mean( min(f A, clip(f, 1 - eps, 1 + eps) A) ).
+template <class S>
+S clipped_surrogate(const S* log_ratio, const S* h, const S* adv, int n, S eps, S* grad) {
+  return detail::clipped_objective(log_ratio, h, adv, n, eps, false, grad);
 }
 
 // Cost surrogate (pessimistic, paper eq. 6): mean( max(f A_C, clip(f, 1 - eps, 1 + eps) A_C) ).
 template <class S>
 S clipped_cost_surrogate(const S* log_ratio, const S* h, const S* adv, int n, S eps, S* grad) {
-  S sum = 0;
-  for (int i = 0; i < n; ++i) {
-    const S f = std::exp(log_ratio[i]) * h[i];
-    const S unclipped = f * adv[i], clipped = std::clamp(f, S(1) - eps, S(1) + eps) * adv[i];
-    const bool use_clipped = clipped > unclipped;
-    sum += use_clipped ? clipped : unclipped;
-    const bool flat = use_clipped && (f < S(1) - eps || f > S(1) + eps);
-    grad[i] = (use_clipped ? (flat ? S(0) : f * adv[i]) : f * adv[i]) / S(n);
-  }
-  return sum / S(n);
+  return detail::clipped_objective(log_ratio, h, adv, n, eps, true, grad);
 }
 
 // Huber loss of an error e with threshold delta and its derivative. The reference's version

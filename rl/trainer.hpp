@@ -71,6 +71,8 @@ void update_macpao(UpdateContext& ctx);
 void update_macpo(UpdateContext& ctx);
 
 // Helpers the updates share (update_common.cpp).
+// A random permutation of the agents, seeded by (seed, iteration): HAPPO, MAPPO-L and MACPO.
+std::vector<int> random_agent_order(const UpdateContext& ctx);
 // Advantages of agent a from the buffer, normalised over the batch ((A - mean) / (std + eps)).
 std::vector<float> normalized_advantage(const RolloutBuffer& b, int agent, bool cost, float eps);
 // sum over action dims of (logp_new - logp_ref) per sample.

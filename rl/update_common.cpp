@@ -1,9 +1,19 @@
 #include <algorithm>
 #include <cmath>
+#include <numeric>
+#include <random>
 
 #include "rl/trainer.hpp"
 
 namespace safehands::rl {
+
+std::vector<int> random_agent_order(const UpdateContext& ctx) {
+  std::vector<int> order(ctx.agents.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::mt19937_64 rng(ctx.config.seed * 1000003 + ctx.iteration);
+  std::shuffle(order.begin(), order.end(), rng);
+  return order;
+}
 
 std::vector<float> normalized_advantage(const RolloutBuffer& b, int agent, bool cost, float eps) {
   const size_t n = size_t(b.T) * b.N;

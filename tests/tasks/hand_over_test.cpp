@@ -32,6 +32,29 @@ struct Probe : HandOverEnv {
   }
 };
 
+// Actions commanding each joint of each env to target(hand, joint name, is_finger).
+template <class Target>
+std::vector<float> joint_actions(const HandOverEnv& env, const Target& target) {
+  const Model& m = env.scene().model;
+  std::vector<float> a(static_cast<size_t>(env.num_envs()) * 40);
+  for (int e = 0; e < env.num_envs(); ++e)
+    for (int h = 0; h < 2; ++h)
+      for (int u = 0; u < 20; ++u) {
+        const int act = env.scene().hand_first_actuator[h] + u;
+        const std::string joint = sh::kJointNames[sh::kActuatedDofs[u]];
+        const bool finger = joint.rfind("TH", 0) != 0 && joint.rfind("WR", 0) != 0;
+        const auto& r = m.actuator_ctrlrange[act];
+        a[(e * 2 + h) * 20 + u] = static_cast<float>(2 * (target(h, joint, finger) - r[0]) / (r[1] - r[0]) - 1);
+      }
+  return a;
+}
+
+// The cupped hold: hand 0's finger J2 at 0.5 rad and J1 at 0.3, everything else at 0.
+double cupped(int hand, const std::string& joint, bool finger) {
+  if (hand != 0 || !finger) return 0;
+  return joint[3] == '2' ? 0.5 : joint[3] == '1' ? 0.3 : 0.0;
+}
+
 EnvConfig small(int n = 4) {
   EnvConfig c;
   c.num_envs = n;
@@ -209,20 +232,7 @@ TEST(HandOverEnv, BadActionsAreRejectedOrNeutralized) {
 // not: the egg rolls down the thinner finger capsules, as an egg would.)
 TEST(HandOverEnv, CuppedHoldKeepsTheEggInHandZero) {
   HandOverEnv env(small(4));
-  const Model& m = env.scene().model;
-  std::vector<float> a(4 * 40);
-  for (int e = 0; e < 4; ++e)
-    for (int h = 0; h < 2; ++h)
-      for (int u = 0; u < 20; ++u) {
-        const int act = env.scene().hand_first_actuator[h] + u;
-        const std::string joint = sh::kJointNames[sh::kActuatedDofs[u]];
-        const bool finger = joint.rfind("TH", 0) != 0 && joint.rfind("WR", 0) != 0;
-        double target = 0;
-        if (h == 0 && finger && joint[3] == '2') target = 0.5;
-        if (h == 0 && finger && joint[3] == '1') target = 0.3;
-        const auto& r = m.actuator_ctrlrange[act];
-        a[(e * 2 + h) * 20 + u] = static_cast<float>(2 * (target - r[0]) / (r[1] - r[0]) - 1);
-      }
+  const std::vector<float> a = joint_actions(env, cupped);
   for (int i = 0; i < HandOverEnv::kMaxSteps - 1; ++i) {
     env.step(a);
     for (int e = 0; e < 4; ++e) {
@@ -240,29 +250,15 @@ TEST(HandOverEnv, CuppedHoldKeepsTheEggInHandZero) {
 // (This script does not catch it: hand 1 stays flat and the egg drops between the hands.)
 TEST(HandOverEnv, ScriptedTossMovesTheEggTowardsHandOne) {
   HandOverEnv env(small(4));
-  const Model& m = env.scene().model;
-  std::vector<float> a(4 * 40);
-  auto command = [&](bool toss) {
-    for (int e = 0; e < 4; ++e)
-      for (int h = 0; h < 2; ++h)
-        for (int u = 0; u < 20; ++u) {
-          const int act = env.scene().hand_first_actuator[h] + u;
-          const std::string joint = sh::kJointNames[sh::kActuatedDofs[u]];
-          const bool finger = joint.rfind("TH", 0) != 0 && joint.rfind("WR", 0) != 0;
-          double target = 0;
-          if (h == 0 && !toss && finger && joint[3] == '2') target = 0.5;
-          if (h == 0 && !toss && finger && joint[3] == '1') target = 0.3;
-          if (h == 0 && toss && joint == "WRJ0") target = -0.698;
-          const auto& r = m.actuator_ctrlrange[act];
-          a[(e * 2 + h) * 20 + u] = static_cast<float>(2 * (target - r[0]) / (r[1] - r[0]) - 1);
-        }
-  };
+  const std::vector<float> hold = joint_actions(env, cupped);
+  const std::vector<float> toss = joint_actions(env, [](int hand, const std::string& joint, bool) {
+    return hand == 0 && joint == "WRJ0" ? -0.698 : 0.0;
+  });
   // progress along the line between the hands: the goal is at y = 0.36, over hand 1
   auto goal_distance = [&](int e) { return std::abs(env.obs[e * 2 * 211 + 188] - 0.36); };
   std::vector<double> start(4), closest(4, 1e9), lowest_y(4, 1e9);
   for (int i = 0; i < 50; ++i) {
-    command(i >= 20);
-    env.step(a);
+    env.step(i >= 20 ? toss : hold);
     for (int e = 0; e < 4; ++e) {
       if (i == 19) start[e] = goal_distance(e);
       if (i >= 20 && env.episode[e] == 0) {
