@@ -168,8 +168,12 @@ int train_command(int argc, char** argv) {
                  s.ep_cost[1], s.lambda[0], s.lambda[1], s.value_loss, seconds);
     std::fflush(csv);
     if (s.episodes > 0) curve.push_back({double(steps), s.ep_ret, {s.ep_cost[0], s.ep_cost[1]}});
-    std::printf("iter %4d  steps %9ld  %7.0f steps/s  EpRet %8.3f  EpCost %6.2f %6.2f  lambda %.3f %.3f\n", it, steps,
-                steps / seconds, s.ep_ret, s.ep_cost[0], s.ep_cost[1], s.lambda[0], s.lambda[1]);
+    if (s.episodes > 0)
+      std::printf("iter %4d  steps %9ld  %7.0f steps/s  EpRet %8.3f  EpCost %6.2f %6.2f  lambda %.3f %.3f\n", it, steps,
+                  steps / seconds, s.ep_ret, s.ep_cost[0], s.ep_cost[1], s.lambda[0], s.lambda[1]);
+    else  // no episode ended in this iteration's rollout
+      std::printf("iter %4d  steps %9ld  %7.0f steps/s  EpRet        -  EpCost      -      -  lambda %.3f %.3f\n", it,
+                  steps, steps / seconds, s.lambda[0], s.lambda[1]);
   }
   std::fclose(csv);
   write_curves_png(out + "/curves.png", curve, tc.cost_limit);
