@@ -53,3 +53,8 @@ add_executable(rl_tests rl/networks_test.cpp rl/rollout_test.cpp rl/agent_test.c
 target_include_directories(rl_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rl_tests PRIVATE safehands_rl GTest::gtest_main)
 gtest_discover_tests(rl_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(training_smoke_tests tasks/training_smoke_test.cpp)
+target_include_directories(training_smoke_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(training_smoke_tests PRIVATE safehands_tasks safehands_rl GTest::gtest_main)
+gtest_discover_tests(training_smoke_tests DISCOVERY_TIMEOUT 60)
