@@ -33,7 +33,9 @@ TEST(TrainingSmoke, EveryAlgorithmOnEveryTask) {
       for (const rl::Agent& a : trainer.agents) {
         EXPECT_TRUE(a.dist.p.allFinite()) << task_name(task) << " " << algo;
         for (const auto& l : a.actor.layers) {
-          if (l.kind == rl::Mlp<float>::Layer::kLinear) EXPECT_TRUE(l.W.allFinite());
+          if (l.kind == rl::Mlp<float>::Layer::kLinear) {
+            EXPECT_TRUE(l.W.allFinite());
+          }
         }
       }
       EXPECT_EQ(env->physics_faults, 0) << task_name(task) << " " << algo;
