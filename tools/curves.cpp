@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <string>
 
 #include "tools/renderer.hpp"
 
@@ -29,7 +31,49 @@ struct Canvas {
   }
 };
 
-// One panel: axes box, the series, and a horizontal reference line if `ref` is finite.
+// A 3 x 5 pixel font for axis numbers: digits, '-', '.', 'e', '+', 'k', 'M' (rows top to bottom,
+// 3 bits each, most significant bit left).
+const unsigned char* glyph(char ch) {
+  static const unsigned char digits[10][5] = {{7, 5, 5, 5, 7}, {2, 6, 2, 2, 7}, {7, 1, 7, 4, 7}, {7, 1, 7, 1, 7},
+                                              {5, 5, 7, 1, 1}, {7, 4, 7, 1, 7}, {7, 4, 7, 5, 7}, {7, 1, 1, 1, 1},
+                                              {7, 5, 7, 5, 7}, {7, 5, 7, 1, 7}};
+  static const unsigned char minus[5] = {0, 0, 7, 0, 0}, dot[5] = {0, 0, 0, 0, 2}, e[5] = {0, 7, 7, 4, 7},
+                             plus[5] = {0, 2, 7, 2, 0}, k[5] = {4, 5, 6, 5, 5}, big_m[5] = {5, 7, 7, 5, 5},
+                             space[5] = {0, 0, 0, 0, 0};
+  if (ch >= '0' && ch <= '9') return digits[ch - '0'];
+  switch (ch) {
+    case '-': return minus;
+    case '.': return dot;
+    case 'e': return e;
+    case '+': return plus;
+    case 'k': return k;
+    case 'M': return big_m;
+    default: return space;
+  }
+}
+
+void text(Canvas& cv, int x, int y, const std::string& s, int scale = 2) {
+  const unsigned char ink[3] = {60, 60, 60};
+  for (size_t i = 0; i < s.size(); ++i) {
+    const unsigned char* g = glyph(s[i]);
+    for (int row = 0; row < 5; ++row)
+      for (int col = 0; col < 3; ++col)
+        if (g[row] & (4 >> col))
+          for (int dy = 0; dy < scale; ++dy)
+            for (int dx = 0; dx < scale; ++dx) cv.dot(x + int(i) * 4 * scale + col * scale + dx, y + row * scale + dy, ink);
+  }
+}
+
+std::string number(double v) {
+  char buf[32];
+  if (std::abs(v) >= 1e6) std::snprintf(buf, sizeof buf, "%.3gM", v / 1e6);
+  else if (std::abs(v) >= 1e4) std::snprintf(buf, sizeof buf, "%.3gk", v / 1e3);
+  else std::snprintf(buf, sizeof buf, "%.3g", v);
+  return buf;
+}
+
+// One panel: axes box, the series, and a horizontal reference line if `ref` is finite; the
+// y range at the left edge and the last env-step count under the right end.
 void panel(Canvas& cv, int left, int top, int w, int h, const std::vector<double>& x,
            const std::vector<std::vector<double>>& ys, const std::vector<const unsigned char*>& colors, double ref) {
   const unsigned char black[3] = {40, 40, 40}, grey[3] = {200, 200, 200}, red[3] = {220, 60, 60};
@@ -51,6 +95,10 @@ void panel(Canvas& cv, int left, int top, int w, int h, const std::vector<double
   if (std::isfinite(ref)) cv.line(left, py(ref), left + w, py(ref), red, 1);
   for (size_t s = 0; s < ys.size(); ++s)
     for (size_t i = 1; i < ys[s].size(); ++i) cv.line(px(x[i - 1]), py(ys[s][i - 1]), px(x[i]), py(ys[s][i]), colors[s]);
+  text(cv, left + 4, top + 4, number(hi));
+  text(cv, left + 4, top + h - 14, number(lo));
+  text(cv, left + w - 60, top + h + 8, number(x1));
+  text(cv, left, top + h + 8, number(x0));
 }
 
 }  // namespace
