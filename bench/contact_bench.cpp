@@ -8,7 +8,7 @@
 #include <benchmark/benchmark.h>
 
 #include <chrono>
-#include <cstring>
+#include <cstdio>
 #include <fcl/fcl.h>
 #include <random>
 
@@ -21,7 +21,7 @@
 #ifdef SAFEHANDS_WITH_MUJOCO
 #include <mujoco/mujoco.h>
 
-#include "robots/mjcf_export.hpp"
+#include "robots/mujoco_model.hpp"
 #endif
 
 namespace safehands {
@@ -61,13 +61,9 @@ double mean_contacts(const ContactData& c) {
 
 #ifdef SAFEHANDS_WITH_MUJOCO
 mjModel* load_mujoco(char* err, int size) {
-  mjVFS vfs;
-  mj_defaultVFS(&vfs);
-  const std::string xml = to_mjcf(scene(), {.contacts = true});
-  mj_makeEmptyFileVFS(&vfs, "grasp.xml", static_cast<int>(xml.size()));
-  std::memcpy(vfs.filedata[vfs.nfile - 1], xml.data(), xml.size());
-  mjModel* mm = mj_loadXML("grasp.xml", &vfs, err, size);
-  mj_deleteVFS(&vfs);
+  std::string error;
+  mjModel* mm = load_into_mujoco(scene(), {.contacts = true}, error);
+  std::snprintf(err, size, "%s", error.c_str());
   return mm;
 }
 

@@ -6,7 +6,7 @@
 #include <benchmark/benchmark.h>
 
 #include <chrono>
-#include <cstring>
+#include <cstdio>
 #include <random>
 
 #include "engine/algorithms.hpp"
@@ -16,7 +16,7 @@
 #ifdef SAFEHANDS_WITH_MUJOCO
 #include <mujoco/mujoco.h>
 
-#include "robots/mjcf_export.hpp"
+#include "robots/mujoco_model.hpp"
 #endif
 
 namespace safehands {
@@ -51,13 +51,9 @@ void randomize(const Model& m, Data<T>& d) {
 #ifdef SAFEHANDS_WITH_MUJOCO
 // The scene as a MuJoCo model (caller owns it), or null with the error in `err`.
 mjModel* load_mujoco_scene(char* err, int err_size) {
-  mjVFS vfs;
-  mj_defaultVFS(&vfs);
-  const std::string xml = to_mjcf(scene());
-  mj_makeEmptyFileVFS(&vfs, "scene.xml", static_cast<int>(xml.size()));
-  std::memcpy(vfs.filedata[vfs.nfile - 1], xml.data(), xml.size());
-  mjModel* mm = mj_loadXML("scene.xml", &vfs, err, err_size);
-  mj_deleteVFS(&vfs);
+  std::string error;
+  mjModel* mm = load_into_mujoco(scene(), {}, error);
+  std::snprintf(err, err_size, "%s", error.c_str());
   return mm;
 }
 

@@ -7,7 +7,6 @@
 
 #include <chrono>
 #include <cstdio>
-#include <cstring>
 #include <random>
 
 #include "engine/parallel.hpp"
@@ -15,7 +14,7 @@
 #ifdef SAFEHANDS_WITH_MUJOCO
 #include <mujoco/mujoco.h>
 
-#include "robots/mjcf_export.hpp"
+#include "robots/mujoco_model.hpp"
 #endif
 
 namespace safehands {
@@ -30,25 +29,10 @@ double mujoco_control_steps_per_second() {
     // export with gravity everywhere (MuJoCo 2.2.2 has no per-body switch)
     Model m = scene.model;
     for (auto& g : m.body_gravity) g = 1;
-    std::string xml;
-    try {
-      xml = to_mjcf(m, {.contacts = true});
-    } catch (const std::exception&) {
-      return 0.0;
-    }
-    mjVFS vfs;
-    mj_defaultVFS(&vfs);
-    mj_makeEmptyFileVFS(&vfs, "ho.xml", static_cast<int>(xml.size()));
-    std::memcpy(vfs.filedata[vfs.nfile - 1], xml.data(), xml.size());
-    for (const auto& [name, bytes] : mjcf_mesh_files(m)) {
-      mj_makeEmptyFileVFS(&vfs, name.c_str(), static_cast<int>(bytes.size()));
-      std::memcpy(vfs.filedata[vfs.nfile - 1], bytes.data(), bytes.size());
-    }
-    char err[1000] = "";
-    mjModel* mm = mj_loadXML("ho.xml", &vfs, err, sizeof(err));
-    mj_deleteVFS(&vfs);
+    std::string error;
+    mjModel* mm = load_into_mujoco(m, {.contacts = true}, error);
     if (!mm) {
-      std::fprintf(stderr, "MuJoCo could not load the exported Hand Over scene: %s\n", err);
+      std::fprintf(stderr, "MuJoCo could not load the exported Hand Over scene: %s\n", error.c_str());
       return 0.0;
     }
     mjData* md = mj_makeData(mm);

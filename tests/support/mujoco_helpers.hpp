@@ -4,9 +4,10 @@
 #include <gtest/gtest.h>
 #include <mujoco/mujoco.h>
 
-#include <cstring>
 #include <memory>
 #include <string>
+
+#include "robots/mujoco_model.hpp"
 
 namespace safehands::testing {
 
@@ -16,13 +17,8 @@ struct MjDeleter {
 };
 
 inline std::unique_ptr<mjModel, MjDeleter> compile_mjcf(const std::string& xml) {
-  char error[1000] = "";
-  mjVFS vfs;
-  mj_defaultVFS(&vfs);
-  mj_makeEmptyFileVFS(&vfs, "model.xml", static_cast<int>(xml.size()));
-  std::memcpy(vfs.filedata[vfs.nfile - 1], xml.data(), xml.size());
-  mjModel* m = mj_loadXML("model.xml", &vfs, error, sizeof(error));
-  mj_deleteVFS(&vfs);
+  std::string error;
+  mjModel* m = compile_mjcf_in_memory(xml, {}, error);
   EXPECT_NE(m, nullptr) << error << "\n" << xml;
   return std::unique_ptr<mjModel, MjDeleter>(m);
 }
