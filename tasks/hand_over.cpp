@@ -13,19 +13,16 @@ namespace sh = shadow_hand;
 
 namespace {
 
-void quat_mul(const double a[4], const double b[4], double out[4]) {  // w x y z
-  out[0] = a[0] * b[0] - a[1] * b[1] - a[2] * b[2] - a[3] * b[3];
-  out[1] = a[0] * b[1] + a[1] * b[0] + a[2] * b[3] - a[3] * b[2];
-  out[2] = a[0] * b[2] - a[1] * b[3] + a[2] * b[0] + a[3] * b[1];
-  out[3] = a[0] * b[3] + a[1] * b[2] - a[2] * b[1] + a[3] * b[0];
-}
-
-// The reference's random_rot: q_x(u0 pi) * q_y(u1 pi), u ~ U(-1, 1).
+// The reference's random_rot: q_x(u0 pi) * q_y(u1 pi), u ~ U(-1, 1); quaternions w x y z.
 void random_rotation(EnvRng& rng, double q[4]) {
   const double ax = rng.uniform(-1, 1) * M_PI, ay = rng.uniform(-1, 1) * M_PI;
-  const double qx[4] = {std::cos(ax / 2), std::sin(ax / 2), 0, 0};
-  const double qy[4] = {std::cos(ay / 2), 0, std::sin(ay / 2), 0};
-  quat_mul(qx, qy, q);
+  const Quatd r = quat_multiply({std::cos(ax / 2), std::sin(ax / 2), 0, 0}, {std::cos(ay / 2), 0, std::sin(ay / 2), 0});
+  std::copy(r.begin(), r.end(), q);
+}
+
+// q_egg * conj(q_goal), both w x y z.
+Quatd rotation_difference(const double q_egg[4], const double* q_goal) {
+  return quat_multiply({q_egg[0], q_egg[1], q_egg[2], q_egg[3]}, {q_goal[0], -q_goal[1], -q_goal[2], -q_goal[3]});
 }
 
 }  // namespace
@@ -98,9 +95,7 @@ void HandOverEnv::observe(int env, float* obs, float* state) {
   body_velocity(d, env, scene_.object_body, lin, ang);
   const double* gq = goal_quat.data() + 4 * static_cast<size_t>(env);
   const double q_egg[4] = {egg.quat_xyzw[3], egg.quat_xyzw[0], egg.quat_xyzw[1], egg.quat_xyzw[2]};
-  const double conj_goal[4] = {gq[0], -gq[1], -gq[2], -gq[3]};
-  double diff[4];
-  quat_mul(q_egg, conj_goal, diff);
+  const Quatd diff = rotation_difference(q_egg, gq);
   int k = 0;
   for (double x : egg.pos) shared[k++] = static_cast<float>(x);
   for (double x : egg.quat_xyzw) shared[k++] = static_cast<float>(x);
@@ -132,10 +127,7 @@ void HandOverEnv::evaluate(int env, float& reward, float* cost, bool& terminated
   double norm = 0;
   for (int k = 0; k < 4; ++k) norm += std::pow(q_egg[k] = d.qpos.get(env, egg_qpos_ + 3 + k), 2);
   for (double& x : q_egg) x /= std::sqrt(norm);
-  const double* gq = goal_quat.data() + 4 * static_cast<size_t>(env);
-  const double conj_goal[4] = {gq[0], -gq[1], -gq[2], -gq[3]};
-  double diff[4];
-  quat_mul(q_egg, conj_goal, diff);
+  const Quatd diff = rotation_difference(q_egg, goal_quat.data() + 4 * static_cast<size_t>(env));
   const double dist = std::sqrt(std::pow(p[0] - kGoalPos[0], 2) + std::pow(p[1] - kGoalPos[1], 2) + std::pow(p[2] - kGoalPos[2], 2));
   const double vec_norm = std::sqrt(diff[1] * diff[1] + diff[2] * diff[2] + diff[3] * diff[3]);
   if (config_.reward == "reference") {
