@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include <Eigen/Geometry>
+
 #include "robots/shadow_hand.hpp"
 
 namespace safehands {
@@ -13,25 +15,10 @@ BodyPose body_pose(const Data<PackF>& d, int env, int body) {
   BodyPose p;
   for (int i = 0; i < 3; ++i) p.pos[i] = d.xpos.get(env, 3 * body + i);
   for (int i = 0; i < 9; ++i) p.rot[i] = d.xmat.get(env, 9 * body + i);
-  // rotation matrix to quaternion (Shepperd's method: the largest of w, x, y, z first)
-  const double* R = p.rot;
-  const double tr = R[0] + R[4] + R[8];
-  double w, x, y, z;
-  if (tr > 0) {
-    const double s = 2 * std::sqrt(1 + tr);
-    w = s / 4, x = (R[7] - R[5]) / s, y = (R[2] - R[6]) / s, z = (R[3] - R[1]) / s;
-  } else if (R[0] > R[4] && R[0] > R[8]) {
-    const double s = 2 * std::sqrt(1 + R[0] - R[4] - R[8]);
-    w = (R[7] - R[5]) / s, x = s / 4, y = (R[1] + R[3]) / s, z = (R[2] + R[6]) / s;
-  } else if (R[4] > R[8]) {
-    const double s = 2 * std::sqrt(1 + R[4] - R[0] - R[8]);
-    w = (R[2] - R[6]) / s, x = (R[1] + R[3]) / s, y = s / 4, z = (R[5] + R[7]) / s;
-  } else {
-    const double s = 2 * std::sqrt(1 + R[8] - R[0] - R[4]);
-    w = (R[3] - R[1]) / s, x = (R[2] + R[6]) / s, y = (R[5] + R[7]) / s, z = s / 4;
-  }
-  if (w < 0) w = -w, x = -x, y = -y, z = -z;  // one sign for a rotation
-  p.quat_xyzw[0] = x, p.quat_xyzw[1] = y, p.quat_xyzw[2] = z, p.quat_xyzw[3] = w;
+  // rotation matrix to quaternion (Eigen), with w >= 0: one sign for a rotation
+  Eigen::Quaterniond q(Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(p.rot));
+  if (q.w() < 0) q.coeffs() = -q.coeffs();
+  p.quat_xyzw[0] = q.x(), p.quat_xyzw[1] = q.y(), p.quat_xyzw[2] = q.z(), p.quat_xyzw[3] = q.w();
   return p;
 }
 
