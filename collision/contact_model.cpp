@@ -29,7 +29,9 @@ std::shared_ptr<fcl::CollisionGeometryd> make_shape(const Model& m, const GeomSp
   return nullptr;
 }
 
-double bounding_radius(const Model& m, const GeomSpec& g) {
+}  // namespace
+
+double geom_bounding_radius(const Model& m, const GeomSpec& g) {
   const Vec3d& s = g.size;
   switch (g.type) {
     case GeomType::kPlane: return INFINITY;
@@ -46,6 +48,8 @@ double bounding_radius(const Model& m, const GeomSpec& g) {
   }
   return INFINITY;
 }
+
+namespace {
 
 PairKind pair_kind(GeomType a, GeomType b) {  // a <= b in enum order
   using G = GeomType;
@@ -83,7 +87,7 @@ ContactModel::ContactModel(const Model& m) {
     geom_shape.push_back(make_shape(m, g));
     const std::array<double, 9> r = quat_to_matrix(g.quat);
     geom_local_rot.push_back(Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(r.data()));
-    geom_rbound.push_back(bounding_radius(m, g));
+    geom_rbound.push_back(geom_bounding_radius(m, g));
     geom_static.push_back(body_static[g.body]);
     if (g.tag.empty()) {
       geom_tag.push_back(-1);

@@ -65,4 +65,7 @@ struct ContactModel {
   int tag_id(const std::string& tag) const;  // -1 if no geom has it
 };
 
+// Radius of a sphere about the geom origin that holds the geom (infinite for a plane).
+double geom_bounding_radius(const Model& m, const GeomSpec& g);
+
 }  // namespace safehands

@@ -9,6 +9,8 @@
 #include <limits>
 #include <stdexcept>
 
+#include "collision/contact_model.hpp"
+
 namespace safehands {
 
 namespace {
@@ -199,32 +201,21 @@ std::vector<Placed> place(const Model& m, const Data<double>& d) {
     p.pos = x + R * Vector3d(g.pos[0], g.pos[1], g.pos[2]);
     p.rot = R * q.toRotationMatrix();
     p.color = tag_color(g);
-    const Vector3d s(g.size[0], g.size[1], g.size[2]);
-    switch (g.type) {
-      case GeomType::kPlane: p.rbound = kNoHit; break;
-      case GeomType::kSphere: p.rbound = s[0]; break;
-      case GeomType::kCapsule: p.rbound = s[0] + s[1]; break;
-      case GeomType::kCylinder: p.rbound = std::hypot(s[0], s[1]); break;
-      case GeomType::kBox: p.rbound = s.norm(); break;
-      case GeomType::kEllipsoid: p.rbound = s.maxCoeff(); break;
-      case GeomType::kMesh: {
-        const MeshData& mesh = m.meshes[g.mesh];
-        Vector3d centroid = Vector3d::Zero();
-        for (const Vec3d& v : mesh.vertices) centroid += Vector3d(v[0], v[1], v[2]);
-        centroid /= static_cast<double>(mesh.vertices.size());
-        p.rbound = 0;
-        for (const Vec3d& v : mesh.vertices) p.rbound = std::max(p.rbound, Vector3d(v[0], v[1], v[2]).norm());
-        for (const auto& f : mesh.faces) {
-          const Vector3d a(mesh.vertices[f[0]][0], mesh.vertices[f[0]][1], mesh.vertices[f[0]][2]);
-          const Vector3d b(mesh.vertices[f[1]][0], mesh.vertices[f[1]][1], mesh.vertices[f[1]][2]);
-          const Vector3d c(mesh.vertices[f[2]][0], mesh.vertices[f[2]][1], mesh.vertices[f[2]][2]);
-          Vector3d n = (b - a).cross(c - a);
-          if (n.norm() < 1e-15) continue;
-          n.normalize();
-          if (n.dot(a - centroid) < 0) n = -n;  // outward, whatever the file's winding
-          p.planes.emplace_back(n.x(), n.y(), n.z(), n.dot(a));
-        }
-        break;
+    p.rbound = geom_bounding_radius(m, g);
+    if (g.type == GeomType::kMesh) {
+      const MeshData& mesh = m.meshes[g.mesh];
+      Vector3d centroid = Vector3d::Zero();
+      for (const Vec3d& v : mesh.vertices) centroid += Vector3d(v[0], v[1], v[2]);
+      centroid /= static_cast<double>(mesh.vertices.size());
+      for (const auto& f : mesh.faces) {
+        const Vector3d a(mesh.vertices[f[0]][0], mesh.vertices[f[0]][1], mesh.vertices[f[0]][2]);
+        const Vector3d b(mesh.vertices[f[1]][0], mesh.vertices[f[1]][1], mesh.vertices[f[1]][2]);
+        const Vector3d c(mesh.vertices[f[2]][0], mesh.vertices[f[2]][1], mesh.vertices[f[2]][2]);
+        Vector3d n = (b - a).cross(c - a);
+        if (n.norm() < 1e-15) continue;
+        n.normalize();
+        if (n.dot(a - centroid) < 0) n = -n;  // outward, whatever the file's winding
+        p.planes.emplace_back(n.x(), n.y(), n.z(), n.dot(a));
       }
     }
     out.push_back(std::move(p));
