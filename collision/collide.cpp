@@ -12,11 +12,6 @@ double pair_margin(const Model& m, double sa, double sb) {
   return std::clamp(m.opt.timestep * (sa + sb), o.margin_min, o.margin_max);
 }
 
-Vector3d contact_tangent(const Vector3d& n) {
-  const Vector3d axis = std::abs(n.x()) < 0.57735 ? Vector3d::UnitX() : Vector3d::UnitY();
-  return (axis - n * n.dot(axis)).normalized();
-}
-
 namespace {
 
 // Geom poses and speed bounds of one env; false if the state is not finite.

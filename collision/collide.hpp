@@ -18,7 +18,4 @@ void collide(const Model& m, const ContactModel& cm, const Data<T>& d, ContactDa
 // margin_max / dt of closing speed.
 double pair_margin(const Model& m, double sa, double sb);
 
-// Any unit tangent of n; with n x t it completes the contact frame.
-Eigen::Vector3d contact_tangent(const Eigen::Vector3d& n);
-
 }  // namespace safehands

@@ -8,13 +8,12 @@ namespace safehands {
 
 using Eigen::Vector3d;
 
-namespace {
-
-// Any unit vector perpendicular to n (for coincident centres, where no direction is preferred).
-Vector3d perpendicular(const Vector3d& n) {
-  const Vector3d t = std::abs(n.x()) < 0.9 ? Vector3d::UnitX() : Vector3d::UnitY();
-  return n.cross(t).normalized();
+Vector3d contact_tangent(const Vector3d& n) {
+  const Vector3d axis = std::abs(n.x()) < 0.57735 ? Vector3d::UnitX() : Vector3d::UnitY();
+  return (axis - n * n.dot(axis)).normalized();
 }
+
+namespace {
 
 // Contact between two spheres given by centres and radii; normal from a to b.
 int sphere_pair(const Vector3d& ca, double ra, const Vector3d& cb, double rb, double margin, int feature,
@@ -171,7 +170,7 @@ int collide_sphere_capsule(const GeomPose& s, double rs, const GeomPose& c, doub
                            double margin, ContactPoint* out) {
   const Vector3d axis = c.rot.col(2);
   const double t = std::clamp(axis.dot(s.pos - c.pos), -half_length, half_length);
-  return sphere_pair(s.pos, rs, c.pos + t * axis, rc, margin, 0, perpendicular(axis), out);
+  return sphere_pair(s.pos, rs, c.pos + t * axis, rc, margin, 0, contact_tangent(axis), out);
 }
 
 int collide_sphere_box(const GeomPose& s, double rs, const GeomPose& box, const Vector3d& half, double margin,
@@ -216,7 +215,7 @@ int collide_capsule_capsule(const GeomPose& a, double ra, double ha, const GeomP
   double s, t;
   closest_segment_params(pa, da, pb, db, s, t);
   Vector3d fallback = a.rot.col(2).cross(b.rot.col(2));
-  fallback = fallback.norm() > 1e-9 ? Vector3d(fallback.normalized()) : perpendicular(a.rot.col(2));
+  fallback = fallback.norm() > 1e-9 ? Vector3d(fallback.normalized()) : contact_tangent(a.rot.col(2));
   return sphere_pair(pa + s * da, ra, pb + t * db, rb, margin, 0, fallback, out);
 }
 

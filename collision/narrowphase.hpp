@@ -28,6 +28,10 @@ struct ContactPoint {
   int feature;
 };
 
+// A unit vector perpendicular to the unit vector n: the first tangent of a contact frame, and the
+// normal where coincident centres leave no direction preferred.
+Eigen::Vector3d contact_tangent(const Eigen::Vector3d& n);
+
 // Planes are the geom's z = 0 half-space boundary, normal +z of the geom frame.
 int collide_plane_sphere(const GeomPose& plane, const GeomPose& s, double radius, double margin, ContactPoint* out);
 int collide_plane_capsule(const GeomPose& plane, const GeomPose& c, double radius, double half_length,
