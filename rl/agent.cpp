@@ -59,16 +59,20 @@ float Agent::critic_step(bool cost, const Mat& state, const float* v_old, const 
   return loss;
 }
 
-float Agent::policy_step(const Mat& obs, const Mat& actions, const float* weight, float entropy_coef) {
+// Gradient of sum_i scale * w_i * log_ratio_i into the actor's and the std's gradient buffers.
+void Agent::accumulate_log_ratio_gradient(const Mat& obs, const Mat& actions, const float* weight, float scale) {
   const int n = static_cast<int>(obs.cols());
   const Mat& mu = actor.forward(obs);
   actor.zero_grad();
   dist.gp.setZero();
-  // loss = -sum_i w_i log_ratio_i: d/d logp(d, i) = -w_i for every dimension d
+  // d log_ratio_i / d logp(d, i) = 1 for every action dimension d
   Mat w(dist.p.size(), n);
-  for (int i = 0; i < n; ++i) w.col(i).setConstant(-weight[i]);
-  const Mat dmean = dist.backward_log_prob(mu, actions, w);
-  actor.backward(dmean);
+  for (int i = 0; i < n; ++i) w.col(i).setConstant(scale * weight[i]);
+  actor.backward(dist.backward_log_prob(mu, actions, w));
+}
+
+float Agent::policy_step(const Mat& obs, const Mat& actions, const float* weight, float entropy_coef) {
+  accumulate_log_ratio_gradient(obs, actions, weight, -1.0f);  // loss = -sum_i w_i log_ratio_i
   if (entropy_coef != 0) dist.backward_entropy(-entropy_coef);
   const float norm = clip_grad_norm<float>(actor_grads(), config.max_grad_norm);
   actor_opt.step(actor_params(), actor_grads());
@@ -76,13 +80,7 @@ float Agent::policy_step(const Mat& obs, const Mat& actions, const float* weight
 }
 
 PolicyVector<float> Agent::policy_gradient(const Mat& obs, const Mat& actions, const float* weight) {
-  const int n = static_cast<int>(obs.cols());
-  const Mat& mu = actor.forward(obs);
-  actor.zero_grad();
-  dist.gp.setZero();
-  Mat w(dist.p.size(), n);
-  for (int i = 0; i < n; ++i) w.col(i).setConstant(weight[i]);
-  actor.backward(dist.backward_log_prob(mu, actions, w));
+  accumulate_log_ratio_gradient(obs, actions, weight, 1.0f);
   PolicyVector<float> g;
   for (const auto& v : actor.gradients()) g.net.emplace_back(v);
   g.p = dist.gp;

@@ -71,6 +71,7 @@ class Agent {
  private:
   std::vector<Eigen::Map<Eigen::VectorXf>> actor_params();
   std::vector<Eigen::Map<Eigen::VectorXf>> actor_grads();
+  void accumulate_log_ratio_gradient(const Mat& obs, const Mat& actions, const float* weight, float scale);
 };
 
 }  // namespace safehands::rl
