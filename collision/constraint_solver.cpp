@@ -61,9 +61,9 @@ struct Impedance {
   }
 };
 
-// Builds the rows of one env into ws (J, kinds, bounds, distances) and returns their count.
-int build_rows(const Model& m, const ContactModel& cm, ConstraintWorkspace& ws, std::span<const Contact> con,
-               double* phi) {
+// Builds the rows of one env into ws (J, kinds, bounds, distances phi) and returns their count.
+int build_rows(const Model& m, const ContactModel& cm, ConstraintWorkspace& ws, std::span<const Contact> con) {
+  double* phi = ws.phi.data();
   int n = 0;
   for (int i = 0; i < static_cast<int>(con.size()); ++i) {
     const Contact& c = con[i];
@@ -346,8 +346,8 @@ bool solve_env(const Model& m, const ContactModel& cm, ConstraintWorkspace& ws, 
                const LoadFactor& load_factor) {
   const double h = m.opt.timestep;
   ws.vstar = ws.qvel + h * ws.qacc;
-  double* phi = ws.phi.data();
-  const int n = build_rows(m, cm, ws, con, phi);
+  const int n = build_rows(m, cm, ws, con);
+  const double* phi = ws.phi.data();
   st.rows = n;
   if (n == 0) {
     std::fill(joint_impulse.begin(), joint_impulse.end(), 0.0);

@@ -70,6 +70,17 @@ Mlp<S> Mlp<S>::make(int in, int hidden, int blocks, int out, Activation a, bool 
   return m;
 }
 
+namespace {
+// d activation / d input at the cached input and output of an activation layer
+template <class S, class Layer>
+Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic> activation_slope(const Layer& l) {
+  if (l.activation == Activation::kElu)
+    return l.input.binaryExpr(l.output, [](S x, S y) { return x > 0 ? S(1) : y + S(1); });
+  if (l.activation == Activation::kRelu) return l.input.unaryExpr([](S x) { return x > 0 ? S(1) : S(0); });
+  return (S(1) - l.output.array().square()).matrix();
+}
+}  // namespace
+
 template <class S>
 const typename Mlp<S>::Mat& Mlp<S>::forward(const Mat& x) {
   const Mat* cur = &x;
@@ -118,12 +129,7 @@ typename Mlp<S>::Mat Mlp<S>::backward(const Mat& dy) {
         g = (l.W.transpose() * g).eval();
         break;
       case Layer::kActivation:
-        if (l.activation == Activation::kElu)
-          g = g.cwiseProduct(l.input.binaryExpr(l.output, [](S x, S y) { return x > 0 ? S(1) : y + S(1); }));
-        else if (l.activation == Activation::kRelu)
-          g = g.cwiseProduct(l.input.unaryExpr([](S x) { return x > 0 ? S(1) : S(0); }));
-        else
-          g = g.cwiseProduct((S(1) - l.output.array().square()).matrix());
+        g = g.cwiseProduct(activation_slope<S>(l));
         break;
       case Layer::kLayerNorm: {
         const S n = static_cast<S>(l.input.rows());
@@ -158,12 +164,7 @@ typename Mlp<S>::Mat Mlp<S>::jvp(const std::vector<Vec>& tangent) const {
         break;
       }
       case Layer::kActivation:
-        if (l.activation == Activation::kElu)
-          t = t.cwiseProduct(l.input.binaryExpr(l.output, [](S x, S y) { return x > 0 ? S(1) : y + S(1); }));
-        else if (l.activation == Activation::kRelu)
-          t = t.cwiseProduct(l.input.unaryExpr([](S x) { return x > 0 ? S(1) : S(0); }));
-        else
-          t = t.cwiseProduct((S(1) - l.output.array().square()).matrix());
+        t = t.cwiseProduct(activation_slope<S>(l));
         break;
       case Layer::kLayerNorm: {
         // d xhat = inv_std (dx - mean(dx) - xhat mean(xhat dx)); dy = dgamma xhat + gamma dxhat + dbeta
