@@ -1,6 +1,7 @@
 #include "collision/contact_data.hpp"
 
 #include <algorithm>
+#include <string>
 
 namespace safehands {
 
@@ -56,6 +57,83 @@ Contact* ContactData::begin_contacts(int env) {
   current_[env] = 1 - current_[env];
   ncontact_[env] = 0;
   return slot(env, current_[env]);
+}
+
+namespace {
+// Contact holds Eigen members, so it is written field by field rather than as raw bytes.
+void save_contact(ArchiveWriter& out, const Contact& c) {
+  for (int v : {c.pair, c.feature, c.geom[0], c.geom[1], c.body[0], c.body[1], c.tag[0], c.tag[1]})
+    out.value<std::int32_t>(v);
+  out.raw(c.pos.data(), sizeof(double) * 3);
+  out.raw(c.frame.data(), sizeof(double) * 9);
+  out.value(c.dist);
+  out.value(c.friction);
+  out.raw(c.impulse.data(), sizeof(double) * 3);
+}
+
+void load_contact(ArchiveReader& in, Contact& c) {
+  for (int* v : {&c.pair, &c.feature, &c.geom[0], &c.geom[1], &c.body[0], &c.body[1], &c.tag[0], &c.tag[1]})
+    *v = in.value<std::int32_t>("contact");
+  in.raw(c.pos.data(), sizeof(double) * 3, "contact");
+  in.raw(c.frame.data(), sizeof(double) * 9, "contact");
+  c.dist = in.value<double>("contact");
+  c.friction = in.value<double>("contact");
+  in.raw(c.impulse.data(), sizeof(double) * 3, "contact");
+}
+}  // namespace
+
+void ContactData::save(ArchiveWriter& out) const {
+  out.value<std::int32_t>(nenv);
+  out.value<std::int32_t>(capacity);
+  out.value<std::int32_t>(njoint_row_);
+  out.vector(current_);
+  out.vector(ncontact_);
+  out.vector(nprevious_);
+  for (int e = 0; e < nenv; ++e) {
+    for (int s = 0; s < 2; ++s) {
+      const int count = s == current_[e] ? ncontact_[e] : nprevious_[e];
+      for (int i = 0; i < count; ++i) save_contact(out, slot(e, s)[i]);
+    }
+  }
+  out.vector(joint_impulse_);
+  for (const SolverStats& s : stats) {
+    out.value<std::int32_t>(s.rows);
+    out.value<std::int32_t>(s.sweeps);
+    out.value(s.improvement);
+  }
+  out.vector(dropped);
+  out.vector(fault);
+  out.vector(fault_count);
+}
+
+void ContactData::load(ArchiveReader& in) {
+  const int n = in.value<std::int32_t>("contact env count"), cap = in.value<std::int32_t>("contact capacity"),
+            rows = in.value<std::int32_t>("joint rows");
+  if (n != nenv || cap != capacity || rows != njoint_row_)
+    in.fail("contact snapshot of " + std::to_string(n) + " envs, capacity " + std::to_string(cap) + ", " +
+            std::to_string(rows) + " joint rows; this run has " + std::to_string(nenv) + ", " +
+            std::to_string(capacity) + ", " + std::to_string(njoint_row_));
+  in.vector(current_, "contact list index");
+  in.vector(ncontact_, "contact counts");
+  in.vector(nprevious_, "previous contact counts");
+  for (int e = 0; e < nenv; ++e) {
+    if (current_[e] < 0 || current_[e] > 1 || ncontact_[e] < 0 || ncontact_[e] > capacity || nprevious_[e] < 0 ||
+        nprevious_[e] > capacity)
+      in.fail("contact snapshot: bad counts for env " + std::to_string(e));
+    for (int s = 0; s < 2; ++s) {
+      const int count = s == current_[e] ? ncontact_[e] : nprevious_[e];
+      for (int i = 0; i < count; ++i) load_contact(in, slot(e, s)[i]);
+    }
+  }
+  in.vector(joint_impulse_, "joint impulses");
+  for (SolverStats& s : stats) {
+    s.rows = in.value<std::int32_t>("solver stats");
+    s.sweeps = in.value<std::int32_t>("solver stats");
+    s.improvement = in.value<double>("solver stats");
+  }
+  in.vector(dropped, "dropped contacts");
+  in.vector(fault, "fault flags");
+  in.vector(fault_count, "fault counts");
 }
 
 long ContactData::total_faults() const {

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "collision/contact_model.hpp"
+#include "engine/archive.hpp"
 #include "collision/narrowphase.hpp"
 
 namespace safehands {
@@ -97,6 +98,12 @@ class ContactData {
 
   // Clears contacts, warm start and joint impulses of the listed envs (after a reset).
   void reset_envs(std::span<const int> envs);
+
+  // A bit-exact snapshot of every env's contact lists (the warm start), joint impulses, solver
+  // statistics and fault counters, for checkpoints; load throws std::runtime_error on a
+  // snapshot of another size. The per-thread scratch is not state and is not saved.
+  void save(ArchiveWriter& out) const;
+  void load(ArchiveReader& in);
 
  private:
   Contact* slot(int env, int s) { return contact_.data() + (size_t(env) * 2 + s) * capacity; }

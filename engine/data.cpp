@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace safehands {
 
@@ -83,6 +84,40 @@ size_t Data<T>::bytes_per_env() const {
 }
 
 template <class T>
+std::vector<const LaneArray<T>*> Data<T>::persistent_fields() const {
+  return {&qpos,  &qvel,      &ctrl,          &qfrc_applied, &xfrc_applied,  &time,           &xpos,
+          &xmat,  &xipos,     &cinert,        &cvel,         &cdof,          &cdof_dot,       &qfrc_bias,
+          &qfrc_actuator, &qfrc_smooth, &qM, &qH,         &qacc,          &actuator_force, &actuator_implicit};
+}
+
+template <class T>
+std::vector<LaneArray<T>*> Data<T>::persistent_fields() {
+  std::vector<LaneArray<T>*> out;
+  for (const LaneArray<T>* f : std::as_const(*this).persistent_fields()) out.push_back(const_cast<LaneArray<T>*>(f));
+  return out;
+}
+
+template <class T>
+void save_data(ArchiveWriter& out, const Data<T>& d) {
+  out.value<std::int32_t>(d.nenv);
+  for (const LaneArray<T>* f : d.persistent_fields()) {
+    out.value<std::int32_t>(f->count());
+    out.array(f->raw().data(), f->raw().size());
+  }
+}
+
+template <class T>
+void load_data(ArchiveReader& in, Data<T>& d) {
+  const auto nenv = in.value<std::int32_t>("physics env count");
+  if (nenv != d.nenv)
+    in.fail("physics snapshot of " + std::to_string(nenv) + " envs, this run has " + std::to_string(d.nenv));
+  for (LaneArray<T>* f : d.persistent_fields()) {
+    if (in.value<std::int32_t>("physics field size") != f->count()) in.fail("physics snapshot of another model");
+    in.array(f->raw().data(), f->raw().size(), "physics field");
+  }
+}
+
+template <class T>
 EnvState get_state(const Model& m, const Data<T>& d, int env) {
   check_env(env, d.nenv);
   EnvState s;
@@ -117,7 +152,9 @@ void reset_envs(const Model& m, Data<T>& d, std::span<const int> envs) {
   template struct Data<T>;                                                \
   template EnvState get_state(const Model&, const Data<T>&, int);         \
   template void set_state(const Model&, Data<T>&, int, const EnvState&);  \
-  template void reset_envs(const Model&, Data<T>&, std::span<const int>);
+  template void reset_envs(const Model&, Data<T>&, std::span<const int>); \
+  template void save_data(ArchiveWriter&, const Data<T>&);                \
+  template void load_data(ArchiveReader&, Data<T>&);
 SAFEHANDS_FOR_EACH_LANE_TYPE(SAFEHANDS_INSTANTIATE)
 #undef SAFEHANDS_INSTANTIATE
 

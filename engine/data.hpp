@@ -10,6 +10,7 @@
 #include <span>
 #include <vector>
 
+#include "engine/archive.hpp"
 #include "engine/lanes.hpp"
 #include "engine/model.hpp"
 
@@ -30,6 +31,8 @@ class LaneArray {
   T* block(int b) { return data_.data() + static_cast<size_t>(b) * count_; }
   const T* block(int b) const { return data_.data() + static_cast<size_t>(b) * count_; }
   Scalar get(int env, int i) const { return lane_get(block(env / W)[i], env % W); }
+  std::span<T> raw() { return data_; }
+  std::span<const T> raw() const { return data_; }
   void set(int env, int i, Scalar v) { lane_set(block(env / W)[i], env % W, v); }
 
  private:
@@ -85,6 +88,10 @@ struct Data {
 
   // Bytes of all fields per env, scratch included.
   size_t bytes_per_env() const;
+  // The fields a step may read before it writes them: state, inputs, kinematics and smooth
+  // dynamics outputs; everything but the algorithm scratch. What a snapshot must hold.
+  std::vector<const LaneArray<T>*> persistent_fields() const;
+  std::vector<LaneArray<T>*> persistent_fields();
 };
 
 // Full per-env state, in double, for get/set and checkpoints.
@@ -102,5 +109,12 @@ void set_state(const Model& model, Data<T>& data, int env, const EnvState& state
 // clamped to the ctrl range, zero applied forces, time 0); other envs are untouched.
 template <class T>
 void reset_envs(const Model& model, Data<T>& data, std::span<const int> envs);
+
+// A bit-exact snapshot of every env (the persistent fields, padding lanes included), for
+// checkpoints. load_data throws std::runtime_error if the snapshot is of another model or size.
+template <class T>
+void save_data(ArchiveWriter& out, const Data<T>& data);
+template <class T>
+void load_data(ArchiveReader& in, Data<T>& data);
 
 }  // namespace safehands

@@ -1,6 +1,7 @@
 # rl: the safe multi-agent learners, written with Eigen (networks, Adam, Gaussian policy, GAE,
-# value normaliser; the algorithms follow with issue #6). Depends on Eigen only.
+# value normaliser), the four algorithms, checkpoints and evaluation. Depends on Eigen and the
+# engine's header-only archive (engine/archive.hpp), the one binary format of the project.
 add_library(safehands_rl mlp.cpp rollout_buffer.cpp agent.cpp trainer.cpp update_common.cpp
-  happo.cpp mappo_lagrangian.cpp macpao.cpp macpo.cpp)
+  happo.cpp mappo_lagrangian.cpp macpao.cpp macpo.cpp checkpoint.cpp evaluate.cpp)
 target_include_directories(safehands_rl PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(safehands_rl PUBLIC Eigen3::Eigen)

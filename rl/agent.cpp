@@ -1,6 +1,7 @@
 #include "rl/agent.hpp"
 
 #include <cmath>
+#include <string>
 
 #include "rl/surrogate.hpp"
 
@@ -98,6 +99,78 @@ void Agent::set_policy_parameters(const PolicyVector<float>& theta) {
   auto params = actor.parameters();
   for (size_t k = 0; k < params.size(); ++k) params[k] = theta.net[k];
   dist.p = theta.p;
+}
+
+namespace {
+void save_views(ArchiveWriter& out, const std::vector<Eigen::Map<Eigen::VectorXf>>& views) {
+  out.value<std::uint64_t>(views.size());
+  for (const auto& v : views) out.array(v.data(), size_t(v.size()));
+}
+
+void load_views(ArchiveReader& in, std::vector<Eigen::Map<Eigen::VectorXf>> views, const std::string& name) {
+  const auto count = in.value<std::uint64_t>(name.c_str());
+  if (count != views.size())
+    in.fail(name + ": stored " + std::to_string(count) + " tensors, this network has " + std::to_string(views.size()) +
+            " (another network config?)");
+  for (auto& v : views) {
+    const size_t expected = size_t(v.size());
+    const auto stored = in.value<std::uint64_t>(name.c_str());
+    if (stored != expected)
+      in.fail(name + ": stored a tensor of " + std::to_string(stored) + " values, this network's has " +
+              std::to_string(expected) + " (another network config or task?)");
+    in.raw(v.data(), expected * sizeof(float), name.c_str());
+  }
+}
+
+std::vector<Eigen::Map<Eigen::VectorXf>> views_of(std::vector<Eigen::VectorXf>& vs) {
+  std::vector<Eigen::Map<Eigen::VectorXf>> out;
+  for (auto& v : vs) out.emplace_back(v.data(), v.size());
+  return out;
+}
+
+void save_adam(ArchiveWriter& out, Adam<float>& opt) {
+  out.value<std::int64_t>(opt.t);
+  save_views(out, views_of(opt.m));
+  save_views(out, views_of(opt.v));
+}
+
+void load_adam(ArchiveReader& in, Adam<float>& opt, const std::string& name) {
+  opt.t = in.value<std::int64_t>(name.c_str());
+  load_views(in, views_of(opt.m), name + " first moments");
+  load_views(in, views_of(opt.v), name + " second moments");
+}
+
+void save_normalizer(ArchiveWriter& out, const ValueNormalizer& n) {
+  for (double x : {n.m1, n.m2, n.debias}) out.value(x);
+}
+
+void load_normalizer(ArchiveReader& in, ValueNormalizer& n) {
+  for (double* x : {&n.m1, &n.m2, &n.debias}) *x = in.value<double>("value normaliser");
+}
+}  // namespace
+
+void save_agent(ArchiveWriter& out, Agent& a) {
+  save_views(out, a.actor_params());
+  save_views(out, a.critic_r.parameters());
+  save_views(out, a.critic_c.parameters());
+  save_adam(out, a.actor_opt);
+  save_adam(out, a.critic_r_opt);
+  save_adam(out, a.critic_c_opt);
+  save_normalizer(out, a.norm_r);
+  save_normalizer(out, a.norm_c);
+  out.value(a.lambda);
+}
+
+void load_agent(ArchiveReader& in, Agent& a) {
+  load_views(in, a.actor_params(), "actor");
+  load_views(in, a.critic_r.parameters(), "reward critic");
+  load_views(in, a.critic_c.parameters(), "cost critic");
+  load_adam(in, a.actor_opt, "actor optimizer");
+  load_adam(in, a.critic_r_opt, "reward critic optimizer");
+  load_adam(in, a.critic_c_opt, "cost critic optimizer");
+  load_normalizer(in, a.norm_r);
+  load_normalizer(in, a.norm_c);
+  a.lambda = in.value<double>("lambda");
 }
 
 }  // namespace safehands::rl

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <random>
 
+#include "engine/archive.hpp"
 #include "rl/adam.hpp"
 #include "rl/advantage.hpp"
 #include "rl/fisher.hpp"
@@ -68,10 +69,18 @@ class Agent {
   ValueNormalizer norm_r, norm_c;
   double lambda = 0.78;  // Lagrange multiplier (MAPPO-L, MACPAO)
 
- private:
+  // The actor's trainable tensors: the MLP's, then the std parameters (as its Adam sees them).
   std::vector<Eigen::Map<Eigen::VectorXf>> actor_params();
+
+ private:
   std::vector<Eigen::Map<Eigen::VectorXf>> actor_grads();
   void accumulate_log_ratio_gradient(const Mat& obs, const Mat& actions, const float* weight, float scale);
 };
+
+// An agent's complete learnable state (weights, std parameters, Adam moments and step counts,
+// value normalisers, lambda), bit-exact. load_agent throws std::runtime_error, naming the
+// network, when the stored shapes differ from this agent's (another network config or task).
+void save_agent(ArchiveWriter& out, Agent& agent);
+void load_agent(ArchiveReader& in, Agent& agent);
 
 }  // namespace safehands::rl

@@ -15,15 +15,17 @@ void update_happo(UpdateContext& ctx) {
   std::vector<float> factor(n, 1.0f), w(n);
   for (int a : order) {
     Agent& agent = ctx.agents[a];
+    AgentStats& stats = ctx.stats.agent[a];
     const Eigen::MatrixXf obs = b.obs_matrix(a, 0, b.T), act = b.action_matrix(a), logp_buf = b.logp_matrix(a);
     const Eigen::MatrixXf logp_old = agent.log_prob(obs, act);
     const std::vector<float> adv = normalized_advantage(b, a, false, 1e-5f);
     for (int epoch = 0; epoch < ctx.config.ppo_epochs; ++epoch) {
       const std::vector<float> lr = log_ratio(agent.log_prob(obs, act), logp_buf);
-      clipped_surrogate(lr.data(), factor.data(), adv.data(), n, ctx.config.clip, w.data());
-      ctx.stats.grad_norm = agent.policy_step(obs, act, w.data(), ctx.config.entropy_coef);
-      ctx.stats.value_loss = critic_steps(agent, b, a, false);
+      stats.policy_loss = -clipped_surrogate(lr.data(), factor.data(), adv.data(), n, ctx.config.clip, w.data());
+      stats.grad_norm = agent.policy_step(obs, act, w.data(), ctx.config.entropy_coef);
+      critic_steps(agent, b, a, false, stats);
     }
+    record_policy_stats(ctx, a, obs, act, logp_buf, ctx.config.clip);
     // M <- M * this agent's ratio, full batch, unclipped
     const std::vector<float> change = log_ratio(agent.log_prob(obs, act), logp_old);
     for (int i = 0; i < n; ++i) factor[i] *= std::exp(change[i]);

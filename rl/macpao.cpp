@@ -32,6 +32,7 @@ void update_macpao(UpdateContext& ctx) {
   for (int k = 0; k < agents; ++k) {
     const int a = order[k];
     Agent& agent = ctx.agents[a];
+    AgentStats& stats = ctx.stats.agent[a];
     const float eps = paper ? c.clip : c.clip * 0.9f + c.clip * 0.1f * float(k + 1) / float(agents);
     const Eigen::MatrixXf obs = b.obs_matrix(a, 0, b.T), act = b.action_matrix(a), logp_buf = b.logp_matrix(a);
     const Eigen::MatrixXf logp_old = agent.log_prob(obs, act);
@@ -43,17 +44,19 @@ void update_macpao(UpdateContext& ctx) {
       for (int i = 0; i < n; ++i) f[i] = std::exp(lr[i]) * h[i];
       if (paper) {
         // d(S_R - lambda S_C) / d log_ratio, paper eqs. 5 and 6
-        clipped_surrogate(lr.data(), h.data(), adv_r.data(), n, eps, w_r.data());
-        clipped_cost_surrogate(lr.data(), h.data(), adv_c.data(), n, eps, w_c.data());
+        const float s_r = clipped_surrogate(lr.data(), h.data(), adv_r.data(), n, eps, w_r.data());
+        const float s_c = clipped_cost_surrogate(lr.data(), h.data(), adv_c.data(), n, eps, w_c.data());
         for (int i = 0; i < n; ++i) w[i] = w_r[i] - float(agent.lambda) * w_c[i];
+        stats.policy_loss = -s_r + agent.lambda * s_c;
       } else {
         for (int i = 0; i < n; ++i) hybrid[i] = adv_r[i] - float(agent.lambda) * adv_c[i];
-        clipped_surrogate(lr.data(), ones.data(), hybrid.data(), n, eps, w.data());
+        stats.policy_loss = -clipped_surrogate(lr.data(), ones.data(), hybrid.data(), n, eps, w.data());
       }
-      ctx.stats.grad_norm = agent.policy_step(obs, act, w.data(), c.entropy_coef);
+      stats.grad_norm = agent.policy_step(obs, act, w.data(), c.entropy_coef);
       lagrange_step(agent, c, ctx.last_ep_cost[a], f, adv_c);
-      ctx.stats.value_loss = critic_steps(agent, b, a, true);
+      critic_steps(agent, b, a, true, stats);
     }
+    record_policy_stats(ctx, a, obs, act, logp_buf, eps);
     const std::vector<float> change = log_ratio(agent.log_prob(obs, act), logp_old);
     for (int i = 0; i < n; ++i) M[i] *= std::exp(change[i]);
   }

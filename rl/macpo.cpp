@@ -20,7 +20,8 @@ void update_macpo(UpdateContext& ctx) {
   std::vector<float> factor(n, 1.0f), wg(n), wb(n);
   for (int a : order) {
     Agent& agent = ctx.agents[a];
-    ctx.stats.value_loss = critic_steps(agent, b, a, true);
+    AgentStats& stats = ctx.stats.agent[a];
+    critic_steps(agent, b, a, true, stats);
     const Eigen::MatrixXf obs = b.obs_matrix(a, 0, b.T), act = b.action_matrix(a), logp_buf = b.logp_matrix(a);
     const Eigen::MatrixXf logp_old = agent.log_prob(obs, act);
     const std::vector<float> adv_r = normalized_advantage(b, a, false, 1e-5f);
@@ -60,7 +61,8 @@ void update_macpo(UpdateContext& ctx) {
     }
     const float norm = std::sqrt(x.dot(x));
     if (norm > 0.5f) x.scale(0.5f / norm);
-    ctx.stats.grad_norm = norm;
+    stats.grad_norm = norm;
+    stats.policy_loss = -s_r0;
     // backtracking line search on theta0 + fraction 0.5^i x
     const PolicyVector<float> theta0 = agent.policy_parameters();
     bool accepted = false;
@@ -74,6 +76,7 @@ void update_macpo(UpdateContext& ctx) {
       accepted = kl < cfg.kl_threshold && (dual.which_case <= 1 || s_r > s_r0) && s_c - s_c0 <= std::max(-c, 0.0);
     }
     if (!accepted) agent.set_policy_parameters(theta0);
+    record_policy_stats(ctx, a, obs, act, logp_buf, cfg.clip);
     const std::vector<float> change = log_ratio(agent.log_prob(obs, act), logp_old);
     for (int i = 0; i < n; ++i) factor[i] *= std::exp(change[i]);
   }

@@ -15,6 +15,7 @@ void update_mappo_lagrangian(UpdateContext& ctx) {
   std::vector<float> factor(n, 1.0f), w(n), hybrid(n), ratio(n);
   for (int a : order) {
     Agent& agent = ctx.agents[a];
+    AgentStats& stats = ctx.stats.agent[a];
     const Eigen::MatrixXf obs = b.obs_matrix(a, 0, b.T), act = b.action_matrix(a), logp_buf = b.logp_matrix(a);
     const Eigen::MatrixXf logp_old = agent.log_prob(obs, act);
     const std::vector<float> adv_r = normalized_advantage(b, a, false, 1e-8f);
@@ -23,11 +24,12 @@ void update_mappo_lagrangian(UpdateContext& ctx) {
       for (int i = 0; i < n; ++i) hybrid[i] = adv_r[i] - float(agent.lambda) * adv_c[i];
       const std::vector<float> lr = log_ratio(agent.log_prob(obs, act), logp_buf);
       for (int i = 0; i < n; ++i) ratio[i] = std::exp(lr[i]);
-      clipped_surrogate(lr.data(), factor.data(), hybrid.data(), n, ctx.config.clip, w.data());
-      ctx.stats.grad_norm = agent.policy_step(obs, act, w.data(), ctx.config.entropy_coef);
+      stats.policy_loss = -clipped_surrogate(lr.data(), factor.data(), hybrid.data(), n, ctx.config.clip, w.data());
+      stats.grad_norm = agent.policy_step(obs, act, w.data(), ctx.config.entropy_coef);
       lagrange_step(agent, ctx.config, ctx.last_ep_cost[a], ratio, adv_c);
-      ctx.stats.value_loss = critic_steps(agent, b, a, true);
+      critic_steps(agent, b, a, true, stats);
     }
+    record_policy_stats(ctx, a, obs, act, logp_buf, ctx.config.clip);
     const std::vector<float> change = log_ratio(agent.log_prob(obs, act), logp_old);
     for (int i = 0; i < n; ++i) factor[i] *= std::exp(change[i]);
   }

@@ -1,9 +1,12 @@
 // What a learner needs from an environment: two agents, N envs, Isaac-Gym-style buffers (the
 // tasks' VecEnv provides the same fields). Layouts: obs [N][2][obs_dim], state [N][state_dim],
 // reward [N] (shared), cost [N][2], done [N] (terminated or truncated; envs reset themselves).
+// snapshot()/restore() carry the env's complete state, so a checkpoint resumes it bit-exactly.
 #pragma once
 
+#include <cstdint>
 #include <span>
+#include <vector>
 
 namespace safehands::rl {
 
@@ -21,6 +24,10 @@ class MultiAgentEnv {
   virtual const float* reward() const = 0;
   virtual const float* cost() const = 0;
   virtual bool done(int env) const = 0;
+  // Everything the env's future depends on, as bytes; restore throws std::runtime_error on a
+  // snapshot of another env (task, size, seed).
+  virtual std::vector<std::uint8_t> snapshot() const = 0;
+  virtual void restore(std::span<const std::uint8_t> bytes) = 0;
 };
 
 }  // namespace safehands::rl

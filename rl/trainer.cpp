@@ -80,6 +80,39 @@ void Trainer::collect(IterationStats& stats) {
   stats.env_steps = long(T) * N;
 }
 
+void Trainer::save_learner(ArchiveWriter& out) {
+  for (Agent& a : agents) save_agent(out, a);
+  out.value<std::int64_t>(iteration_);
+  out.raw(last_ep_cost, sizeof(last_ep_cost));
+  out.vector(ret_acc_);
+  out.vector(cost_acc_);
+  // the first slot of the buffer: observations, state, mask, and the critics' values there
+  const int N = buffer.N;
+  for (int a = 0; a < 2; ++a) {
+    out.array(buffer.obs_matrix(a, 0, 1).data(), size_t(N) * buffer.obs_dim);
+    out.array(buffer.value_r_at(a, 0), size_t(N));
+    out.array(buffer.value_c_at(a, 0), size_t(N));
+  }
+  out.array(buffer.state_matrix(0, 1).data(), size_t(N) * buffer.state_dim);
+  out.array(buffer.mask.data(), size_t(N));
+}
+
+void Trainer::load_learner(ArchiveReader& in) {
+  for (Agent& a : agents) load_agent(in, a);
+  iteration_ = in.value<std::int64_t>("iteration");
+  in.raw(last_ep_cost, sizeof(last_ep_cost), "last episode cost");
+  in.vector(ret_acc_, "episode returns (another number of envs?)");
+  in.vector(cost_acc_, "episode costs");
+  const int N = buffer.N;
+  for (int a = 0; a < 2; ++a) {
+    in.array(buffer.obs_matrix(a, 0, 1).data(), size_t(N) * buffer.obs_dim, "rollout observations");
+    in.array(buffer.value_r_at(a, 0), size_t(N), "rollout values");
+    in.array(buffer.value_c_at(a, 0), size_t(N), "rollout cost values");
+  }
+  in.array(buffer.state_matrix(0, 1).data(), size_t(N) * buffer.state_dim, "rollout state");
+  in.array(buffer.mask.data(), size_t(N), "rollout mask");
+}
+
 IterationStats Trainer::iterate() {
   IterationStats stats;
   stats.iteration = iteration_;

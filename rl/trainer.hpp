@@ -30,19 +30,38 @@ struct TrainConfig {
   NetworkConfig network;
 };
 
+// One agent's update, measured after its last epoch against the rollout policy.
+struct AgentStats {
+  double policy_loss = 0;      // minus the algorithm's policy objective (last epoch, before its step)
+  double value_loss = 0, cost_value_loss = 0;  // critics' losses (last epoch, before the step)
+  double kl = 0;               // mean KL(rollout policy || updated policy), per sample, k3 estimator
+  double clip_fraction = 0;    // share of samples whose ratio left [1 - eps, 1 + eps]
+  double entropy = 0;          // of the updated policy, per action dimension
+  double grad_norm = 0;        // actor gradient norm before clipping (MACPO: natural step norm)
+};
+
 struct IterationStats {
-  long iteration = 0, env_steps = 0;
+  long iteration = 0, env_steps = 0;  // env_steps of this iteration (T x N)
   int episodes = 0;                  // finished in this iteration
   double ep_ret = 0;                 // mean episode return of those (team reward summed per step)
   double ep_cost[2] = {0, 0};        // mean episode cost per agent
   double lambda[2] = {0, 0};
-  double value_loss = 0, grad_norm = 0;
+  AgentStats agent[2];
 };
 
 class Trainer {
  public:
   Trainer(MultiAgentEnv& env, const TrainConfig& config);
   IterationStats iterate();  // one rollout and one update
+  long iteration() const { return iteration_; }  // iterations done so far
+
+  // The learner's checkpoint section (rl/checkpoint.hpp): both agents, then the loop's own
+  // state (iteration, last J_c, running episode sums, the rollout buffer's first slot, whose
+  // values come from the critics before the last update). The env is a section of its own.
+  // Non-const only because the networks expose their parameters as mutable views.
+  void save_learner(ArchiveWriter& out);
+  void load_learner(ArchiveReader& in);
+  MultiAgentEnv& env() { return env_; }
 
   TrainConfig config;
   std::vector<Agent> agents;
@@ -77,8 +96,12 @@ std::vector<int> random_agent_order(const UpdateContext& ctx);
 std::vector<float> normalized_advantage(const RolloutBuffer& b, int agent, bool cost, float eps);
 // sum over action dims of (logp_new - logp_ref) per sample.
 std::vector<float> log_ratio(const Eigen::MatrixXf& logp_new, const Eigen::MatrixXf& logp_ref);
-// Both critics' steps for agent a (reward, and cost when `with_cost`); returns the reward loss.
-float critic_steps(Agent& agent, RolloutBuffer& b, int a, bool with_cost);
+// Both critics' steps for agent a (reward, and cost when `with_cost`); records their losses.
+void critic_steps(Agent& agent, RolloutBuffer& b, int a, bool with_cost, AgentStats& stats);
+// KL, clip fraction and entropy of agent a's updated policy against the rollout's (`eps` the
+// clip range its update used), into stats.agent[a].
+void record_policy_stats(UpdateContext& ctx, int a, const Eigen::MatrixXf& obs, const Eigen::MatrixXf& act,
+                         const Eigen::MatrixXf& logp_rollout, float eps);
 // The Lagrange multiplier step of MAPPO-L (algorithms_reference 4).
 void lagrange_step(Agent& agent, const TrainConfig& c, double ep_cost, const std::vector<float>& ratio,
                    const std::vector<float>& adv_c);

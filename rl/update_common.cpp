@@ -33,12 +33,29 @@ std::vector<float> log_ratio(const Eigen::MatrixXf& logp_new, const Eigen::Matri
   return std::vector<float>(r.data(), r.data() + r.size());
 }
 
-float critic_steps(Agent& agent, RolloutBuffer& b, int a, bool with_cost) {
+void critic_steps(Agent& agent, RolloutBuffer& b, int a, bool with_cost, AgentStats& stats) {
   const int n = b.T * b.N;
   const Eigen::MatrixXf state = b.state_matrix(0, b.T);
-  const float loss = agent.critic_step(false, state, b.value_r_at(a, 0), b.ret_r.data() + size_t(a) * n, n);
-  if (with_cost) agent.critic_step(true, state, b.value_c_at(a, 0), b.ret_c.data() + size_t(a) * n, n);
-  return loss;
+  stats.value_loss = agent.critic_step(false, state, b.value_r_at(a, 0), b.ret_r.data() + size_t(a) * n, n);
+  if (with_cost)
+    stats.cost_value_loss = agent.critic_step(true, state, b.value_c_at(a, 0), b.ret_c.data() + size_t(a) * n, n);
+}
+
+void record_policy_stats(UpdateContext& ctx, int a, const Eigen::MatrixXf& obs, const Eigen::MatrixXf& act,
+                         const Eigen::MatrixXf& logp_rollout, float eps) {
+  Agent& agent = ctx.agents[a];
+  const std::vector<float> lr = log_ratio(agent.log_prob(obs, act), logp_rollout);
+  double kl = 0;
+  long clipped = 0;
+  for (float x : lr) {
+    const double r = std::exp(double(x));
+    kl += (r - 1) - double(x);  // unbiased and non-negative (Schulman's k3)
+    clipped += (r < 1 - eps || r > 1 + eps) ? 1 : 0;
+  }
+  AgentStats& s = ctx.stats.agent[a];
+  s.kl = kl / std::max<size_t>(1, lr.size());
+  s.clip_fraction = double(clipped) / std::max<size_t>(1, lr.size());
+  s.entropy = agent.dist.entropy();
 }
 
 void lagrange_step(Agent& agent, const TrainConfig& c, double ep_cost, const std::vector<float>& ratio,

@@ -32,6 +32,8 @@ class HandOverEnv : public VecEnv {
   void apply_actions(int env, const float* actions) override;
   void observe(int env, float* obs, float* state) override;
   void evaluate(int env, float& reward, float* cost, bool& terminated) override;
+  void save_task_state(ArchiveWriter& out) const override { out.vector(goal_quat); }
+  void load_task_state(ArchiveReader& in) override { in.vector(goal_quat, "hand over goals"); }
 
  private:
   int egg_qpos_ = 0, egg_dof_ = 0;

@@ -20,6 +20,16 @@ class LearnerEnv : public rl::MultiAgentEnv {
   const float* reward() const override { return env_.reward.data(); }
   const float* cost() const override { return env_.cost.data(); }
   bool done(int env) const override { return env_.terminated[env] || env_.truncated[env]; }
+  std::vector<std::uint8_t> snapshot() const override {
+    ArchiveWriter out;
+    env_.save(out);
+    return std::move(out.bytes);
+  }
+  void restore(std::span<const std::uint8_t> bytes) override {
+    ArchiveReader in(bytes, "env snapshot");
+    env_.load(in);
+    if (in.remaining() != 0) in.fail("env snapshot has trailing bytes");
+  }
 
  private:
   VecEnv& env_;

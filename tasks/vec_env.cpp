@@ -65,6 +65,51 @@ void VecEnv::reset_all() {
   for (int e = 0; e < n; ++e) finish_observation(e);
 }
 
+void VecEnv::save(ArchiveWriter& out) const {
+  out.string(task_name(scene_.task));
+  for (int v : {num_envs(), config_.substeps, obs_dim_, state_dim_, act_dim_}) out.value<std::int32_t>(v);
+  out.value(config_.seed);
+  out.string(config_.reward);
+  out.string(config_.cost);
+  for (const auto* v : {&obs, &state, &reward, &cost, &final_obs, &final_state, &last_actions_}) out.vector(*v);
+  for (const auto* v : {&terminated, &truncated, &success, &faulted_}) out.vector(*v);
+  out.vector(episode_step);
+  out.vector(episode);
+  out.value(nan_actions);
+  out.value(physics_faults);
+  save_data(out, *data_);
+  contacts_->save(out);
+  save_task_state(out);
+}
+
+void VecEnv::load(ArchiveReader& in) {
+  const std::string name = in.string("env task"), mine_name = task_name(scene_.task);
+  if (name != mine_name) in.fail("env snapshot of task '" + name + "', this env is '" + mine_name + "'");
+  const char* fields[] = {"num_envs", "substeps", "obs_dim", "state_dim", "act_dim"};
+  const int mine[] = {num_envs(), config_.substeps, obs_dim_, state_dim_, act_dim_};
+  for (int i = 0; i < 5; ++i) {
+    const int stored = in.value<std::int32_t>(fields[i]);
+    if (stored != mine[i])
+      in.fail(std::string("env snapshot has ") + fields[i] + " = " + std::to_string(stored) + ", this env has " +
+              std::to_string(mine[i]));
+  }
+  const auto seed = in.value<std::uint64_t>("seed");
+  const std::string reward_kind = in.string("reward"), cost_kind = in.string("cost");
+  if (seed != config_.seed || reward_kind != config_.reward || cost_kind != config_.cost)
+    in.fail("env snapshot has seed " + std::to_string(seed) + ", reward '" + reward_kind + "', cost '" + cost_kind +
+            "'; this env has seed " + std::to_string(config_.seed) + ", reward '" + config_.reward + "', cost '" +
+            config_.cost + "'");
+  for (auto* v : {&obs, &state, &reward, &cost, &final_obs, &final_state, &last_actions_}) in.vector(*v, "env buffer");
+  for (auto* v : {&terminated, &truncated, &success, &faulted_}) in.vector(*v, "env flags");
+  in.vector(episode_step, "episode steps");
+  in.vector(episode, "episode counters");
+  nan_actions = in.value<std::int64_t>("nan action count");
+  physics_faults = in.value<std::int64_t>("physics fault count");
+  load_data(in, *data_);
+  contacts_->load(in);
+  load_task_state(in);
+}
+
 void VecEnv::step(std::span<const float> actions) {
   const int n = num_envs();
   const size_t expected = static_cast<size_t>(n) * kAgents * act_dim_;

@@ -54,6 +54,12 @@ class VecEnv {
   void reset_all();
   void step(std::span<const float> actions);
 
+  // A bit-exact snapshot of all envs (physics, contacts, buffers, counters, task state) for
+  // checkpoints: an env loaded from it steps exactly as the saved one would have. load throws
+  // std::runtime_error if the snapshot is of another task, size, seed or option set.
+  void save(ArchiveWriter& out) const;
+  void load(ArchiveReader& in);
+
   std::vector<float> obs, state, reward, cost, final_obs, final_state;
   std::vector<std::uint8_t> terminated, truncated;
   std::vector<std::uint8_t> success;      // [N] the task's success flag, sticky within an episode
@@ -80,6 +86,10 @@ class VecEnv {
   virtual void observe(int env, float* obs, float* state) = 0;       // [2][obs_dim], [state_dim]
   // reward, per-agent cost, and whether the episode ends early, after observe()
   virtual void evaluate(int env, float& reward, float* cost, bool& terminated) = 0;
+  // Per-env task state beyond the physics (Hand Over's goals), for snapshots; the door and pen
+  // tasks derive everything from the physics and keep none.
+  virtual void save_task_state(ArchiveWriter&) const {}
+  virtual void load_task_state(ArchiveReader&) {}
 
   Scene scene_;
   EnvConfig config_;

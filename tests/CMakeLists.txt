@@ -49,7 +49,8 @@ target_include_directories(tools_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tools_tests PRIVATE safehands_renderer GTest::gtest_main)
 gtest_discover_tests(tools_tests DISCOVERY_TIMEOUT 60)
 
-add_executable(rl_tests rl/networks_test.cpp rl/rollout_test.cpp rl/agent_test.cpp rl/learning_test.cpp)
+add_executable(rl_tests rl/networks_test.cpp rl/rollout_test.cpp rl/agent_test.cpp rl/learning_test.cpp
+  rl/checkpoint_test.cpp)
 target_include_directories(rl_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rl_tests PRIVATE safehands_rl GTest::gtest_main)
 gtest_discover_tests(rl_tests DISCOVERY_TIMEOUT 60)

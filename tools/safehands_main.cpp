@@ -165,7 +165,7 @@ int train_command(int argc, char** argv) {
     steps += s.env_steps;
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::fprintf(csv, "%d,%ld,%d,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.3f\n", it, steps, s.episodes, s.ep_ret, s.ep_cost[0],
-                 s.ep_cost[1], s.lambda[0], s.lambda[1], s.value_loss, seconds);
+                 s.ep_cost[1], s.lambda[0], s.lambda[1], s.agent[0].value_loss, seconds);
     std::fflush(csv);
     if (s.episodes > 0) curve.push_back({double(steps), s.ep_ret, {s.ep_cost[0], s.ep_cost[1]}});
     if (s.episodes > 0)

@@ -80,7 +80,7 @@ TEST(Learning, SameSeedSameRunAndBadNames) {
     std::vector<double> out;
     for (int i = 0; i < 3; ++i) {
       const IterationStats s = trainer.iterate();
-      out.insert(out.end(), {s.ep_ret, s.ep_cost[1], s.lambda[1], s.value_loss});
+      out.insert(out.end(), {s.ep_ret, s.ep_cost[1], s.lambda[1], s.agent[1].value_loss, s.agent[0].kl, s.agent[1].entropy});
     }
     for (float x : trainer.agents[1].dist.p) out.push_back(x);
     return out;

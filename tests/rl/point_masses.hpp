@@ -10,6 +10,7 @@
 #include <cmath>
 #include <vector>
 
+#include "engine/archive.hpp"
 #include "rl/multi_agent_env.hpp"
 
 namespace safehands::testing {
@@ -45,6 +46,23 @@ class PointMasses : public rl::MultiAgentEnv {
   const float* reward() const override { return reward_.data(); }
   const float* cost() const override { return cost_.data(); }
   bool done(int e) const override { return done_[e] != 0; }
+  std::vector<std::uint8_t> snapshot() const override {
+    ArchiveWriter out;
+    out.value<std::int32_t>(n_);
+    out.vector(x_);
+    out.vector(t_);
+    for (const auto* v : {&obs_, &state_, &reward_, &cost_}) out.vector(*v);
+    out.vector(done_);
+    return std::move(out.bytes);
+  }
+  void restore(std::span<const std::uint8_t> bytes) override {
+    ArchiveReader in(bytes, "point masses snapshot");
+    if (in.value<std::int32_t>("env count") != n_) in.fail("another number of envs");
+    in.vector(x_, "x");
+    in.vector(t_, "t");
+    for (auto* v : {&obs_, &state_, &reward_, &cost_}) in.vector(*v, "buffers");
+    in.vector(done_, "done");
+  }
 
  private:
   void observe() {

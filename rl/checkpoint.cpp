@@ -1,0 +1,112 @@
+#include "rl/checkpoint.hpp"
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <stdexcept>
+#include <unistd.h>
+
+namespace safehands::rl {
+
+namespace {
+constexpr char kMagic[8] = {'S', 'H', 'C', 'K', 'P', 'T', '\r', '\n'};
+constexpr std::uint32_t kVersion = 1;
+constexpr size_t kHeaderBytes = sizeof(kMagic) + 4 + 8 + 4;
+
+[[noreturn]] void fail(const std::string& path, const std::string& why) {
+  throw std::runtime_error("checkpoint " + path + ": " + why);
+}
+}  // namespace
+
+void write_checkpoint(const std::string& path, Trainer& trainer, const std::string& task) {
+  ArchiveWriter learner, env, payload;
+  trainer.save_learner(learner);
+  env.bytes = trainer.env().snapshot();
+  payload.string(task);
+  payload.string(trainer.config.algorithm);
+  payload.string(trainer.config.macpao_mode);
+  payload.value<std::uint64_t>(trainer.config.seed);
+  payload.value<std::int64_t>(trainer.iteration());
+  payload.vector(learner.bytes);
+  payload.vector(env.bytes);
+
+  ArchiveWriter file;
+  file.raw(kMagic, sizeof(kMagic));
+  file.value<std::uint32_t>(kVersion);
+  file.value<std::uint64_t>(payload.bytes.size());
+  file.value<std::uint32_t>(crc32c(payload.bytes.data(), payload.bytes.size()));
+  file.raw(payload.bytes.data(), payload.bytes.size());
+
+  const std::string tmp = path + ".tmp";
+  std::FILE* f = std::fopen(tmp.c_str(), "wb");
+  if (!f) fail(path, "cannot open " + tmp + " for writing: " + std::strerror(errno));
+  const bool written = std::fwrite(file.bytes.data(), 1, file.bytes.size(), f) == file.bytes.size() &&
+                       std::fflush(f) == 0 && ::fsync(fileno(f)) == 0;
+  if (std::fclose(f) != 0 || !written) {
+    std::remove(tmp.c_str());
+    fail(path, "writing " + tmp + " failed: " + std::strerror(errno));
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    fail(path, std::string("cannot rename the temporary file over it: ") + std::strerror(errno));
+  }
+}
+
+Checkpoint read_checkpoint(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) fail(path, "cannot open it (missing?)");
+  const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (bytes.size() < kHeaderBytes || std::memcmp(bytes.data(), kMagic, sizeof(kMagic)) != 0)
+    fail(path, "not a safehands checkpoint (bad magic or shorter than its header)");
+  ArchiveReader header(bytes, "checkpoint " + path);
+  char magic[sizeof(kMagic)];
+  header.raw(magic, sizeof(magic), "magic");
+  const auto version = header.value<std::uint32_t>("version");
+  if (version != kVersion)
+    fail(path, "format version " + std::to_string(version) + ", this build reads " + std::to_string(kVersion));
+  const auto size = header.value<std::uint64_t>("payload size");
+  const auto crc = header.value<std::uint32_t>("checksum");
+  if (size != header.remaining())
+    fail(path, "truncated or padded: the header announces " + std::to_string(size) + " payload bytes, the file has " +
+                   std::to_string(header.remaining()));
+  const std::uint8_t* payload_bytes = bytes.data() + kHeaderBytes;
+  if (crc32c(payload_bytes, size) != crc) fail(path, "corrupt: the CRC32C checksum does not match");
+
+  ArchiveReader payload(std::span<const std::uint8_t>(payload_bytes, size), "checkpoint " + path);
+  Checkpoint c;
+  c.info.task = payload.string("task");
+  c.info.algorithm = payload.string("algorithm");
+  c.info.macpao_mode = payload.string("macpao mode");
+  c.info.seed = payload.value<std::uint64_t>("seed");
+  c.info.iteration = long(payload.value<std::int64_t>("iteration"));
+  c.learner = payload.any_vector<std::uint8_t>("learner section");
+  c.env = payload.any_vector<std::uint8_t>("env section");
+  return c;
+}
+
+void restore_trainer(const Checkpoint& c, const std::string& path, Trainer& trainer, const std::string& task) {
+  if (c.info.task != task) fail(path, "is a '" + c.info.task + "' checkpoint, this run's task is '" + task + "'");
+  if (c.info.algorithm != trainer.config.algorithm || c.info.macpao_mode != trainer.config.macpao_mode)
+    fail(path, "is a '" + c.info.algorithm + "' (" + c.info.macpao_mode + ") checkpoint, this run's algorithm is '" +
+                   trainer.config.algorithm + "' (" + trainer.config.macpao_mode + ")");
+  if (c.info.seed != trainer.config.seed)
+    fail(path, "was written with seed " + std::to_string(c.info.seed) + ", this run has seed " +
+                   std::to_string(trainer.config.seed));
+  ArchiveReader learner(c.learner, "checkpoint " + path + " (learner)");
+  trainer.load_learner(learner);
+  if (learner.remaining() != 0) learner.fail("trailing bytes");
+  try {
+    trainer.env().restore(c.env);
+  } catch (const std::runtime_error& e) {
+    fail(path, e.what());
+  }
+}
+
+void restore_agents(const Checkpoint& c, const std::string& path, std::vector<Agent>& agents) {
+  ArchiveReader learner(c.learner, "checkpoint " + path + " (learner)");
+  for (Agent& a : agents) load_agent(learner, a);
+}
+
+}  // namespace safehands::rl
