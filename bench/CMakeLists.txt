@@ -24,3 +24,6 @@ if(SAFEHANDS_WITH_MUJOCO)
   target_link_libraries(env_bench PRIVATE ${MUJOCO_LIBRARY})
   target_compile_definitions(env_bench PRIVATE SAFEHANDS_WITH_MUJOCO=1)
 endif()
+
+add_executable(learner_bench learner_bench.cpp)
+target_link_libraries(learner_bench PRIVATE safehands_tasks safehands_rl benchmark::benchmark)

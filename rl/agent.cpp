@@ -43,7 +43,7 @@ std::vector<Eigen::Map<Eigen::VectorXf>> Agent::actor_grads() {
   return g;
 }
 
-float Agent::critic_step(bool cost, const Mat& state, const float* v_old, const float* ret, int n) {
+float Agent::critic_step(bool cost, const ConstRef& state, const float* v_old, const float* ret, int n) {
   Mlp<float>& net = cost ? critic_c : critic_r;
   ValueNormalizer& norm = cost ? norm_c : norm_r;
   Adam<float>& opt = cost ? critic_c_opt : critic_r_opt;

@@ -34,18 +34,19 @@ struct NetworkConfig {
 class Agent {
  public:
   using Mat = Eigen::MatrixXf;
+  using ConstRef = Eigen::Ref<const Mat>;
   Agent(int obs_dim, int state_dim, int act_dim, const NetworkConfig& config, std::uint64_t seed);
 
   // Mean actions [act_dim x B] for observations [obs_dim x B].
-  const Mat& mean(const Mat& obs) { return actor.forward(obs); }
+  const Mat& mean(const ConstRef& obs) { return actor.forward(obs); }
   // Critic outputs (normalised units) [1 x B].
-  const Mat& value_r(const Mat& state) { return critic_r.forward(state); }
-  const Mat& value_c(const Mat& state) { return critic_c.forward(state); }
+  const Mat& value_r(const ConstRef& state) { return critic_r.forward(state); }
+  const Mat& value_c(const ConstRef& state) { return critic_c.forward(state); }
 
   // One Adam step on a critic towards returns `ret` (raw units; normalised here after updating
   // the normaliser), with the clipped Huber value loss against the rollout's outputs `v_old`.
   // Returns the loss before the step.
-  float critic_step(bool cost, const Mat& state, const float* v_old, const float* ret, int n);
+  float critic_step(bool cost, const ConstRef& state, const float* v_old, const float* ret, int n);
 
   // One Adam step on the actor for the loss -sum_i w_i * log_ratio_i (+ -entropy_coef * H), where
   // w = d surrogate / d log_ratio from surrogate.hpp; log_ratio_i = sum_d (logp_new - logp_old).

@@ -72,38 +72,45 @@ Mlp<S> Mlp<S>::make(int in, int hidden, int blocks, int out, Activation a, bool 
 
 namespace {
 // d activation / d input at the cached input and output of an activation layer
-template <class S, class Layer>
-Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic> activation_slope(const Layer& l) {
-  if (l.activation == Activation::kElu)
-    return l.input.binaryExpr(l.output, [](S x, S y) { return x > 0 ? S(1) : y + S(1); });
-  if (l.activation == Activation::kRelu) return l.input.unaryExpr([](S x) { return x > 0 ? S(1) : S(0); });
-  return (S(1) - l.output.array().square()).matrix();
+// out = g * (d activation / d input), elementwise, at the cached input and output of the layer
+template <class Layer, class M>
+void multiply_by_activation_slope(const Layer& l, const M& input, const M& g, M& out) {
+  using S = typename M::Scalar;
+  if (l.activation == Activation::kElu)  // slope 1 for x > 0, else y + 1 (= exp x); branch-free
+    out.array() = g.array() * (l.output.array() - input.array().max(S(0)) + S(1));
+  else if (l.activation == Activation::kRelu)
+    out.array() = g.array() * (input.array() > S(0)).template cast<S>();
+  else
+    out.array() = g.array() * (S(1) - l.output.array().square());
 }
 }  // namespace
 
 template <class S>
-const typename Mlp<S>::Mat& Mlp<S>::forward(const Mat& x) {
-  const Mat* cur = &x;
-  for (Layer& l : layers) {
-    l.input = *cur;
+const typename Mlp<S>::Mat& Mlp<S>::forward(const ConstRef& x) {
+  // only the first layer keeps a copy of its input; the others read the previous layer's output
+  layers.front().input = x;
+  for (size_t i = 0; i < layers.size(); ++i) {
+    Layer& l = layers[i];
+    const Mat& in = input_of(i);
     switch (l.kind) {
       case Layer::kLinear:
-        l.output.noalias() = l.W * l.input;
+        l.output.noalias() = l.W * in;
         l.output.colwise() += l.b;
         break;
       case Layer::kActivation:
         if (l.activation == Activation::kElu)
-          l.output = l.input.unaryExpr([](S v) { return v > 0 ? v : std::expm1(v); });
+          // max(x, 0) + expm1(min(x, 0)) is ELU exactly, and vectorizes (a select would not)
+          l.output = (in.array().max(S(0)) + in.array().min(S(0)).expm1()).matrix();
         else if (l.activation == Activation::kRelu)
-          l.output = l.input.cwiseMax(S(0));
+          l.output = in.cwiseMax(S(0));
         else
-          l.output = l.input.array().tanh().matrix();
+          l.output = in.array().tanh().matrix();
         break;
       case Layer::kLayerNorm: {
         // per sample over features (Ba et al. 2016)
-        const int n = static_cast<int>(l.input.rows());
-        const Eigen::Matrix<S, 1, Eigen::Dynamic> mean = l.input.colwise().mean();
-        l.xhat = l.input.rowwise() - mean;
+        const int n = static_cast<int>(in.rows());
+        const Eigen::Matrix<S, 1, Eigen::Dynamic> mean = in.colwise().mean();
+        l.xhat = in.rowwise() - mean;
         const Eigen::Matrix<S, 1, Eigen::Dynamic> var = l.xhat.array().square().colwise().sum() / S(n);
         l.inv_std = (var.array() + l.eps).rsqrt().transpose();
         l.xhat = l.xhat * l.inv_std.asDiagonal();
@@ -112,59 +119,65 @@ const typename Mlp<S>::Mat& Mlp<S>::forward(const Mat& x) {
         break;
       }
     }
-    cur = &l.output;
   }
-  return *cur;
+  return layers.back().output;
 }
 
 template <class S>
-typename Mlp<S>::Mat Mlp<S>::backward(const Mat& dy) {
-  Mat g = dy;
+const typename Mlp<S>::Mat& Mlp<S>::backward(const Mat& dy) {
+  // each layer writes the gradient w.r.t. its input into its own `grad`, which keeps its size
+  // from call to call: no allocation after the first pass (fresh multi-megabyte temporaries
+  // cost more in page faults than the GEMMs cost in flops)
+  const Mat* g = &dy;
   for (int i = static_cast<int>(layers.size()) - 1; i >= 0; --i) {
     Layer& l = layers[i];
+    const Mat& in = input_of(size_t(i));
     switch (l.kind) {
       case Layer::kLinear:
-        l.gW.noalias() += g * l.input.transpose();
-        l.gb += g.rowwise().sum();
-        g = (l.W.transpose() * g).eval();
+        l.gW.noalias() += *g * in.transpose();
+        l.gb.noalias() += g->rowwise().sum();
+        l.grad.noalias() = l.W.transpose() * *g;
         break;
       case Layer::kActivation:
-        g = g.cwiseProduct(activation_slope<S>(l));
+        multiply_by_activation_slope(l, in, *g, l.grad);
         break;
       case Layer::kLayerNorm: {
-        const S n = static_cast<S>(l.input.rows());
-        l.ggamma += g.cwiseProduct(l.xhat).rowwise().sum();
-        l.gb += g.rowwise().sum();
-        // dx = inv_std / n (n dxhat - sum dxhat - xhat sum(dxhat xhat)), dxhat = gamma dy
-        const Mat dxhat = l.gamma.asDiagonal() * g;
-        const Eigen::Matrix<S, 1, Eigen::Dynamic> s1 = dxhat.colwise().sum();
-        const Eigen::Matrix<S, 1, Eigen::Dynamic> s2 = dxhat.cwiseProduct(l.xhat).colwise().sum();
-        Mat dx = (n * dxhat).rowwise() - s1;
-        dx -= l.xhat * s2.asDiagonal();
-        g = dx * (l.inv_std / n).asDiagonal();
+        const S n = static_cast<S>(in.rows());
+        l.ggamma.noalias() += g->cwiseProduct(l.xhat).rowwise().sum();
+        l.gb.noalias() += g->rowwise().sum();
+        // per sample: dx = inv_std / n (n dxhat - sum dxhat - xhat sum(dxhat xhat)), dxhat = gamma dy
+        l.grad.noalias() = l.gamma.asDiagonal() * *g;
+        for (Eigen::Index j = 0; j < l.grad.cols(); ++j) {
+          auto dx = l.grad.col(j).array();
+          const auto xhat = l.xhat.col(j).array();
+          const S s1 = dx.sum(), s2 = (dx * xhat).sum();
+          dx = (l.inv_std[j] / n) * (n * dx - s1 - xhat * s2);
+        }
         break;
       }
     }
+    g = &l.grad;
   }
-  return g;
+  return *g;
 }
 
 template <class S>
 typename Mlp<S>::Mat Mlp<S>::jvp(const std::vector<Vec>& tangent) const {
   Mat t = Mat::Zero(in_, layers.empty() ? 0 : layers.front().input.cols());
   size_t k = 0;
-  for (const Layer& l : layers) {
+  for (size_t i = 0; i < layers.size(); ++i) {
+    const Layer& l = layers[i];
     switch (l.kind) {
       case Layer::kLinear: {
         const Eigen::Map<const Mat> dW(tangent[k].data(), l.W.rows(), l.W.cols());
-        Mat next = l.W * t + dW * l.input;
+        Mat next = l.W * t + dW * input_of(i);
         next.colwise() += tangent[k + 1];
         t = std::move(next);
         k += 2;
         break;
       }
       case Layer::kActivation:
-        t = t.cwiseProduct(activation_slope<S>(l));
+        multiply_by_activation_slope(l, input_of(i), t, t);
         break;
       case Layer::kLayerNorm: {
         // d xhat = inv_std (dx - mean(dx) - xhat mean(xhat dx)); dy = dgamma xhat + gamma dxhat + dbeta

@@ -20,6 +20,7 @@ class Mlp {
  public:
   using Mat = Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic>;
   using Vec = Eigen::Matrix<S, Eigen::Dynamic, 1>;
+  using ConstRef = Eigen::Ref<const Mat>;  // a matrix or a map of one (a rollout buffer slice), not copied
 
   struct Layer {
     enum Kind { kLinear, kActivation, kLayerNorm } kind;
@@ -28,7 +29,9 @@ class Mlp {
     Vec b, gb;            // kLinear: [out]; kLayerNorm: beta [n]
     Vec gamma, ggamma;    // kLayerNorm: scale [n]
     S eps = S(1e-5);
-    Mat input, output;    // cached by forward
+    Mat input;            // cached by forward for the first layer only (see input_of)
+    Mat output;           // cached by forward
+    Mat grad;             // backward: the gradient w.r.t. this layer's input
     Mat xhat;             // kLayerNorm: normalized input
     Vec inv_std;          // kLayerNorm: per sample
   };
@@ -47,9 +50,9 @@ class Mlp {
   static Mlp make(int in, int hidden, int blocks, int out, Activation a, bool feature_norm, S head_gain,
                   std::mt19937_64& rng);
 
-  const Mat& forward(const Mat& x);
+  const Mat& forward(const ConstRef& x);
   // dy: gradient of the loss w.r.t. the last forward output; returns the gradient w.r.t. the input.
-  Mat backward(const Mat& dy);
+  const Mat& backward(const Mat& dy);  // valid until the next backward()
   // Forward-mode derivative at the last forward input: the change of the output for parameter
   // tangents laid out as parameters() (the input held fixed). With backward() it gives exact
   // Jacobian-vector and vector-Jacobian products, hence the Fisher-vector product.
@@ -62,6 +65,8 @@ class Mlp {
   int num_parameters() const;
 
   std::vector<Layer> layers;
+  // The input of layer i in the last forward pass: the network input or layer i-1's output.
+  const Mat& input_of(size_t i) const { return i == 0 ? layers.front().input : layers[i - 1].output; }
 
  private:
   int in_ = 0, out_ = 0;

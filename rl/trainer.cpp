@@ -1,13 +1,16 @@
 #include "rl/trainer.hpp"
 
+#include <chrono>
 #include <stdexcept>
 
+#include "rl/memory.hpp"
 #include "rl/sampling.hpp"
 
 namespace safehands::rl {
 
 Trainer::Trainer(MultiAgentEnv& env, const TrainConfig& c)
     : config(c), buffer(c.rollout, env.num_envs(), 2, env.obs_dim(), env.state_dim(), env.act_dim()), env_(env) {
+  retain_freed_memory();  // a process-wide allocator setting; see memory.hpp for why and how much
   if (c.algorithm != "happo" && c.algorithm != "mappo_l" && c.algorithm != "macpao" && c.algorithm != "macpo")
     throw std::invalid_argument("unknown algorithm '" + c.algorithm + "' (happo, mappo_l, macpao, macpo)");
   if (c.macpao_mode != "paper" && c.macpao_mode != "code")
@@ -32,10 +35,10 @@ void Trainer::collect(IterationStats& stats) {
   std::vector<float> actions(size_t(N) * 2 * ad);
   double ret_sum = 0, cost_sum[2] = {0, 0};
   for (int t = 0; t < T; ++t) {
-    const Eigen::MatrixXf state = buffer.state_matrix(t, 1);
+    const auto state = buffer.state_matrix(t, 1);
     for (int a = 0; a < 2; ++a) {
       Agent& ag = agents[a];
-      const Eigen::MatrixXf obs = buffer.obs_matrix(a, t, 1);
+      const auto obs = buffer.obs_matrix(a, t, 1);
       const Eigen::MatrixXf mean = ag.mean(obs);
       const Eigen::VectorXf s = ag.dist.std();
       Eigen::Map<Eigen::MatrixXf> act(buffer.action.data() + (size_t(a) * T + t) * N * ad, ad, N);
@@ -68,7 +71,7 @@ void Trainer::collect(IterationStats& stats) {
       }
     }
   }
-  const Eigen::MatrixXf last_state = buffer.state_matrix(T, 1);
+  const auto last_state = buffer.state_matrix(T, 1);
   for (int a = 0; a < 2; ++a) {
     Eigen::Map<Eigen::MatrixXf>(buffer.value_r_at(a, T), 1, N) = agents[a].value_r(last_state);
     Eigen::Map<Eigen::MatrixXf>(buffer.value_c_at(a, T), 1, N) = agents[a].value_c(last_state);
@@ -116,7 +119,9 @@ void Trainer::load_learner(ArchiveReader& in) {
 IterationStats Trainer::iterate() {
   IterationStats stats;
   stats.iteration = iteration_;
+  const auto t0 = std::chrono::steady_clock::now();
   collect(stats);
+  const auto t1 = std::chrono::steady_clock::now();
   buffer.compute_returns({agents[0].norm_r, agents[1].norm_r}, {agents[0].norm_c, agents[1].norm_c}, config.gamma,
                          config.gae_lambda);
   UpdateContext ctx{config, agents, buffer, last_ep_cost, iteration_, stats};
@@ -128,6 +133,8 @@ IterationStats Trainer::iterate() {
     for (int a = 0; a < 2; ++a) last_ep_cost[a] = stats.ep_cost[a];
   for (int a = 0; a < 2; ++a) stats.lambda[a] = agents[a].lambda;
   buffer.after_update();
+  stats.rollout_seconds = std::chrono::duration<double>(t1 - t0).count();
+  stats.update_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
   ++iteration_;
   return stats;
 }

@@ -47,8 +47,10 @@ struct IterationStats {
   double ep_cost[2] = {0, 0};        // mean episode cost per agent
   double lambda[2] = {0, 0};
   AgentStats agent[2];
+  double rollout_seconds = 0, update_seconds = 0;  // wall time of the two halves of the iteration
 };
 
+// Constructing a Trainer tunes the process's allocator once (rl/memory.hpp).
 class Trainer {
  public:
   Trainer(MultiAgentEnv& env, const TrainConfig& config);

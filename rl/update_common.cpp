@@ -35,7 +35,7 @@ std::vector<float> log_ratio(const Eigen::MatrixXf& logp_new, const Eigen::Matri
 
 void critic_steps(Agent& agent, RolloutBuffer& b, int a, bool with_cost, AgentStats& stats) {
   const int n = b.T * b.N;
-  const Eigen::MatrixXf state = b.state_matrix(0, b.T);
+  const auto state = b.state_matrix(0, b.T);  // a view: the critics read the buffer in place
   stats.value_loss = agent.critic_step(false, state, b.value_r_at(a, 0), b.ret_r.data() + size_t(a) * n, n);
   if (with_cost)
     stats.cost_value_loss = agent.critic_step(true, state, b.value_c_at(a, 0), b.ret_c.data() + size_t(a) * n, n);

@@ -1,7 +1,7 @@
 // The learners learn: on the two point masses (point_masses.hpp, constrained optimum known),
-// every algorithm raises the return; MAPPO-L, MACPO and MACPAO (paper and code modes) end with agent 1's
-// episode cost within 10% of the limit or below, while unsafe HAPPO violates it. Also: same seed,
-// same run; unknown names are errors.
+// every algorithm raises the return; MAPPO-L, MACPO and MACPAO (paper and code modes) end with
+// agent 1's episode cost (mean over three seeds) within 10% of the limit or below, while unsafe
+// HAPPO violates it. Also: same seed, same run; unknown names are errors.
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -60,15 +60,21 @@ TEST(Learning, SafeLearnersMeetTheLimitAndHappoDoesNot) {
   for (const Case& k : {Case{"happo", "paper", false}, Case{"mappo_l", "paper", true}, Case{"macpao", "paper", true},
                         Case{"macpao", "code", true}, Case{"macpo", "paper", true}}) {
     const auto t0 = std::chrono::steady_clock::now();
-    const TrainConfig c = small_config(k.algorithm, k.mode);
-    const Outcome o = train(c, 200);
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    TrainConfig c = small_config(k.algorithm, k.mode);
+    // one seed sits anywhere in the Lagrangian's oscillation: judge the mean over three
+    Outcome o{0, 0, 0};
+    for (std::uint64_t seed : {1, 2, 3}) {
+      c.seed = seed;
+      const Outcome r = train(c, 200);
+      o.first_return += r.first_return / 3, o.final_return += r.final_return / 3, o.final_cost += r.final_cost / 3;
+    }
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / 3;
     const std::string name = k.algorithm + "/" + k.mode;
     EXPECT_GT(o.final_return, o.first_return + 5) << name << ": the return rises";
     if (k.safe) EXPECT_LE(o.final_cost, 1.1 * c.cost_limit) << name << ": at or under the limit";
     else EXPECT_GT(o.final_cost, 1.5 * c.cost_limit) << name << ": the unsafe baseline violates it";
-    EXPECT_LT(seconds, 60.0) << name;
-    std::printf("%s: return %.2f -> %.2f, agent-1 cost %.2f (limit %.1f), %.1f s\n", name.c_str(), o.first_return,
+    EXPECT_LT(seconds, 60.0) << name << ": one run";
+    std::printf("%s: return %.2f -> %.2f, agent-1 cost %.2f (limit %.1f), %.1f s per run (3 seeds)\n", name.c_str(), o.first_return,
                 o.final_return, o.final_cost, c.cost_limit, seconds);
   }
 }
