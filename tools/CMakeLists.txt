@@ -1,7 +1,29 @@
+# tools: the safehands command (train, eval, bench, render, info, simulate), its run records
+# (configs, run directories, progress.csv, TensorBoard events, curves.png) and scripts.
 find_package(PNG REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 CONFIG QUIET)
+
 add_library(safehands_renderer renderer.cpp curves.cpp)
 target_include_directories(safehands_renderer PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(safehands_renderer PUBLIC safehands_engine PRIVATE safehands_collision PNG::PNG)
 
+add_library(safehands_cli cli.cpp run_config.cpp run_dir.cpp progress.cpp tensorboard.cpp train_command.cpp
+  eval_command.cpp bench_command.cpp info_command.cpp scene_commands.cpp)
+target_include_directories(safehands_cli PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(safehands_cli PUBLIC safehands_tasks safehands_rl safehands_renderer
+  PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
+if(TARGET CLI11::CLI11)
+  target_link_libraries(safehands_cli PRIVATE CLI11::CLI11)
+endif()
+string(TOUPPER "${CMAKE_BUILD_TYPE}" _build_upper)
+target_compile_definitions(safehands_cli PRIVATE
+  SAFEHANDS_CONFIGS_DIR="${PROJECT_SOURCE_DIR}/configs"
+  SAFEHANDS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  SAFEHANDS_BENCH_DIR="${PROJECT_BINARY_DIR}/bench"
+  SAFEHANDS_BUILD_TYPE="${CMAKE_BUILD_TYPE}"
+  SAFEHANDS_CXX_FLAGS="${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_build_upper}}")
+
 add_executable(safehands safehands_main.cpp)
-target_link_libraries(safehands PRIVATE safehands_tasks safehands_renderer safehands_rl)
+target_link_libraries(safehands PRIVATE safehands_cli)

@@ -1,0 +1,106 @@
+// safehands bench: runs the Google Benchmark suites (build/bench/*_bench) on the rows that
+// summarize the project, and prints one table: physics steps/s (smooth dynamics, and with
+// contacts) and env-steps/s per task for 1 and 2 threads with the MuJoCo ratios, the learner's
+// GEMM rate against Eigen's peak, and training env-steps/s with the learner in the loop, with
+// the machine it ran on. --json FILE writes the table as JSON. The suites themselves measure
+// more (every env count, every stage): run them directly for that.
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <thread>
+#include <unistd.h>
+
+#include "tools/commands.hpp"
+#include "tools/run_dir.hpp"
+
+namespace safehands::tools {
+
+namespace {
+
+struct Suite {
+  const char* binary;
+  const char* filter;
+  const char* what;
+};
+
+const Suite kSuites[] = {
+    {"engine_bench", "BM_Step/simd_float/(1024|8192)/|BM_MujocoStep", "smooth dynamics, two 24-DoF hands + a free body"},
+    {"contact_bench", "BM_ContactStep/simd_float/(64|1024)/|BM_MujocoContactStep", "full step with contacts"},
+    {"env_bench", "BM_Env/", "task env-steps, random actions"},
+    {"learner_bench", "BM_EigenPeak|BM_MlpPass|BM_HandOverIteration", "learner"},
+};
+
+std::string cpu_model() {
+  std::ifstream in("/proc/cpuinfo");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
+  return "unknown";
+}
+
+nlohmann::json run_suite(const Suite& s, bool quick) {
+  const std::string exe = std::string(SAFEHANDS_BENCH_DIR) + "/" + s.binary;
+  if (!std::filesystem::exists(exe))
+    throw std::runtime_error(exe + " not found: build the benchmarks first (tools/setup.sh builds everything)");
+  const std::string out = std::filesystem::temp_directory_path() / ("safehands_bench_" + std::to_string(::getpid()) +
+                                                                     "_" + s.binary + ".json");
+  std::string cmd = "'" + exe + "' --benchmark_filter='" + s.filter + "' --benchmark_out='" + out +
+                    "' --benchmark_out_format=json > /dev/null";
+  if (quick) cmd += " --benchmark_min_time=0.01";
+  std::printf("running %s (%s)...\n", s.binary, s.what);
+  std::fflush(stdout);
+  if (std::system(cmd.c_str()) != 0) throw std::runtime_error(exe + " failed");
+  std::ifstream in(out);
+  nlohmann::json j = nlohmann::json::parse(in);
+  std::filesystem::remove(out);
+  return j;
+}
+
+double number(const nlohmann::json& b, const char* key) { return b.contains(key) ? b[key].get<double>() : -1; }
+
+}  // namespace
+
+int bench_command(const BenchOptions& o) {
+  nlohmann::json table = nlohmann::json::array();
+  std::printf("machine: %s, %u cores\n", cpu_model().c_str(), std::thread::hardware_concurrency());
+  for (const Suite& s : kSuites) {
+    const nlohmann::json result = run_suite(s, o.quick);
+    for (const auto& b : result["benchmarks"]) {
+      nlohmann::json row;
+      row["suite"] = s.binary;
+      row["name"] = b["name"];
+      for (const char* key : {"items_per_second", "ratio_vs_mujoco", "threads", "env_steps_per_s", "learner_share",
+                              "gflops", "fraction_of_peak", "samples_per_s", "physics_share", "bytes_per_env"})
+        if (b.contains(key)) row[key] = b[key];
+      table.push_back(row);
+    }
+  }
+  std::printf("\n%-44s %14s %10s %8s %s\n", "benchmark", "per second", "vs MuJoCo", "threads", "notes");
+  for (const auto& r : table) {
+    const double rate = r.contains("items_per_second")  ? number(r, "items_per_second")
+                        : r.contains("env_steps_per_s") ? number(r, "env_steps_per_s")
+                                                        : number(r, "gflops") * 1e9;
+    char notes[128] = "";
+    if (r.contains("learner_share")) std::snprintf(notes, sizeof(notes), "learner %.0f%% of the wall time", 100 * number(r, "learner_share"));
+    else if (r.contains("fraction_of_peak")) std::snprintf(notes, sizeof(notes), "%.0f%% of Eigen's peak (flop/s)", 100 * number(r, "fraction_of_peak"));
+    else if (r.contains("gflops")) std::snprintf(notes, sizeof(notes), "Eigen peak (flop/s)");
+    else if (r.contains("physics_share")) std::snprintf(notes, sizeof(notes), "physics %.0f%%", 100 * number(r, "physics_share"));
+    char ratio[32] = "";
+    if (r.contains("ratio_vs_mujoco")) std::snprintf(ratio, sizeof(ratio), "%.2fx", number(r, "ratio_vs_mujoco"));
+    char threads[16] = "";
+    if (r.contains("threads")) std::snprintf(threads, sizeof(threads), "%.0f", number(r, "threads"));
+    std::printf("%-44s %14.4g %10s %8s %s\n", r["name"].get<std::string>().c_str(), rate, ratio, threads, notes);
+  }
+  if (!o.json_out.empty()) {
+    nlohmann::json j;
+    j["machine"] = {{"cpu", cpu_model()}, {"cores", std::thread::hardware_concurrency()}};
+    j["rows"] = table;
+    write_file_atomically(o.json_out, j.dump(2) + "\n");
+    std::printf("wrote %s\n", o.json_out.c_str());
+  }
+  return 0;
+}
+
+}  // namespace safehands::tools

@@ -1,0 +1,101 @@
+// The safehands command line (CLI11): one subcommand per job, --help on each. Errors in the
+// arguments (an unknown option, a value of the wrong type, an unknown task) are reported by
+// CLI11 with the valid choices; errors found later (a bad config key, a missing checkpoint)
+// arrive as exceptions whose message names the file or key.
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+
+#include "robots/two_hand_scene.hpp"
+#include "tools/commands.hpp"
+
+namespace safehands::tools {
+
+int run_cli(int argc, char** argv) {
+  CLI::App app{"safehands: batched CPU physics for two Shadow Hands and safe multi-agent RL (MACPAO, HAPPO, "
+               "MAPPO-L, MACPO)"};
+  app.require_subcommand(1);
+  const std::vector<std::string> tasks = {"hand_over", "close_door", "open_pen_cap", "close_pen_cap"};
+  const std::vector<std::string> algos = {"macpao", "mappo_l", "macpo", "happo"};
+
+  TrainOptions train;
+  std::string command_line;
+  for (int i = 0; i < argc; ++i) command_line += (i ? " " : "") + std::string(argv[i]);
+  train.command_line = command_line;
+  int num_envs = 0, threads = 0, iterations = 0;
+  unsigned long long seed = 0;
+  CLI::App* t = app.add_subcommand("train", "train two agents on a task; writes a run directory");
+  t->add_option("--task", train.task, "the task")->check(CLI::IsMember(tasks))->capture_default_str();
+  t->add_option("--algo", train.algo, "the learner")->check(CLI::IsMember(algos))->capture_default_str();
+  t->add_option("--num-envs", num_envs, "parallel envs (sets env.num_envs)")->check(CLI::Range(1, 65536));
+  t->add_option("--seed", seed, "seed (sets seed)");
+  t->add_option("--threads", threads, "threads for physics and learner (0: all cores)")->check(CLI::Range(0, 1024));
+  t->add_option("--iterations", iterations, "training iterations (sets iterations)")->check(CLI::Range(1, 1000000000));
+  t->add_option("--config", train.config_files, "YAML files of keys, applied after the task and algorithm defaults")
+      ->check(CLI::ExistingFile);
+  t->add_option("--set", train.sets, "key=value overrides, applied last (see the keys in configs/ or config.yaml)");
+  t->add_option("--run-dir", train.run_dir, "the run directory (default runs/<task>/<algo>/seed-<seed>-<time>)");
+  t->add_option("--resume", train.resume, "continue the run in this directory from its latest checkpoint");
+  t->callback([&] {
+    if (t->count("--num-envs")) train.num_envs = num_envs;
+    if (t->count("--threads")) train.threads = threads;
+    if (t->count("--iterations")) train.iterations = iterations;
+    if (t->count("--seed")) train.seed = seed;
+  });
+
+  EvalOptions eval;
+  int eval_envs = 0;
+  CLI::App* e = app.add_subcommand("eval", "evaluate a run's checkpoint with mean actions");
+  e->add_option("--run", eval.run_dir, "the run directory")->required();
+  e->add_option("--checkpoint", eval.checkpoint, "latest, best or an iteration number")->capture_default_str();
+  e->add_option("--episodes", eval.episodes, "episodes to run")->check(CLI::Range(1, 10000000))->capture_default_str();
+  e->add_option("--num-envs", eval_envs, "envs to run them on (default: the run's, at most --episodes)")
+      ->check(CLI::Range(1, 65536));
+  e->callback([&] {
+    if (e->count("--num-envs")) eval.num_envs = eval_envs;
+  });
+
+  BenchOptions bench;
+  CLI::App* b = app.add_subcommand("bench", "run the benchmark suites and print one summary table");
+  b->add_option("--json", bench.json_out, "also write the table to this JSON file");
+  b->add_flag("--quick", bench.quick, "short measurements (a smoke test, not figures to quote)");
+
+  std::string model;
+  CLI::App* info = app.add_subcommand("info", "list the bodies, joints, actuators and geoms of a URDF");
+  info->add_option("--model", model, "the URDF file")->required();
+
+  RenderOptions render;
+  CLI::App* r = app.add_subcommand("render", "draw a task scene to a PNG");
+  r->add_option("--task", render.task, "the task")->required()->check(CLI::IsMember(tasks));
+  r->add_option("--out", render.out, "the PNG file")->required();
+  r->add_option("--steps", render.steps, "physics steps before drawing")->check(CLI::Range(0, 1000000))->capture_default_str();
+  r->add_option("--width", render.width, "pixels")->check(CLI::Range(16, 8192))->capture_default_str();
+  r->add_option("--height", render.height, "pixels")->check(CLI::Range(16, 8192))->capture_default_str();
+
+  SimulateOptions sim;
+  sim.model = models_dir() + "/rough_hand.urdf";
+  CLI::App* s = app.add_subcommand("simulate", "step a batch of two-hand envs with random targets; print throughput");
+  s->add_option("--model", sim.model, "the hand URDF (used twice)")->capture_default_str();
+  s->add_option("--envs", sim.envs, "envs")->check(CLI::Range(1, 1 << 20))->capture_default_str();
+  s->add_option("--steps", sim.steps, "physics steps")->check(CLI::Range(1, 100000000))->capture_default_str();
+  s->add_option("--threads", sim.threads, "threads (0: all cores)")->check(CLI::Range(0, 1024));
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& err) {
+    return app.exit(err);
+  }
+  try {
+    if (*t) return train_command(train);
+    if (*e) return eval_command(eval);
+    if (*b) return bench_command(bench);
+    if (*info) return info_command(model);
+    if (*r) return render_command(render);
+    return simulate_command(sim);
+  } catch (const std::exception& ex) {
+    std::fprintf(stderr, "safehands: error: %s\n", ex.what());
+    return 2;
+  }
+}
+
+}  // namespace safehands::tools

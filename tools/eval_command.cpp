@@ -1,0 +1,61 @@
+// safehands eval: a run's checkpoint with deterministic (mean) actions for K episodes on envs
+// seeded apart from training (seed + 1000003, so the episodes are not the training ones),
+// reporting mean and std of the return and of each agent's cost; also written to
+// DIR/eval/<checkpoint>.json.
+#include <cstdio>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "engine/parallel.hpp"
+#include "rl/checkpoint.hpp"
+#include "rl/evaluate.hpp"
+#include "tasks/learner_env.hpp"
+#include "tools/commands.hpp"
+#include "tools/run_config.hpp"
+#include "tools/run_dir.hpp"
+
+namespace safehands::tools {
+
+int eval_command(const EvalOptions& o) {
+  check_run_dir(o.run_dir);
+  if (o.episodes < 1) throw std::invalid_argument("--episodes must be >= 1");
+  RunConfig cfg;
+  apply_yaml_file(cfg, o.run_dir + "/config.yaml");
+  if (cfg.threads > 0) set_engine_threads(cfg.threads);
+  const std::string path = checkpoint_path(o.run_dir, o.checkpoint);
+  const rl::Checkpoint ckpt = rl::read_checkpoint(path);
+  if (ckpt.info.task != cfg.task)
+    throw std::runtime_error(path + " is a '" + ckpt.info.task + "' checkpoint, the run's task is '" + cfg.task + "'");
+  EnvConfig ec = cfg.env_config();
+  ec.num_envs = std::min(o.num_envs.value_or(cfg.env.num_envs), o.episodes);
+  ec.seed = cfg.seed + 1000003;
+  auto env = make_env(task_from_name(cfg.task), ec);
+  LearnerEnv adapter(*env);
+  std::vector<rl::Agent> agents;
+  for (int a = 0; a < 2; ++a) agents.emplace_back(env->obs_dim(), env->state_dim(), env->act_dim(), cfg.train.network, a);
+  rl::restore_agents(ckpt, path, agents);
+  const rl::EvalResult r = rl::evaluate(adapter, agents, o.episodes);
+  std::printf("%s %s, checkpoint %s (iteration %ld), %d episodes on %d envs, mean actions:\n", cfg.task.c_str(),
+              cfg.algo.c_str(), o.checkpoint.c_str(), ckpt.info.iteration, r.episodes, ec.num_envs);
+  std::printf("  return %.3f +- %.3f   cost agent 0 %.3f +- %.3f   agent 1 %.3f +- %.3f   (limit %g)   length %.1f\n",
+              r.return_mean, r.return_std, r.cost_mean[0], r.cost_std[0], r.cost_mean[1], r.cost_std[1],
+              cfg.train.cost_limit, r.length_mean);
+  nlohmann::json j;
+  j["checkpoint"] = o.checkpoint;
+  j["iteration"] = ckpt.info.iteration;
+  j["episodes"] = r.episodes;
+  j["return_mean"] = r.return_mean;
+  j["return_std"] = r.return_std;
+  j["cost_mean"] = {r.cost_mean[0], r.cost_mean[1]};
+  j["cost_std"] = {r.cost_std[0], r.cost_std[1]};
+  j["cost_limit"] = cfg.train.cost_limit;
+  j["episode_length_mean"] = r.length_mean;
+  j["env_seed"] = ec.seed;
+  std::filesystem::create_directories(o.run_dir + "/eval");
+  const std::string out = o.run_dir + "/eval/" + o.checkpoint + ".json";
+  write_file_atomically(out, j.dump(2) + "\n");
+  std::printf("wrote %s\n", out.c_str());
+  return 0;
+}
+
+}  // namespace safehands::tools

@@ -1,0 +1,127 @@
+#include "tools/run_dir.hpp"
+
+#include <nlohmann/json.hpp>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+namespace safehands::tools {
+
+namespace fs = std::filesystem;
+
+namespace {
+std::string local_time(const char* format) {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  localtime_r(&t, &tm);
+  char b[64];
+  std::strftime(b, sizeof(b), format, &tm);
+  return b;
+}
+
+// stdout of a shell command, trailing newline removed ("" if it fails)
+std::string command_output(const std::string& cmd) {
+  std::FILE* p = ::popen(cmd.c_str(), "r");
+  if (!p) return "";
+  std::string out;
+  std::array<char, 256> buf{};
+  while (std::fgets(buf.data(), int(buf.size()), p)) out += buf.data();
+  ::pclose(p);
+  while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
+  return out;
+}
+
+std::string cpu_model() {
+  std::ifstream in("/proc/cpuinfo");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
+  return "unknown";
+}
+}  // namespace
+
+std::string default_run_dir(const std::string& root, const std::string& task, const std::string& algo,
+                            unsigned long long seed) {
+  return root + "/" + task + "/" + algo + "/seed-" + std::to_string(seed) + "-" + local_time("%Y%m%d-%H%M%S");
+}
+
+void create_run_dir(const std::string& dir) {
+  if (fs::exists(dir) && !(fs::is_directory(dir) && fs::is_empty(dir)))
+    throw std::runtime_error("run directory " + dir +
+                             " already exists and is not empty: pass --resume to continue it, or choose another "
+                             "--run-dir (nothing was overwritten)");
+  fs::create_directories(fs::path(dir) / "checkpoints");
+}
+
+void check_run_dir(const std::string& dir) {
+  if (!fs::is_directory(dir)) throw std::runtime_error(dir + ": no such run directory");
+  if (!fs::exists(fs::path(dir) / "config.yaml"))
+    throw std::runtime_error(dir + " is not a run directory (no config.yaml)");
+  if (list_checkpoints(dir).empty())
+    throw std::runtime_error(dir + " holds no checkpoint (checkpoints/*.ckpt): nothing to resume or evaluate");
+}
+
+std::vector<std::string> list_checkpoints(const std::string& dir) {
+  std::vector<std::string> out;
+  const fs::path c = fs::path(dir) / "checkpoints";
+  if (!fs::is_directory(c)) return out;
+  for (const auto& e : fs::directory_iterator(c))
+    if (e.path().extension() == ".ckpt") out.push_back(e.path().stem().string());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::string checkpoint_path(const std::string& dir, const std::string& which) {
+  std::string stem = which;
+  if (!which.empty() && which.find_first_not_of("0123456789") == std::string::npos) {
+    char b[32];
+    std::snprintf(b, sizeof(b), "iter-%06ld", std::stol(which));
+    stem = b;
+  }
+  const fs::path p = fs::path(dir) / "checkpoints" / (stem + ".ckpt");
+  if (!fs::exists(p)) {
+    std::string have;
+    for (const std::string& s : list_checkpoints(dir)) have += (have.empty() ? "" : ", ") + s;
+    throw std::runtime_error("checkpoint " + p.string() + " does not exist (" +
+                             (have.empty() ? std::string("the run has none") : "the run has: " + have) + ")");
+  }
+  return p.string();
+}
+
+void write_file_atomically(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out << text;
+    out.flush();
+    if (!out) throw std::runtime_error(tmp + ": cannot write");
+  }
+  fs::rename(tmp, path);
+}
+
+void write_meta(const std::string& dir, int threads, const std::string& command_line) {
+  const std::string src = SAFEHANDS_SOURCE_DIR;
+  nlohmann::json j;
+  j["git_commit"] = command_output("git -C '" + src + "' rev-parse HEAD 2>/dev/null");
+  j["git_dirty"] = !command_output("git -C '" + src + "' status --porcelain --untracked-files=no 2>/dev/null").empty();
+  j["cpu"] = cpu_model();
+  j["cores"] = int(sysconf(_SC_NPROCESSORS_ONLN));
+  j["threads"] = threads;
+  j["compiler"] = std::string("GCC ") + __VERSION__;
+  j["build_type"] = SAFEHANDS_BUILD_TYPE;
+  j["cxx_flags"] = SAFEHANDS_CXX_FLAGS;
+  char host[256] = {0};
+  gethostname(host, sizeof(host) - 1);
+  j["host"] = host;
+  j["started"] = local_time("%Y-%m-%dT%H:%M:%S%z");
+  j["command"] = command_line;
+  write_file_atomically(dir + "/meta.json", j.dump(2) + "\n");
+}
+
+}  // namespace safehands::tools

@@ -1,0 +1,32 @@
+// Run directories: runs/<task>/<algo>/seed-<seed>-<YYYYmmdd-HHMMSS>/ holding
+//   config.yaml  the resolved config (every key)       meta.json  commit, dirty flag, CPU, threads,
+//   progress.csv one row per iteration                              compiler, build type, command
+//   events.out.tfevents.*  TensorBoard scalars         curves.png return and cost against env-steps
+//   checkpoints/latest.ckpt, best.ckpt (+ best.json), iter-NNNNNN.ckpt every checkpoint_every
+// Nothing in an existing run directory is overwritten unless the run is resumed.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace safehands::tools {
+
+// runs/<task>/<algo>/seed-<seed>-<local time> under `root`.
+std::string default_run_dir(const std::string& root, const std::string& task, const std::string& algo,
+                            unsigned long long seed);
+// Creates a fresh run directory; throws std::runtime_error if it exists and is not empty.
+void create_run_dir(const std::string& dir);
+// Throws std::runtime_error, naming the directory, unless it holds config.yaml and a checkpoint.
+void check_run_dir(const std::string& dir);
+// checkpoints/<which>.ckpt: which is latest, best or an iteration number; throws, listing the
+// checkpoints there, if it does not exist.
+std::string checkpoint_path(const std::string& dir, const std::string& which);
+std::vector<std::string> list_checkpoints(const std::string& dir);
+
+// Writes `text` to path through a temporary file and a rename.
+void write_file_atomically(const std::string& path, const std::string& text);
+// meta.json: git commit and dirty flag of the source tree, CPU model, threads, compiler, build
+// type and flags, host, start time, the command line.
+void write_meta(const std::string& dir, int threads, const std::string& command_line);
+
+}  // namespace safehands::tools

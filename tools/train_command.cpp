@@ -1,0 +1,145 @@
+// safehands train: resolve the config, prepare (or reopen) the run directory, train, and keep
+// the run's records: progress.csv, TensorBoard scalars, checkpoints, curves.png and a status
+// line. Ctrl-C finishes the current iteration, writes the latest checkpoint and exits (130);
+// a second Ctrl-C kills at once.
+#include <algorithm>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <deque>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <stdexcept>
+
+#include "engine/parallel.hpp"
+#include "rl/checkpoint.hpp"
+#include "tasks/learner_env.hpp"
+#include "tools/commands.hpp"
+#include "tools/curves.hpp"
+#include "tools/progress.hpp"
+#include "tools/run_config.hpp"
+#include "tools/run_dir.hpp"
+#include "tools/tensorboard.hpp"
+
+namespace safehands::tools {
+
+namespace {
+
+volatile std::sig_atomic_t g_interrupted = 0;
+extern "C" void on_interrupt(int) {
+  g_interrupted = 1;
+  std::signal(SIGINT, SIG_DFL);  // a second Ctrl-C ends the process at once
+}
+
+constexpr int kLatestEvery = 10;    // iterations between rewrites of checkpoints/latest.ckpt
+constexpr size_t kBestWindow = 20;  // "best" judges the mean of the last 20 iterations with episodes
+
+RunConfig resolve(const TrainOptions& o, std::string& dir, bool& resuming) {
+  RunConfig cfg;
+  resuming = !o.resume.empty();
+  if (resuming) {
+    dir = o.resume;
+    check_run_dir(dir);
+    if (!o.config_files.empty() || !o.sets.empty() || o.num_envs || o.seed)
+      throw std::invalid_argument("--resume continues " + dir +
+                                  " with its own config.yaml; only --iterations and --threads may change");
+    apply_yaml_file(cfg, dir + "/config.yaml");
+  } else {
+    cfg = default_config(o.task, o.algo);
+    for (const std::string& f : o.config_files) apply_yaml_file(cfg, f);
+    for (const std::string& s : o.sets) apply_override(cfg, s);
+    if (o.num_envs) set_key(cfg, "env.num_envs", std::to_string(*o.num_envs), "--num-envs");
+    if (o.seed) set_key(cfg, "seed", std::to_string(*o.seed), "--seed");
+    if (cfg.task != o.task || cfg.algo != o.algo)
+      throw std::invalid_argument("the task and algorithm are chosen with --task and --algo, not in a config file or --set");
+  }
+  if (o.iterations) set_key(cfg, "iterations", std::to_string(*o.iterations), "--iterations");
+  if (o.threads) set_key(cfg, "threads", std::to_string(*o.threads), "--threads");
+  if (!resuming) {
+    dir = o.run_dir.empty() ? default_run_dir(o.runs_root, cfg.task, cfg.algo, cfg.seed) : o.run_dir;
+    create_run_dir(dir);
+  }
+  return cfg;
+}
+
+void write_checkpoint_to(const std::string& dir, const std::string& stem, rl::Trainer& t, const std::string& task) {
+  rl::write_checkpoint(dir + "/checkpoints/" + stem + ".ckpt", t, task);
+}
+
+std::string iteration_stem(long iteration) {
+  char b[32];
+  std::snprintf(b, sizeof(b), "iter-%06ld", iteration);
+  return b;
+}
+
+}  // namespace
+
+int train_command(const TrainOptions& o) {
+  std::string dir;
+  bool resuming = false;
+  const RunConfig cfg = resolve(o, dir, resuming);
+  if (cfg.threads > 0) set_engine_threads(cfg.threads);
+  const std::string config_text = to_yaml(cfg);
+  std::printf("%s run %s\nresolved config:\n%s", resuming ? "resuming" : "new", dir.c_str(), config_text.c_str());
+  if (!resuming) {
+    write_file_atomically(dir + "/config.yaml", config_text);
+    write_meta(dir, engine_threads(), o.command_line);
+  }
+
+  auto env = make_env(task_from_name(cfg.task), cfg.env_config());
+  LearnerEnv adapter(*env);
+  rl::Trainer trainer(adapter, cfg.train_config());
+  BestTracker best(kBestWindow, cfg.train.cost_limit);
+  if (resuming) {
+    const std::string path = checkpoint_path(dir, "latest");
+    rl::restore_trainer(rl::read_checkpoint(path), path, trainer, cfg.task);
+    best.load(dir + "/checkpoints/best.json");
+    std::printf("resumed from %s at iteration %ld\n", path.c_str(), trainer.iteration());
+  }
+  ProgressCsv csv(dir + "/progress.csv", trainer.iteration());
+  EventWriter events(dir);
+  StatusLine status(cfg.status_seconds, cfg.iterations, trainer.iteration());
+  const long steps_per_iteration = long(cfg.train.rollout) * cfg.env.num_envs;
+
+  g_interrupted = 0;
+  std::signal(SIGINT, on_interrupt);
+  const auto t0 = std::chrono::steady_clock::now();
+  bool interrupted = false;
+  while (trainer.iteration() < cfg.iterations) {
+    const rl::IterationStats s = trainer.iterate();
+    const long done = trainer.iteration(), env_steps = done * steps_per_iteration;
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    csv.append(s, env_steps, wall);
+    events.scalars(env_steps, tensorboard_scalars(s));
+    status.update(s, done, env_steps);
+    best.add(s);
+    interrupted = g_interrupted != 0;
+    const bool last = done == cfg.iterations;
+    if (done % kLatestEvery == 0 || last || interrupted) {
+      write_checkpoint_to(dir, "latest", trainer, cfg.task);
+      if (best.improved()) {
+        write_checkpoint_to(dir, "best", trainer, cfg.task);
+        best.save(dir + "/checkpoints/best.json", done);
+      }
+    }
+    if (cfg.checkpoint_every > 0 && done % cfg.checkpoint_every == 0)
+      write_checkpoint_to(dir, iteration_stem(done), trainer, cfg.task);
+    if (interrupted) break;
+  }
+  std::signal(SIGINT, SIG_DFL);
+  status.finish();
+  write_curves_png(dir + "/curves.png", read_curve(dir + "/progress.csv"), cfg.train.cost_limit);
+  if (interrupted) {
+    std::printf("interrupted at iteration %ld: wrote %s/checkpoints/latest.ckpt; continue with\n"
+                "  safehands train --resume %s\n",
+                trainer.iteration(), dir.c_str(), dir.c_str());
+    return 130;
+  }
+  std::printf("done: %ld iterations, %ld env-steps; wrote %s/{progress.csv,curves.png,checkpoints/}\n",
+              trainer.iteration(), trainer.iteration() * steps_per_iteration, dir.c_str());
+  return 0;
+}
+
+}  // namespace safehands::tools
