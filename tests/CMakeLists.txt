@@ -44,9 +44,12 @@ target_include_directories(tasks_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tasks_tests PRIVATE safehands_tasks GTest::gtest_main)
 gtest_discover_tests(tasks_tests DISCOVERY_TIMEOUT 60)
 
-add_executable(tools_tests tools/renderer_test.cpp)
+add_executable(tools_tests tools/renderer_test.cpp tools/config_test.cpp tools/cli_test.cpp)
 target_include_directories(tools_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(tools_tests PRIVATE safehands_renderer GTest::gtest_main)
+target_link_libraries(tools_tests PRIVATE safehands_cli GTest::gtest_main)
+target_compile_definitions(tools_tests PRIVATE SAFEHANDS_EXE="$<TARGET_FILE:safehands>"
+  SAFEHANDS_MODELS="${PROJECT_SOURCE_DIR}/robots/models")
+add_dependencies(tools_tests safehands)
 gtest_discover_tests(tools_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(rl_tests rl/networks_test.cpp rl/rollout_test.cpp rl/agent_test.cpp rl/learning_test.cpp

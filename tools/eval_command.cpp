@@ -1,7 +1,7 @@
 // safehands eval: a run's checkpoint with deterministic (mean) actions for K episodes on envs
 // seeded apart from training (seed + 1000003, so the episodes are not the training ones),
 // reporting mean and std of the return and of each agent's cost; also written to
-// DIR/eval/<checkpoint>.json.
+// DIR/eval/<checkpoint>-iteration-<N>-<K>-episodes.json.
 #include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -52,7 +52,9 @@ int eval_command(const EvalOptions& o) {
   j["episode_length_mean"] = r.length_mean;
   j["env_seed"] = ec.seed;
   std::filesystem::create_directories(o.run_dir + "/eval");
-  const std::string out = o.run_dir + "/eval/" + o.checkpoint + ".json";
+  // named by what was evaluated: the same evaluation always gives the same file and content
+  const std::string out = o.run_dir + "/eval/" + o.checkpoint + "-iteration-" + std::to_string(ckpt.info.iteration) +
+                          "-" + std::to_string(r.episodes) + "-episodes.json";
   write_file_atomically(out, j.dump(2) + "\n");
   std::printf("wrote %s\n", out.c_str());
   return 0;

@@ -137,8 +137,9 @@ int train_command(const TrainOptions& o) {
                 trainer.iteration(), dir.c_str(), dir.c_str());
     return 130;
   }
-  std::printf("done: %ld iterations, %ld env-steps; wrote %s/{progress.csv,curves.png,checkpoints/}\n",
-              trainer.iteration(), trainer.iteration() * steps_per_iteration, dir.c_str());
+  std::printf("done: %ld iterations, %ld env-steps; wrote %s/{progress.csv,checkpoints/,events.out.*}\n"
+              "curves: %s/curves.png\n",
+              trainer.iteration(), trainer.iteration() * steps_per_iteration, dir.c_str(), dir.c_str());
   return 0;
 }
 

@@ -141,6 +141,61 @@ TEST(CloseDoorEnv, ScriptedPushClosesTheDoor) {
   EXPECT_EQ(env.physics_faults, 0);
 }
 
+// Solvability: scripted grips moving apart pull the cap off the body. Each hand steers its
+// fingertip centre (base forces only) over its grip point (hand 0 the cap point, hand 1 the body
+// point), 7 cm towards -x so that the pen lies under the fingers rather than under the tips,
+// lowers onto it, closes fingers and thumb at step 50, and from step 70 the two grip targets
+// move apart along the pen's axis at 4 mm per step, 7 cm each. All within the 125-step episode.
+// (Measured: the cap-body distance goes 0.17 -> 0.47 m, each hand's fingertips stay within
+// 0.62 m summed of its point, so the reward's gated 5 d_cb term stays on.)
+TEST(PenCapEnv, ScriptedGripsPullTheCapOff) {
+  PenCapEnv env(Task::kOpenPenCap, small(1));
+  std::vector<float> a(52, 0.0f);
+  const float* o0 = env.obs.data();
+  const double axis[3] = {o0[215] - o0[212], o0[216] - o0[213], o0[217] - o0[214]};  // cap point -> body point
+  const double len = std::sqrt(axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]);
+  double grip[2][3];
+  for (int k = 0; k < 3; ++k) grip[0][k] = o0[212 + k], grip[1][k] = o0[215 + k];
+  auto cap_body_distance = [&] {
+    double cap[3], body[3];
+    env.pen_points(0, cap, body);
+    return std::sqrt(std::pow(cap[0] - body[0], 2) + std::pow(cap[1] - body[1], 2) + std::pow(cap[2] - body[2], 2));
+  };
+  EXPECT_NEAR(cap_body_distance(), 0.17, 1e-4);
+  float reward_before_pull = 0;
+  for (int i = 0; i < 124; ++i) {
+    const bool close = i >= 50, pull = i >= 70;
+    for (int h = 0; h < 2; ++h) {
+      const float* o = env.obs.data() + h * 218;
+      double tip[3] = {0, 0, 0};
+      for (int f = 0; f < 5; ++f)
+        for (int k = 0; k < 3; ++k) tip[k] += o[72 + 13 * f + k] / 5;
+      const double away = pull ? std::min(0.07, 0.004 * (i - 70)) * (h == 0 ? -1 : 1) / len : 0;
+      double target[3];
+      for (int k = 0; k < 3; ++k) target[k] = grip[h][k] + away * axis[k];
+      target[0] -= 0.07;
+      target[2] += i < 25 ? 0.06 : 0.0;  // approach from above
+      for (int k = 0; k < 3; ++k) a[h * 26 + k] = std::clamp(static_cast<float>(5 * (target[k] - tip[k])), -0.4f, 0.4f);
+      // flexion of every finger joint and the thumb's, and the thumb's opposition (THJ4)
+      for (int j : {3, 4, 6, 7, 9, 10, 13, 14, 17, 18, 19}) a[h * 26 + 6 + j] = close ? 1.0f : -1.0f;
+      a[h * 26 + 6 + 15] = close ? 1.0f : 0.0f;
+    }
+    env.step(a);
+    ASSERT_FALSE(env.terminated[0] || env.truncated[0]) << "step " << i;
+    if (i == 69) reward_before_pull = env.reward[0];
+  }
+  const float* o = env.obs.data();
+  const double d_right = tip_sum(o, Vector3d(o[212], o[213], o[214]));
+  const double d_left = tip_sum(o + 218, Vector3d(o[215], o[216], o[217]));
+  std::printf("cap-body distance %.3f m (0.170 at the start), fingertip sums %.3f and %.3f m\n", cap_body_distance(),
+              d_right, d_left);
+  EXPECT_GT(cap_body_distance(), 0.4) << "the cap is off the body (it starts at 0.17)";
+  EXPECT_LT(std::max(d_right, d_left), 0.75) << "each hand still holds its part";
+  EXPECT_TRUE(env.success[0]) << "the task's own success flag (d_cb > 0.3)";
+  EXPECT_GT(env.reward[0], reward_before_pull + 1.0f) << "the gated 5 d_cb term: both hands still at their points";
+  EXPECT_EQ(env.physics_faults, 0);
+}
+
 TEST(PenCapEnv, SizesPointsAndTheLiftCost) {
   for (Task task : {Task::kOpenPenCap, Task::kClosePenCap}) {
     PenProbe env(task, small(1));
