@@ -149,7 +149,11 @@ def main():
     lines += [f"| {t} | {yn(a1)} | {yn(a2)} | {yn(a3)} |" for t, a1, a2, a3 in claims]
     lines += ["", "At this budget the runs test the pipeline and the early phase of learning, not the paper's "
               "asymptotic results; a claim marked supported here is weak evidence, one marked not supported "
-              "is not a refutation.", ""]
+              "is not a refutation. Where every algorithm is over the limit (Hand Over starts at about 74 "
+              "cost-steps of 75, design.md 2), \"HAPPO violates\" says nothing about HAPPO; where every "
+              "algorithm is under it, the constraint is not yet binding. A longer run shows more: the README's "
+              "main job (MACPAO on Hand Over, 1.84 M env-steps) brings both agents' cost from 74 to 2.7, "
+              "under the limit after 0.95 M env-steps ([figure](main_job_hand_over_macpao.png)).", ""]
     with open(os.path.join(a.out, "README.md"), "w") as f:
         f.write("\n".join(lines))
     print(f"wrote {a.out}/README.md and the figures")

@@ -7,7 +7,8 @@ Each RUN_DIR is a `safehands train` run directory (progress.csv, config.yaml). R
 by algorithm; with several runs (seeds) per algorithm the line is their mean and the band one
 standard deviation, on a common env-step grid. Left: episode return. Right: episode cost of each
 agent (solid agent 0, dashed agent 1) with the cost limit drawn. Rows where no episode ended are
-skipped; a moving average over N logged points (default 5) smooths each run first.
+skipped; a moving average over N logged points (default 5, at most a third of a run's points)
+smooths each run first.
 """
 import argparse
 import csv
@@ -61,7 +62,7 @@ def read_curve(run, smooth):
 
     def ma(x):
         x = np.asarray(x)
-        k = max(1, min(smooth, len(x)))
+        k = max(1, min(smooth, len(x) // 3))  # short runs (HAPPO's few long rollouts) keep their points
         return np.convolve(x, np.ones(k) / k, mode="valid"), k
 
     r, k = ma(ret)
