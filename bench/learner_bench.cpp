@@ -119,6 +119,7 @@ void BM_Update(benchmark::State& state, const char* algorithm) {
   c.algorithm = algorithm;
   c.network.hidden = int(state.range(0));
   rl::Trainer trainer(env, c);
+  trainer.iterate();  // the first update sizes every buffer
   double update_seconds = 0;
   for (auto _ : state) update_seconds += trainer.iterate().update_seconds;
   const double samples = double(kRollout) * kEnvs * double(state.iterations());
@@ -126,10 +127,10 @@ void BM_Update(benchmark::State& state, const char* algorithm) {
   state.counters["samples_per_s_per_agent"] = samples / (update_seconds / 2);
   state.counters["update_ms"] = 1e3 * update_seconds / double(state.iterations());
 }
-BENCHMARK_CAPTURE(BM_Update, macpao, "macpao")->Arg(128)->Arg(512)->UseRealTime()->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Update, happo, "happo")->Arg(128)->UseRealTime()->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Update, mappo_l, "mappo_l")->Arg(128)->UseRealTime()->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Update, macpo, "macpo")->Arg(128)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Update, macpao, "macpao")->Arg(128)->Arg(512)->MinTime(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Update, happo, "happo")->Arg(128)->MinTime(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Update, mappo_l, "mappo_l")->Arg(128)->MinTime(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Update, macpo, "macpo")->Arg(128)->MinTime(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 
 void BM_HandOverIteration(benchmark::State& state) {
   const int threads = int(state.range(0));
@@ -141,6 +142,7 @@ void BM_HandOverIteration(benchmark::State& state) {
   LearnerEnv adapter(*env);
   rl::TrainConfig c;
   rl::Trainer trainer(adapter, c);
+  trainer.iterate();  // the first iteration sizes every buffer
   double rollout = 0, update = 0;
   for (auto _ : state) {
     const rl::IterationStats s = trainer.iterate();
@@ -152,7 +154,7 @@ void BM_HandOverIteration(benchmark::State& state) {
   state.counters["env_steps_per_s"] = double(kRollout) * kEnvs * double(state.iterations()) / (rollout + update);
   state.counters["threads"] = threads;
 }
-BENCHMARK(BM_HandOverIteration)->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_HandOverIteration)->Arg(1)->Arg(2)->MinTime(3)->UseRealTime()->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace safehands
