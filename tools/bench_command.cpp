@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <thread>
@@ -46,12 +47,18 @@ nlohmann::json run_suite(const Suite& s, bool quick) {
     throw std::runtime_error(exe + " not found: build the benchmarks first (tools/setup.sh builds everything)");
   const std::string out = std::filesystem::temp_directory_path() / ("safehands_bench_" + std::to_string(::getpid()) +
                                                                      "_" + s.binary + ".json");
+  const std::string log = out + ".log";  // the suite's console output, shown if it fails
   std::string cmd = "'" + exe + "' --benchmark_filter='" + s.filter + "' --benchmark_out='" + out +
-                    "' --benchmark_out_format=json > /dev/null";
+                    "' --benchmark_out_format=json > '" + log + "' 2>&1";
   if (quick) cmd += " --benchmark_min_time=0.01";
   std::printf("running %s (%s)...\n", s.binary, s.what);
   std::fflush(stdout);
-  if (std::system(cmd.c_str()) != 0) throw std::runtime_error(exe + " failed");
+  if (std::system(cmd.c_str()) != 0) {
+    std::ifstream err(log);
+    std::fprintf(stderr, "%s", std::string(std::istreambuf_iterator<char>(err), {}).c_str());
+    throw std::runtime_error(exe + " failed (its output is above)");
+  }
+  std::filesystem::remove(log);
   std::ifstream in(out);
   nlohmann::json j = nlohmann::json::parse(in);
   std::filesystem::remove(out);
