@@ -7,7 +7,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
-#include <map>
 #include <sstream>
 #include <stdexcept>
 
@@ -54,11 +53,11 @@ std::string format_number(T v) {
 template <class T, class Access>
 ConfigKey integer_key(std::string name, std::string doc, double lo, double hi, Access access) {
   ConfigKey k{std::move(name), std::move(doc), "integer", lo, hi, {}, {}, {}};
-  k.set = [k_lo = lo, k_hi = hi, access](RunConfig& c, const std::string& text) {
+  k.set = [lo, hi, access](RunConfig& c, const std::string& text) {
     errno = 0;
     char* end = nullptr;
     const long long v = std::strtoll(text.c_str(), &end, 10);
-    if (text.empty() || *end != '\0' || errno != 0 || double(v) < k_lo || double(v) > k_hi)
+    if (text.empty() || *end != '\0' || errno != 0 || double(v) < lo || double(v) > hi)
       throw std::invalid_argument("");
     access(c) = static_cast<T>(v);
   };

@@ -2,15 +2,9 @@
 // the run's records: progress.csv, TensorBoard scalars, checkpoints, curves.png and a status
 // line. Ctrl-C finishes the current iteration, writes the latest checkpoint and exits (130);
 // a second Ctrl-C kills at once.
-#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
-#include <deque>
-#include <filesystem>
-#include <fstream>
-#include <nlohmann/json.hpp>
-#include <sstream>
 #include <stdexcept>
 
 #include "engine/parallel.hpp"
