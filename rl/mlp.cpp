@@ -1,5 +1,6 @@
 #include "rl/mlp.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -72,16 +73,31 @@ Mlp<S> Mlp<S>::make(int in, int hidden, int blocks, int out, Activation a, bool 
 
 namespace {
 // d activation / d input at the cached input and output of an activation layer
-// out = g * (d activation / d input), elementwise, at the cached input and output of the layer
-template <class Layer, class M>
-void multiply_by_activation_slope(const Layer& l, const M& input, const M& g, M& out) {
-  using S = typename M::Scalar;
+// out = g * (d activation / d input) for the samples [c0, c0 + n), elementwise, at the cached
+// input and output of the layer (`input`, `g` and `out` are those columns already)
+template <class Layer, class In, class G, class Out>
+void multiply_by_activation_slope(const Layer& l, Eigen::Index c0, Eigen::Index n, const In& input, const G& g,
+                                  Out& out) {
+  using S = typename Layer::Scalar;
+  const auto y = l.output.middleCols(c0, n).array();
   if (l.activation == Activation::kElu)  // slope 1 for x > 0, else y + 1 (= exp x); branch-free
-    out.array() = g.array() * (l.output.array() - input.array().max(S(0)) + S(1));
+    out.array() = g.array() * (y - input.array().max(S(0)) + S(1));
   else if (l.activation == Activation::kRelu)
     out.array() = g.array() * (input.array() > S(0)).template cast<S>();
   else
-    out.array() = g.array() * (S(1) - l.output.array().square());
+    out.array() = g.array() * (S(1) - y.square());
+}
+
+// fn(first, count) over blocks of 128 samples, spread over the OpenMP threads when the layer
+// is big enough to pay for waking them (a team costs microseconds, and far more when other
+// processes hold the cores). The blocks do not depend on the thread count and each sample is
+// computed alone, so results are the same for any number of threads.
+template <class F>
+void for_column_blocks(Eigen::Index rows, Eigen::Index cols, const F& fn) {
+  constexpr Eigen::Index kBlock = 128, kParallelValues = Eigen::Index(1) << 18;
+  const Eigen::Index nblock = (cols + kBlock - 1) / kBlock;
+#pragma omp parallel for schedule(static) if (nblock > 1 && rows * cols >= kParallelValues)
+  for (Eigen::Index b = 0; b < nblock; ++b) fn(b * kBlock, std::min(kBlock, cols - b * kBlock));
 }
 }  // namespace
 
@@ -92,30 +108,41 @@ const typename Mlp<S>::Mat& Mlp<S>::forward(const ConstRef& x) {
   for (size_t i = 0; i < layers.size(); ++i) {
     Layer& l = layers[i];
     const Mat& in = input_of(i);
+    const Eigen::Index cols = in.cols();
     switch (l.kind) {
       case Layer::kLinear:
-        l.output.noalias() = l.W * in;
-        l.output.colwise() += l.b;
+        l.output.noalias() = l.W * in;  // Eigen spreads the GEMM over the threads itself
+        for_column_blocks(l.output.rows(), cols, [&](Eigen::Index c, Eigen::Index n) { l.output.middleCols(c, n).colwise() += l.b; });
         break;
       case Layer::kActivation:
-        if (l.activation == Activation::kElu)
-          // max(x, 0) + expm1(min(x, 0)) is ELU exactly, and vectorizes (a select would not)
-          l.output = (in.array().max(S(0)) + in.array().min(S(0)).expm1()).matrix();
-        else if (l.activation == Activation::kRelu)
-          l.output = in.cwiseMax(S(0));
-        else
-          l.output = in.array().tanh().matrix();
+        l.output.resize(in.rows(), cols);
+        for_column_blocks(in.rows(), cols, [&](Eigen::Index c, Eigen::Index n) {
+          const auto x_ = in.middleCols(c, n).array();
+          auto y = l.output.middleCols(c, n).array();
+          if (l.activation == Activation::kElu)
+            y = x_.max(S(0)) + x_.min(S(0)).expm1();  // ELU exactly, and vectorizes (a select would not)
+          else if (l.activation == Activation::kRelu)
+            y = x_.max(S(0));
+          else
+            y = x_.tanh();
+        });
         break;
       case Layer::kLayerNorm: {
         // per sample over features (Ba et al. 2016)
-        const int n = static_cast<int>(in.rows());
-        const Eigen::Matrix<S, 1, Eigen::Dynamic> mean = in.colwise().mean();
-        l.xhat = in.rowwise() - mean;
-        const Eigen::Matrix<S, 1, Eigen::Dynamic> var = l.xhat.array().square().colwise().sum() / S(n);
-        l.inv_std = (var.array() + l.eps).rsqrt().transpose();
-        l.xhat = l.xhat * l.inv_std.asDiagonal();
-        l.output = l.gamma.asDiagonal() * l.xhat;
-        l.output.colwise() += l.b;
+        const S n = static_cast<S>(in.rows());
+        l.xhat.resize(in.rows(), cols);
+        l.output.resize(in.rows(), cols);
+        l.inv_std.resize(cols);
+        for_column_blocks(in.rows(), cols, [&](Eigen::Index c0, Eigen::Index count) {
+          for (Eigen::Index j = c0; j < c0 + count; ++j) {
+            auto xhat = l.xhat.col(j);
+            xhat = in.col(j).array() - in.col(j).mean();
+            const S inv_std = S(1) / std::sqrt(xhat.squaredNorm() / n + l.eps);
+            l.inv_std[j] = inv_std;
+            xhat *= inv_std;
+            l.output.col(j) = l.gamma.cwiseProduct(xhat) + l.b;
+          }
+        });
         break;
       }
     }
@@ -139,20 +166,28 @@ const typename Mlp<S>::Mat& Mlp<S>::backward(const Mat& dy) {
         l.grad.noalias() = l.W.transpose() * *g;
         break;
       case Layer::kActivation:
-        multiply_by_activation_slope(l, in, *g, l.grad);
+        l.grad.resize(g->rows(), g->cols());
+        for_column_blocks(g->rows(), g->cols(), [&](Eigen::Index c, Eigen::Index n) {
+          auto out = l.grad.middleCols(c, n);
+          multiply_by_activation_slope(l, c, n, in.middleCols(c, n), g->middleCols(c, n), out);
+        });
         break;
       case Layer::kLayerNorm: {
         const S n = static_cast<S>(in.rows());
+        // the parameter gradients sum over samples: kept serial, so the order never changes
         l.ggamma.noalias() += g->cwiseProduct(l.xhat).rowwise().sum();
         l.gb.noalias() += g->rowwise().sum();
         // per sample: dx = inv_std / n (n dxhat - sum dxhat - xhat sum(dxhat xhat)), dxhat = gamma dy
-        l.grad.noalias() = l.gamma.asDiagonal() * *g;
-        for (Eigen::Index j = 0; j < l.grad.cols(); ++j) {
-          auto dx = l.grad.col(j).array();
-          const auto xhat = l.xhat.col(j).array();
-          const S s1 = dx.sum(), s2 = (dx * xhat).sum();
-          dx = (l.inv_std[j] / n) * (n * dx - s1 - xhat * s2);
-        }
+        l.grad.resize(g->rows(), g->cols());
+        for_column_blocks(g->rows(), g->cols(), [&](Eigen::Index c0, Eigen::Index count) {
+          for (Eigen::Index j = c0; j < c0 + count; ++j) {
+            auto dx = l.grad.col(j).array();
+            dx = l.gamma.array() * g->col(j).array();
+            const auto xhat = l.xhat.col(j).array();
+            const S s1 = dx.sum(), s2 = (dx * xhat).sum();
+            dx = (l.inv_std[j] / n) * (n * dx - s1 - xhat * s2);
+          }
+        });
         break;
       }
     }
@@ -177,7 +212,7 @@ typename Mlp<S>::Mat Mlp<S>::jvp(const std::vector<Vec>& tangent) const {
         break;
       }
       case Layer::kActivation:
-        multiply_by_activation_slope(l, input_of(i), t, t);
+        multiply_by_activation_slope(l, 0, t.cols(), input_of(i), t, t);
         break;
       case Layer::kLayerNorm: {
         // d xhat = inv_std (dx - mean(dx) - xhat mean(xhat dx)); dy = dgamma xhat + gamma dxhat + dbeta

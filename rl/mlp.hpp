@@ -23,6 +23,7 @@ class Mlp {
   using ConstRef = Eigen::Ref<const Mat>;  // a matrix or a map of one (a rollout buffer slice), not copied
 
   struct Layer {
+    using Scalar = S;
     enum Kind { kLinear, kActivation, kLayerNorm } kind;
     Activation activation = Activation::kElu;
     Mat W, gW;            // kLinear: [out x in]
