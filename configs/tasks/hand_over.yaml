@@ -7,5 +7,5 @@ env:
   substeps: 2          # 60 Hz control; 6 for 20 Hz
   reward: reference
   cost: paper
-iterations: 1000
+iterations: 1200
 checkpoint_every: 100
