@@ -100,9 +100,10 @@ std::vector<float> normalized_advantage(const RolloutBuffer& b, int agent, bool 
 std::vector<float> log_ratio(const Eigen::MatrixXf& logp_new, const Eigen::MatrixXf& logp_ref);
 // Both critics' steps for agent a (reward, and cost when `with_cost`); records their losses.
 void critic_steps(Agent& agent, RolloutBuffer& b, int a, bool with_cost, AgentStats& stats);
-// KL, clip fraction and entropy of agent a's updated policy against the rollout's (`eps` the
-// clip range its update used), into stats.agent[a].
-void record_policy_stats(UpdateContext& ctx, int a, const Eigen::MatrixXf& obs, const Eigen::MatrixXf& act,
+// KL, clip fraction and entropy of agent a's updated policy against the rollout's, from the
+// updated policy's log-probs of the rollout actions (`eps` the clip range its update used),
+// into stats.agent[a].
+void record_policy_stats(UpdateContext& ctx, int a, const Eigen::MatrixXf& logp_updated,
                          const Eigen::MatrixXf& logp_rollout, float eps);
 // The Lagrange multiplier step of MAPPO-L (algorithms_reference 4).
 void lagrange_step(Agent& agent, const TrainConfig& c, double ep_cost, const std::vector<float>& ratio,

@@ -41,10 +41,10 @@ void critic_steps(Agent& agent, RolloutBuffer& b, int a, bool with_cost, AgentSt
     stats.cost_value_loss = agent.critic_step(true, state, b.value_c_at(a, 0), b.ret_c.data() + size_t(a) * n, n);
 }
 
-void record_policy_stats(UpdateContext& ctx, int a, const Eigen::MatrixXf& obs, const Eigen::MatrixXf& act,
+void record_policy_stats(UpdateContext& ctx, int a, const Eigen::MatrixXf& logp_updated,
                          const Eigen::MatrixXf& logp_rollout, float eps) {
   Agent& agent = ctx.agents[a];
-  const std::vector<float> lr = log_ratio(agent.log_prob(obs, act), logp_rollout);
+  const std::vector<float> lr = log_ratio(logp_updated, logp_rollout);
   double kl = 0;
   long clipped = 0;
   for (float x : lr) {
