@@ -3,11 +3,16 @@
 // the format version, not the byte order), arrays with their length first so that a reader
 // can check it. ArchiveReader never reads past the end: a truncated or mismatched archive
 // throws std::runtime_error naming what it was reading. Also CRC32C (Castagnoli), which the
-// checkpoint files and the TensorBoard event writer share. Header-only; no dependencies.
+// checkpoint files and the TensorBoard event writer share, and the atomic file write every
+// record of a run goes through. Header-only; no dependencies beyond POSIX.
 #pragma once
 
+#include <unistd.h>
+
 #include <array>
+#include <cerrno>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <span>
 #include <stdexcept>
@@ -113,6 +118,30 @@ inline std::uint32_t crc32c(const void* data, size_t n, std::uint32_t crc = 0) {
   crc = ~crc;
   for (size_t i = 0; i < n; ++i) crc = table[(crc ^ p[i]) & 0xFF] ^ (crc >> 8);
   return ~crc;
+}
+
+// Writes `n` bytes to `path` through `path`.tmp: written, flushed to disk, then renamed over
+// `path`, so a crash leaves the old file or the new one, never part of one. Throws
+// std::runtime_error naming the file and the step that failed; the temporary file is removed.
+inline void write_file_atomically(const std::string& path, const void* data, size_t n) {
+  const std::string tmp = path + ".tmp";
+  std::FILE* f = std::fopen(tmp.c_str(), "wb");
+  if (!f) throw std::runtime_error("cannot open " + tmp + " for writing: " + std::strerror(errno));
+  const bool written = std::fwrite(data, 1, n, f) == n && std::fflush(f) == 0 && ::fsync(fileno(f)) == 0;
+  if (std::fclose(f) != 0 || !written) {
+    const std::string why = std::strerror(errno);
+    std::remove(tmp.c_str());
+    throw std::runtime_error("writing " + tmp + " failed: " + why);
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    const std::string why = std::strerror(errno);
+    std::remove(tmp.c_str());
+    throw std::runtime_error("cannot rename " + tmp + " over " + path + ": " + why);
+  }
+}
+
+inline void write_file_atomically(const std::string& path, const std::string& text) {
+  write_file_atomically(path, text.data(), text.size());
 }
 
 }  // namespace safehands

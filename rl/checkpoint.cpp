@@ -1,12 +1,9 @@
 #include "rl/checkpoint.hpp"
 
-#include <cerrno>
-#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <iterator>
 #include <stdexcept>
-#include <unistd.h>
 
 namespace safehands::rl {
 
@@ -39,18 +36,10 @@ void write_checkpoint(const std::string& path, Trainer& trainer, const std::stri
   file.value<std::uint32_t>(crc32c(payload.bytes.data(), payload.bytes.size()));
   file.raw(payload.bytes.data(), payload.bytes.size());
 
-  const std::string tmp = path + ".tmp";
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f) fail(path, "cannot open " + tmp + " for writing: " + std::strerror(errno));
-  const bool written = std::fwrite(file.bytes.data(), 1, file.bytes.size(), f) == file.bytes.size() &&
-                       std::fflush(f) == 0 && ::fsync(fileno(f)) == 0;
-  if (std::fclose(f) != 0 || !written) {
-    std::remove(tmp.c_str());
-    fail(path, "writing " + tmp + " failed: " + std::strerror(errno));
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    std::remove(tmp.c_str());
-    fail(path, std::string("cannot rename the temporary file over it: ") + std::strerror(errno));
+  try {
+    write_file_atomically(path, file.bytes.data(), file.bytes.size());
+  } catch (const std::runtime_error& e) {
+    fail(path, e.what());
   }
 }
 

@@ -34,13 +34,6 @@ const Suite kSuites[] = {
     {"learner_bench", "BM_EigenPeak|BM_MlpPass|BM_HandOverIteration", "learner"},
 };
 
-std::string cpu_model() {
-  std::ifstream in("/proc/cpuinfo");
-  for (std::string line; std::getline(in, line);)
-    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
-  return "unknown";
-}
-
 nlohmann::json run_suite(const Suite& s, bool quick) {
   const std::string exe = std::string(SAFEHANDS_BENCH_DIR) + "/" + s.binary;
   if (!std::filesystem::exists(exe))

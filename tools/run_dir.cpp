@@ -38,13 +38,14 @@ std::string command_output(const std::string& cmd) {
   return out;
 }
 
+}  // namespace
+
 std::string cpu_model() {
   std::ifstream in("/proc/cpuinfo");
   for (std::string line; std::getline(in, line);)
     if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
   return "unknown";
 }
-}  // namespace
 
 std::string default_run_dir(const std::string& root, const std::string& task, const std::string& algo,
                             unsigned long long seed) {
@@ -92,17 +93,6 @@ std::string checkpoint_path(const std::string& dir, const std::string& which) {
                              (have.empty() ? std::string("the run has none") : "the run has: " + have) + ")");
   }
   return p.string();
-}
-
-void write_file_atomically(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out << text;
-    out.flush();
-    if (!out) throw std::runtime_error(tmp + ": cannot write");
-  }
-  fs::rename(tmp, path);
 }
 
 void write_meta(const std::string& dir, int threads, const std::string& command_line) {

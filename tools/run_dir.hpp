@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "engine/archive.hpp"
+
 namespace safehands::tools {
 
 // runs/<task>/<algo>/seed-<seed>-<local time> under `root`.
@@ -23,8 +25,9 @@ void check_run_dir(const std::string& dir);
 std::string checkpoint_path(const std::string& dir, const std::string& which);
 std::vector<std::string> list_checkpoints(const std::string& dir);
 
-// Writes `text` to path through a temporary file and a rename.
-void write_file_atomically(const std::string& path, const std::string& text);
+// The run's records are written with write_file_atomically (engine/archive.hpp, included here).
+// The CPU's model name from /proc/cpuinfo ("unknown" if it has none).
+std::string cpu_model();
 // meta.json: git commit and dirty flag of the source tree, CPU model, threads, compiler, build
 // type and flags, host, start time, the command line.
 void write_meta(const std::string& dir, int threads, const std::string& command_line);
