@@ -68,6 +68,8 @@ PairKind pair_kind(GeomType a, GeomType b) {  // a <= b in enum order
   if (a == G::kSphere && b == G::kBox) return PairKind::kSphereBox;
   if (a == G::kCapsule && b == G::kCapsule) return PairKind::kCapsuleCapsule;
   if (a == G::kCapsule && b == G::kBox) return PairKind::kCapsuleBox;
+  if (a == G::kSphere && b == G::kEllipsoid) return PairKind::kSphereEllipsoid;
+  if (a == G::kCapsule && b == G::kEllipsoid) return PairKind::kCapsuleEllipsoid;
   if (a == G::kBox && b == G::kBox) return PairKind::kBoxBox;
   return PairKind::kFcl;
 }

@@ -30,7 +30,8 @@ namespace safehands {
 // or is cheap in closed form; FCL (GJK/EPA through libccd, or FCL's own box-box) otherwise.
 enum class PairKind {
   kPlaneSphere, kPlaneCapsule, kPlaneBox, kPlaneEllipsoid, kPlaneMesh,
-  kSphereSphere, kSphereCapsule, kSphereBox, kCapsuleCapsule, kCapsuleBox, kBoxBox, kFcl
+  kSphereSphere, kSphereCapsule, kSphereBox, kSphereEllipsoid, kCapsuleCapsule, kCapsuleBox, kCapsuleEllipsoid,
+  kBoxBox, kFcl
 };
 
 struct GeomPair {

@@ -376,6 +376,115 @@ double ellipsoid_capsule_distance_bound(const GeomPose& e, const Vector3d& radii
   return radii.minCoeff() * ((u0 + t * du).norm() - 1) - radius;
 }
 
+namespace {
+
+// Closest point y of the ellipsoid sum (y_i / r_i)^2 <= 1 (its own frame, r2 = squared semi-axes)
+// to a point p outside it: y_i = r2_i p_i / (r2_i + t), t > 0 the root of
+//   F(t) = sum (r_i p_i / (r2_i + t))^2 - 1
+// (Eberly, "Distance from a point to an ellipse, an ellipsoid, or a hyperellipsoid", 2013). F is
+// convex and decreasing for t > -min r2_i, so Newton started at or below the root climbs to it
+// monotonically and never overshoots. `t` is the start on entry (0 is always safe), the root on exit.
+Vector3d closest_on_ellipsoid(const Vector3d& r2, const Vector3d& p, double& t) {
+  auto excess = [&](double x) {  // F(x)
+    double f = -1;
+    for (int i = 0; i < 3; ++i) {
+      const double a = p[i] / (r2[i] + x);
+      f += r2[i] * a * a;
+    }
+    return f;
+  };
+  if (!(t > 0) || excess(t) < 0) t = 0;  // a guess above the root would make Newton overshoot
+  const double scale = r2.maxCoeff();
+  for (int it = 0; it < 100; ++it) {
+    double f = -1, slope = 0;  // F and -F'/2
+    for (int i = 0; i < 3; ++i) {
+      const double inv = 1 / (r2[i] + t);
+      const double a2 = r2[i] * p[i] * p[i] * inv * inv;
+      f += a2;
+      slope += a2 * inv;
+    }
+    if (f <= 0 || slope <= 0) break;
+    const double step = f / (2 * slope);
+    t += step;
+    if (step <= 1e-15 * (t + scale)) break;
+  }
+  return {r2[0] * p[0] / (r2[0] + t), r2[1] * p[1] / (r2[1] + t), r2[2] * p[2] / (r2[2] + t)};
+}
+
+}  // namespace
+
+int collide_capsule_ellipsoid(const GeomPose& c, double radius, double half_length, const GeomPose& e,
+                              const Vector3d& radii, double margin, ContactPoint* out) {
+  // the segment x(s) = x0 + s d, s in [0, 1], in the ellipsoid frame
+  const Vector3d x0 = e.rot.transpose() * (c.pos - half_length * c.rot.col(2) - e.pos);
+  const Vector3d d = e.rot.transpose() * (2 * half_length * c.rot.col(2));
+  const Vector3d inv_r = radii.cwiseInverse();
+  // the segment entering the ellipsoid is a deep overlap (deeper than the capsule radius): the
+  // general path's EPA handles it. Inside test in the scaled frame, where the ellipsoid is the
+  // unit ball: the segment's nearest point to the origin in closed form.
+  const Vector3d u0 = x0.cwiseProduct(inv_r), du = d.cwiseProduct(inv_r);
+  const double s_in = du.squaredNorm() > 0 ? std::clamp(-u0.dot(du) / du.squaredNorm(), 0.0, 1.0) : 0.0;
+  if ((u0 + s_in * du).squaredNorm() <= 1) return -1;
+
+  // g(s) = |x(s) - y(x(s))|, the distance of the segment point to the ellipsoid, is convex and C1
+  // outside it with g'(s) = n(s) . d, n the outward unit direction: minimize by a bracketed root
+  // of g' (regula falsi, Illinois variant) unless an end is the minimum.
+  const Vector3d r2 = radii.cwiseProduct(radii);
+  double t = 0;
+  Vector3d y;
+  auto slope = [&](double s) {  // g'(s); leaves y at the closest point of x(s)
+    const Vector3d x = x0 + s * d;
+    y = closest_on_ellipsoid(r2, x, t);
+    const Vector3d gap = x - y;
+    const double len = gap.norm();
+    return len > 0 ? gap.dot(d) / len : 0.0;
+  };
+  double s = 0;
+  const double d_len = d.norm();
+  if (d_len > 0) {
+    const double g0 = slope(0);
+    if (g0 < 0) {
+      const double g1 = slope(1);
+      if (g1 <= 0) {
+        s = 1;
+      } else {
+        double lo = 0, hi = 1, f_lo = g0, f_hi = g1;
+        int side = 0;
+        for (int it = 0; it < 100 && hi - lo > 1e-13; ++it) {
+          s = (lo * f_hi - hi * f_lo) / (f_hi - f_lo);
+          const double f = slope(s);
+          if (std::abs(f) <= 1e-13 * d_len) break;
+          if (f < 0) {
+            lo = s, f_lo = f;
+            if (side == -1) f_hi *= 0.5;  // Illinois: halve the stale end so it does not stall
+            side = -1;
+          } else {
+            hi = s, f_hi = f;
+            if (side == 1) f_lo *= 0.5;
+            side = 1;
+          }
+        }
+      }
+    }
+  }
+  const Vector3d x = x0 + s * d;
+  y = closest_on_ellipsoid(r2, x, t);
+  Vector3d gap = y - x;  // capsule axis -> ellipsoid surface
+  double len = gap.norm();
+  if (!(len > 1e-12)) {  // the axis touches the surface: the surface normal is the direction
+    gap = -y.cwiseProduct(r2.cwiseInverse());
+    len = gap.norm();
+  }
+  const double dist = (y - x).norm() - radius;
+  if (dist >= margin) return 0;
+  const Vector3d n = gap / len;
+  out->normal = e.rot * n;
+  out->dist = dist;
+  out->pos = e.pos + e.rot * (0.5 * (x + radius * n + y));
+  out->feature = 0;
+  return 1;
+}
+
 int collide_fcl(const fcl::CollisionGeometryd& a, const GeomPose& pa, const fcl::CollisionGeometryd& b,
                 const GeomPose& pb, double margin, ContactPoint* out) {
   fcl::Transform3d ta = fcl::Transform3d::Identity(), tb = fcl::Transform3d::Identity();
@@ -430,6 +539,14 @@ int collide_pair(const Model& m, const ContactModel& cm, const GeomPair& pair, c
     case PairKind::kSphereBox: return collide_sphere_box(pa, sa[0], pb, sb, margin, out);
     case PairKind::kCapsuleCapsule: return collide_capsule_capsule(pa, sa[0], sa[1], pb, sb[0], sb[1], margin, out);
     case PairKind::kCapsuleBox: return collide_capsule_box(pa, sa[0], sa[1], pb, sb, margin, out);
+    case PairKind::kSphereEllipsoid:
+    case PairKind::kCapsuleEllipsoid: {
+      const double half_length = pair.kind == PairKind::kCapsuleEllipsoid ? sa[1] : 0.0;
+      const int n = collide_capsule_ellipsoid(pa, sa[0], half_length, pb, sb, margin, out);
+      if (n >= 0) return n;
+      // the axis inside the ellipsoid: the general path
+      return collide_fcl(*cm.geom_shape[pair.geom[0]], pa, *cm.geom_shape[pair.geom[1]], pb, margin, out);
+    }
     case PairKind::kBoxBox: {
       const int n = collide_box_box(pa, sa, pb, sb, margin, out);
       if (n >= 0) return n;

@@ -6,7 +6,8 @@
 //   pos     midway between the two surfaces,
 //   feature a stable id within the pair (corner, capsule end, ...) used to warm-start.
 // Flat contacts get a manifold (box-plane and box-box faces up to 4 points, capsule-plane both
-// ends); FCL covers every other pair (one point from GJK/EPA) and box-box edge contacts.
+// ends); capsule-ellipsoid is ours in closed form up to two 1-D solves; FCL covers every other
+// pair (one point from GJK/EPA), box-box edge contacts and capsules whose axis enters an ellipsoid.
 #pragma once
 
 #include <Eigen/Geometry>
@@ -57,6 +58,13 @@ int collide_capsule_box(const GeomPose& capsule, double radius, double half_leng
 // returns -1 when the deepest axis is an edge-edge axis (the caller then uses FCL).
 int collide_box_box(const GeomPose& a, const Eigen::Vector3d& ha, const GeomPose& b, const Eigen::Vector3d& hb,
                     double margin, ContactPoint* out);
+// Capsule (a sphere when half_length = 0) against an ellipsoid (semi-axes `radii`): one point from
+// the exact closest points of the capsule's axis and the ellipsoid, found by a 1-D convex search
+// along the axis with the point-ellipsoid distance solved by Newton. Returns -1 when the axis
+// itself enters the ellipsoid (an overlap deeper than the capsule radius; the caller then uses
+// the general path).
+int collide_capsule_ellipsoid(const GeomPose& capsule, double radius, double half_length, const GeomPose& ellipsoid,
+                              const Eigen::Vector3d& radii, double margin, ContactPoint* out);
 // A lower bound on the distance between an ellipsoid (semi-axes `radii`) and a capsule (a sphere
 // when half_length = 0), cheap enough for culling: with S the semi-axes,
 // |x - y| >= s_min (|S^-1 R'(x - c)| - 1) for every point y of the ellipsoid, minimized in closed

@@ -184,6 +184,86 @@ TEST(Narrowphase, EllipsoidCapsuleCullingBoundNeverExceedsTheDistance) {
   EXPECT_GT(tight, 50) << "the bound is useful, not only safe";
 }
 
+TEST(Narrowphase, CapsuleEllipsoidIsTheTrueMinimumAndBoundsFclFromBelow) {
+  Rng rng(8);
+  int separated = 0, overlapping = 0, interior = 0, deep = 0;
+  for (int i = 0; i < 600; ++i) {
+    const GeomPose e = rng.pose(0.02), c = rng.pose(0.07);
+    const Vector3d radii(rng.uniform(0.02, 0.05), rng.uniform(0.02, 0.05), rng.uniform(0.02, 0.05));
+    const double r = rng.uniform(0.005, 0.015), h = i % 5 == 0 ? 0.0 : rng.uniform(0.005, 0.03);
+    ContactPoint ours[kMaxPairPoints], ref[kMaxPairPoints];
+    const int n = collide_capsule_ellipsoid(c, r, h, e, radii, kBigMargin, ours);
+    if (n < 0) {
+      ++deep;  // the axis enters the ellipsoid: check that it really does, by dense sampling
+      bool inside = false;
+      for (int k = 0; k <= 1000 && !inside; ++k) {
+        const Vector3d x = e.rot.transpose() * (c.pos + (2 * k / 1000.0 - 1) * h * c.rot.col(2) - e.pos);
+        inside = x.cwiseQuotient(radii).squaredNorm() <= 1 + 1e-9;
+      }
+      EXPECT_TRUE(inside) << "pose " << i;
+      continue;
+    }
+    ASSERT_EQ(n, 1) << "pose " << i;
+    const ContactPoint& p = ours[0];
+    // optimality, in the ellipsoid frame: the ellipsoid point y = pos + (dist/2) n lies on the
+    // surface, -n is the outward surface normal there, and the axis point x = y - (dist + r) n is on the
+    // segment, with the segment perpendicular to n unless x is an end
+    const Vector3d nl = e.rot.transpose() * p.normal;
+    const Vector3d y = e.rot.transpose() * (p.pos - e.pos) + 0.5 * p.dist * nl;
+    const Vector3d x = y - (p.dist + r) * nl;
+    EXPECT_NEAR(y.cwiseQuotient(radii).norm(), 1, 1e-11) << "pose " << i;
+    const Vector3d grad = y.cwiseQuotient(radii.cwiseProduct(radii)).normalized();
+    EXPECT_NEAR((grad + nl).norm(), 0, 1e-9) << "n points into the ellipsoid, pose " << i;
+    const Vector3d a0 = e.rot.transpose() * (c.pos - h * c.rot.col(2) - e.pos);
+    const Vector3d axis = e.rot.transpose() * c.rot.col(2);
+    const double s = (x - a0).dot(axis);
+    EXPECT_NEAR((x - a0 - s * axis).norm(), 0, 1e-11) << "on the axis line, pose " << i;
+    EXPECT_GE(s, -1e-11);
+    EXPECT_LE(s, 2 * h + 1e-11);
+    if (s > 1e-9 && s < 2 * h - 1e-9) {
+      EXPECT_NEAR(nl.dot(axis), 0, 1e-9) << "interior minimum, pose " << i;
+      ++interior;
+    } else if (h > 0) {
+      // at an end the distance must grow into the segment: n (axis -> ellipsoid) leans outwards
+      EXPECT_LE(s < h ? nl.dot(axis) : -nl.dot(axis), 1e-9) << "end minimum, pose " << i;
+    }
+    // brute force on a few poses: the distance between sampled axis points and a surface grid
+    // can only be above the true one, and is within the grid's second-order error of it
+    if (i < 20) {
+      double brute = INFINITY;
+      for (int k = 0; k <= 40; ++k) {
+        const Vector3d xk = a0 + (2 * h * k / 40.0) * axis;
+        for (int u = 0; u <= 60; ++u)
+          for (int v = 0; v < 120; ++v) {
+            const double th = M_PI * u / 60, ph = 2 * M_PI * v / 120;
+            const Vector3d ys(radii.x() * std::sin(th) * std::cos(ph), radii.y() * std::sin(th) * std::sin(ph),
+                              radii.z() * std::cos(th));
+            brute = std::min(brute, (xk - ys).norm() - r);
+          }
+      }
+      EXPECT_LE(p.dist, brute + 1e-12) << "pose " << i;
+      EXPECT_LT(brute - p.dist, 2e-4) << "pose " << i;
+    }
+    // FCL's GJK on separated pairs: its witness points realize its distance, so it can only be
+    // above the true one. GJK converges slowly on curved shapes: FCL stops up to 0.11 mm above
+    // (and its EPA depths on the overlapping pairs are off by up to 1.9 mm, so they are not used)
+    fcl::Capsuled fc(r, 2 * h + 1e-12);
+    fcl::Ellipsoidd fe(radii.x(), radii.y(), radii.z());
+    ASSERT_GE(collide_fcl(fc, c, fe, e, kBigMargin, ref), 1);
+    if (ref[0].dist > 0) {
+      EXPECT_LE(p.dist, ref[0].dist + 1e-12) << "pose " << i;
+      EXPECT_LT(ref[0].dist - p.dist, 2e-4) << "pose " << i;
+      ++separated;
+    } else {
+      ++overlapping;
+    }
+  }
+  EXPECT_GT(separated, 200);
+  EXPECT_GT(overlapping, 10);
+  EXPECT_GT(interior, 50);
+  EXPECT_GT(deep, 5);
+}
+
 TEST(Narrowphase, CapsuleBoxAgreesWithFclAndRestsOnTwoPoints) {
   Rng rng(7);
   int separated = 0;
