@@ -74,10 +74,17 @@ void BM_Env(benchmark::State& state) {
     env->step(a);
   }
   env->times = {};
+  double contacts = 0, rows = 0, sweeps = 0;  // per env and physics step, sampled after each step
   const auto t0 = std::chrono::steady_clock::now();
   for (auto _ : state) {
     for (float& x : a) x = u(rng);
     env->step(a);
+    const ContactData& c = env->contacts();
+    for (int e = 0; e < nenv; ++e) {
+      contacts += static_cast<double>(c.contacts(e).size());
+      rows += c.stats[e].rows;
+      sweeps += c.stats[e].sweeps;
+    }
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   set_engine_threads(saved);
@@ -88,6 +95,10 @@ void BM_Env(benchmark::State& state) {
   state.counters["reset_share"] = env->times.reset / total;
   state.counters["threads"] = threads;
   state.counters["faults"] = static_cast<double>(env->physics_faults);
+  const double samples = static_cast<double>(state.iterations()) * nenv;
+  state.counters["contacts"] = contacts / samples;
+  state.counters["rows"] = rows / samples;
+  state.counters["sweeps"] = sweeps / samples;
 #ifdef SAFEHANDS_WITH_MUJOCO
   if (kTask == Task::kHandOver) {
     const double ours_per_core = static_cast<double>(state.iterations()) * nenv / seconds / threads;

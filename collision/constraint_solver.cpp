@@ -67,15 +67,18 @@ int build_rows(const Model& m, const ContactModel& cm, ConstraintWorkspace& ws, 
   int n = 0;
   for (int i = 0; i < static_cast<int>(con.size()); ++i) {
     const Contact& c = con[i];
-    for (int a = 0; a < 3; ++a, ++n) {
+    const bool frictionless = c.friction == 0;
+    for (int a = 0; a < (frictionless ? 1 : 3); ++a, ++n) {
       double* row = ws.J.row(n).data();
       std::fill_n(row, m.nv, 0.0);
       add_point_row(m, cm, ws, c.body[1], c.pos, c.frame.col(a), 1.0, row);
       add_point_row(m, cm, ws, c.body[0], c.pos, c.frame.col(a), -1.0, row);
       ws.row_leaf[2 * n] = cm.body_last_dof[c.body[1]];
       ws.row_leaf[2 * n + 1] = cm.body_last_dof[c.body[0]];
-      ws.row_kind[n] = a == 0 ? kRowNormal : kRowFriction;
+      ws.row_kind[n] = frictionless ? kRowFrictionless : a == 0 ? kRowNormal : kRowFriction;
       ws.row_source[n] = i;
+      ws.lo[n] = 0;  // the bounds of a frictionless normal; the others use the cone
+      ws.hi[n] = INFINITY;
       phi[n] = c.dist;
     }
   }
@@ -184,6 +187,16 @@ void warm_start(ConstraintWorkspace& ws, int n, std::span<const Contact> con, st
         break;
       }
       r += 2;  // the friction rows were set with their normal
+      continue;
+    }
+    if (ws.row_kind[r] == kRowFrictionless) {
+      const Contact& c = con[ws.row_source[r]];
+      while (p < prev.size() && prev[p].pair < c.pair) ++p;
+      for (size_t q = p; q < prev.size() && prev[q].pair == c.pair; ++q) {
+        if (prev[q].feature != c.feature) continue;
+        x = std::max(c.frame.col(0).dot(prev[q].frame * prev[q].impulse), 0.0);
+        break;
+      }
       continue;
     }
     if (ws.row_kind[r] == kRowUnilateral || ws.row_kind[r] == kRowBox)
@@ -364,7 +377,8 @@ bool solve_env(const Model& m, const ContactModel& cm, ConstraintWorkspace& ws, 
     const double a = ws.AR(r, r);
     const double jv = ws.J.row(r).dot(ws.qvel);
     double r_over_a = imp.sigma, v_ref = 0;
-    if (ws.row_kind[r] == kRowNormal || ws.row_kind[r] == kRowUnilateral) imp.unilateral(phi[r], jv, r_over_a, v_ref);
+    if (ws.row_kind[r] == kRowNormal || ws.row_kind[r] == kRowFrictionless || ws.row_kind[r] == kRowUnilateral)
+      imp.unilateral(phi[r], jv, r_over_a, v_ref);
     ws.AR(r, r) = a * (1 + r_over_a);
     ws.b[r] = ws.J.row(r).dot(ws.vstar) - v_ref;
   }
@@ -386,6 +400,8 @@ bool solve_env(const Model& m, const ContactModel& cm, ConstraintWorkspace& ws, 
     if (ws.row_kind[r] == kRowNormal) {
       con[ws.row_source[r]].impulse = ws.lambda.segment<3>(r);
       r += 2;
+    } else if (ws.row_kind[r] == kRowFrictionless) {
+      con[ws.row_source[r]].impulse = Vector3d(ws.lambda[r], 0, 0);
     } else {
       joint_impulse[ws.row_source[r]] = ws.lambda[r];
     }

@@ -5,7 +5,8 @@
 // v* = v + h qacc and the factor of M-hat = M + h D + h^2 Kp (implicit damping and PD). With
 // rows J and impulses lambda the end-of-step velocity is v+ = v* + M-hat^-1 J' lambda, and
 //   lambda = argmin 1/2 lambda' (A + R) lambda + lambda' (J v* - v_ref),  A = J M-hat^-1 J',
-// over lambda_n >= 0, |lambda_t| <= mu lambda_n (circular cone per contact), lambda >= 0 on
+// over lambda_n >= 0, |lambda_t| <= mu lambda_n (circular cone per contact; a normal row alone when
+// mu = 0), lambda >= 0 on
 // limit and band rows, |lambda| <= h f on friction-loss rows. Soft rows, MuJoCo's impedance in
 // impulse form: R = (1 - d) / d A_ii, and for a penetrating row (phi < 0)
 //   v_ref = (1 - h b) J v - h k d phi,  b = 2 / (d tc),  k = 1 / (d^2 tc^2 dr^2),  tc >= 2h,
@@ -26,7 +27,10 @@
 
 namespace safehands {
 
-enum RowKind { kRowNormal, kRowFriction, kRowUnilateral, kRowBox };
+// A contact with friction has a normal row followed by its two friction rows; a frictionless one
+// (friction 0, MuJoCo's condim 1: the hands' finger-finger pairs) has its normal row alone, so it
+// costs a third of the rows in the Delassus product and the sweeps.
+enum RowKind { kRowNormal, kRowFrictionless, kRowFriction, kRowUnilateral, kRowBox };
 
 // Solves every env of a block and adds M-hat^-1 J' lambda / h to its qacc.
 template <class T>
