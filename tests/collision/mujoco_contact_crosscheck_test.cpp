@@ -13,8 +13,10 @@
 namespace safehands::testing {
 namespace {
 
-// Sorted normal force magnitudes of our contacts and of MuJoCo's after `seconds` of settling.
-void settle_both(const Model& model, double seconds, std::vector<double>& ours, std::vector<double>& theirs) {
+// Sorted normal force magnitudes of our contacts and of MuJoCo's after `seconds` of settling;
+// `rows`, if given, receives our solver's row count of the last step.
+void settle_both(const Model& model, double seconds, std::vector<double>& ours, std::vector<double>& theirs,
+                 int* rows = nullptr) {
   Sim<double> sim(model);
   auto mj = compile_mjcf(to_mjcf(model, {.contacts = true}));
   ASSERT_TRUE(mj);
@@ -26,6 +28,7 @@ void settle_both(const Model& model, double seconds, std::vector<double>& ours, 
   }
   for (const Contact& c : sim.contacts.contacts(0))
     if (c.impulse[0] > 0) ours.push_back(c.force(model.opt.timestep).dot(c.frame.col(0)));
+  if (rows) *rows = sim.contacts.stats[0].rows;
   for (int i = 0; i < md->ncon; ++i) {
     mjtNum f[6];
     mj_contactForce(mj.get(), md.get(), i, f);
@@ -50,7 +53,9 @@ TEST(MujocoContact, BallInFrictionlessGrooveCarriesTheStaticLoads) {
   add_free_shape(b, "ball", GeomType::kSphere, {r, 0, 0}, mass, {0, 0, r / std::cos(theta)}, 0.0);
   const Model model = b.compile();
   std::vector<double> ours, theirs;
-  settle_both(model, 2.0, ours, theirs);
+  int rows = 0;
+  settle_both(model, 2.0, ours, theirs, &rows);
+  EXPECT_EQ(rows, 2) << "a frictionless contact is its normal row alone";
   const double expected = mass * g / (2 * std::cos(theta));
   ASSERT_EQ(ours.size(), 2u);
   ASSERT_EQ(theirs.size(), 2u);
