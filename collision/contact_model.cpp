@@ -71,6 +71,7 @@ PairKind pair_kind(GeomType a, GeomType b) {  // a <= b in enum order
   if (a == G::kSphere && b == G::kEllipsoid) return PairKind::kSphereEllipsoid;
   if (a == G::kCapsule && b == G::kEllipsoid) return PairKind::kCapsuleEllipsoid;
   if (a == G::kBox && b == G::kBox) return PairKind::kBoxBox;
+  if (a == G::kBox && b == G::kEllipsoid) return PairKind::kBoxEllipsoid;
   return PairKind::kFcl;
 }
 

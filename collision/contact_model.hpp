@@ -31,7 +31,7 @@ namespace safehands {
 enum class PairKind {
   kPlaneSphere, kPlaneCapsule, kPlaneBox, kPlaneEllipsoid, kPlaneMesh,
   kSphereSphere, kSphereCapsule, kSphereBox, kSphereEllipsoid, kCapsuleCapsule, kCapsuleBox, kCapsuleEllipsoid,
-  kBoxBox, kFcl
+  kBoxBox, kBoxEllipsoid, kFcl
 };
 
 struct GeomPair {

@@ -485,6 +485,39 @@ int collide_capsule_ellipsoid(const GeomPose& c, double radius, double half_leng
   return 1;
 }
 
+int collide_box_ellipsoid(const GeomPose& box, const Vector3d& half, const GeomPose& e, const Vector3d& radii,
+                          double margin, ContactPoint* out) {
+  // in the box frame: ellipsoid centre c and M = R S^2 R', whose support point towards -n is
+  // c - M n / sqrt(n' M n). Across a face (axis i, side sign(c_i)) the gap between that point
+  // and the face plane is phi_i = |c_i| - sqrt(M_ii) - half_i, and every phi_i is a lower bound
+  // on the signed distance (a separating-axis value)
+  const Vector3d c = box.rot.transpose() * (e.pos - box.pos);
+  const Eigen::Matrix3d rot = box.rot.transpose() * e.rot;
+  const Eigen::Matrix3d M = rot * radii.cwiseProduct(radii).asDiagonal() * rot.transpose();
+  int axis = 0;
+  double phi = -INFINITY;
+  for (int i = 0; i < 3; ++i) {
+    const double gap = std::abs(c[i]) - std::sqrt(M(i, i)) - half[i];
+    if (gap > phi) phi = gap, axis = i;
+  }
+  if (phi >= margin) return 0;
+  // the best face is the answer when the support point lies over it: the pair (support point,
+  // its foot on the face) realizes the bound. Elsewhere (edges, corners) the general path decides.
+  const double side = c[axis] >= 0 ? 1.0 : -1.0;
+  const Vector3d support = c - side * M.col(axis) / std::sqrt(M(axis, axis));
+  for (int j = 0; j < 3; ++j)
+    if (j != axis && std::abs(support[j]) > half[j]) return -1;
+  Vector3d foot = support;
+  foot[axis] = side * half[axis];
+  Vector3d n = Vector3d::Zero();
+  n[axis] = side;
+  out->normal = box.rot * n;
+  out->dist = phi;
+  out->pos = box.pos + box.rot * (0.5 * (support + foot));
+  out->feature = 2 * axis + (side > 0);
+  return 1;
+}
+
 int collide_fcl(const fcl::CollisionGeometryd& a, const GeomPose& pa, const fcl::CollisionGeometryd& b,
                 const GeomPose& pb, double margin, ContactPoint* out) {
   fcl::Transform3d ta = fcl::Transform3d::Identity(), tb = fcl::Transform3d::Identity();
@@ -545,6 +578,12 @@ int collide_pair(const Model& m, const ContactModel& cm, const GeomPair& pair, c
       const int n = collide_capsule_ellipsoid(pa, sa[0], half_length, pb, sb, margin, out);
       if (n >= 0) return n;
       // the axis inside the ellipsoid: the general path
+      return collide_fcl(*cm.geom_shape[pair.geom[0]], pa, *cm.geom_shape[pair.geom[1]], pb, margin, out);
+    }
+    case PairKind::kBoxEllipsoid: {
+      const int n = collide_box_ellipsoid(pa, sa, pb, sb, margin, out);
+      if (n >= 0) return n;
+      // over an edge or a corner: the general path
       return collide_fcl(*cm.geom_shape[pair.geom[0]], pa, *cm.geom_shape[pair.geom[1]], pb, margin, out);
     }
     case PairKind::kBoxBox: {

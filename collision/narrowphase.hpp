@@ -6,8 +6,9 @@
 //   pos     midway between the two surfaces,
 //   feature a stable id within the pair (corner, capsule end, ...) used to warm-start.
 // Flat contacts get a manifold (box-plane and box-box faces up to 4 points, capsule-plane both
-// ends); capsule-ellipsoid is ours in closed form up to two 1-D solves; FCL covers every other
-// pair (one point from GJK/EPA), box-box edge contacts and capsules whose axis enters an ellipsoid.
+// ends); capsule-ellipsoid is ours in closed form up to two 1-D solves, box-ellipsoid ours over a
+// face; FCL covers every other pair (one point from GJK/EPA), box-box edge contacts, capsules whose
+// axis enters an ellipsoid and ellipsoids over a box edge or corner.
 #pragma once
 
 #include <Eigen/Geometry>
@@ -65,6 +66,12 @@ int collide_box_box(const GeomPose& a, const Eigen::Vector3d& ha, const GeomPose
 // the general path).
 int collide_capsule_ellipsoid(const GeomPose& capsule, double radius, double half_length, const GeomPose& ellipsoid,
                               const Eigen::Vector3d& radii, double margin, ContactPoint* out);
+// Box against an ellipsoid over one of the box's faces: one point, exact, when the ellipsoid's
+// extreme point towards the face lies over the face (an egg on a palm); 0 when even the best
+// face's separating-axis gap is beyond the margin; -1 over an edge or a corner (the caller then
+// uses the general path).
+int collide_box_ellipsoid(const GeomPose& box, const Eigen::Vector3d& half, const GeomPose& ellipsoid,
+                          const Eigen::Vector3d& radii, double margin, ContactPoint* out);
 // A lower bound on the distance between an ellipsoid (semi-axes `radii`) and a capsule (a sphere
 // when half_length = 0), cheap enough for culling: with S the semi-axes,
 // |x - y| >= s_min (|S^-1 R'(x - c)| - 1) for every point y of the ellipsoid, minimized in closed

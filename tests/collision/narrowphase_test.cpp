@@ -264,6 +264,60 @@ TEST(Narrowphase, CapsuleEllipsoidIsTheTrueMinimumAndBoundsFclFromBelow) {
   EXPECT_GT(deep, 5);
 }
 
+TEST(Narrowphase, EllipsoidOverABoxFaceIsExactAndElsewhereDefers) {
+  Rng rng(9);
+  int constructed = 0, face = 0, deferred = 0, culled = 0;
+  for (int i = 0; i < 1000; ++i) {
+    const GeomPose box = rng.pose(0.05);
+    const Vector3d half(rng.uniform(0.02, 0.06), rng.uniform(0.01, 0.06), rng.uniform(0.02, 0.06));
+    const Vector3d radii(rng.uniform(0.02, 0.04), rng.uniform(0.02, 0.04), rng.uniform(0.02, 0.05));
+    GeomPose e = rng.pose(0.0);
+    ContactPoint ours[kMaxPairPoints], ref[kMaxPairPoints];
+    // constructed: the extreme point towards a random face, placed over the face at gap delta
+    const int axis = i % 3;
+    const double side = i % 2 ? 1.0 : -1.0;
+    Vector3d n_local = Vector3d::Zero();
+    n_local[axis] = side;
+    const Vector3d m = e.rot.transpose() * (box.rot * n_local);  // face normal, ellipsoid frame
+    const Vector3d extreme = -radii.cwiseProduct(radii).cwiseProduct(m) / std::sqrt(m.dot(radii.cwiseProduct(radii).cwiseProduct(m)));
+    Vector3d foot(rng.uniform(-half.x(), half.x()), rng.uniform(-half.y(), half.y()), rng.uniform(-half.z(), half.z()));
+    foot[axis] = side * half[axis];
+    const double delta = rng.uniform(-2e-3, 5e-3);
+    e.pos = box.pos + box.rot * (foot + delta * n_local) - e.rot * extreme;
+    ASSERT_EQ(collide_box_ellipsoid(box, half, e, radii, 0.01, ours), 1) << "pose " << i;
+    EXPECT_NEAR(ours[0].dist, delta, 1e-12) << "pose " << i;
+    EXPECT_NEAR((ours[0].normal - box.rot * n_local).norm(), 0, 1e-12);
+    EXPECT_NEAR((ours[0].pos - (box.pos + box.rot * (foot + 0.5 * delta * n_local))).norm(), 0, 1e-12);
+    ++constructed;
+    // random poses: a face contact is never farther than FCL's (FCL's GJK can only be above the
+    // true distance, by up to 0.11 mm on curved shapes); a cull only when FCL agrees it is far
+    const Vector3d reach = half + Vector3d::Constant(radii.maxCoeff() + 0.005);
+    e.pos = box.pos + box.rot * Vector3d(rng.uniform(-reach.x(), reach.x()), rng.uniform(-reach.y(), reach.y()),
+                                         rng.uniform(-reach.z(), reach.z()));
+    fcl::Boxd fb(2 * half.x(), 2 * half.y(), 2 * half.z());
+    fcl::Ellipsoidd fe(radii.x(), radii.y(), radii.z());
+    const double margin = 0.01;
+    const int k = collide_box_ellipsoid(box, half, e, radii, margin, ours);
+    const int nref = collide_fcl(fb, box, fe, e, kBigMargin, ref);
+    ASSERT_GE(nref, 1);
+    if (k == 0) {
+      EXPECT_GE(ref[0].dist, margin - 1e-12) << "pose " << i;
+      ++culled;
+    } else if (k < 0) {
+      ++deferred;
+    } else if (ref[0].dist > 0) {
+      EXPECT_LE(ours[0].dist, ref[0].dist + 1e-12) << "pose " << i;
+      EXPECT_LT(ref[0].dist - ours[0].dist, 2e-4) << "pose " << i;
+      EXPECT_NEAR((ours[0].normal - ref[0].normal).norm(), 0, 2e-2) << "pose " << i;
+      ++face;
+    }
+  }
+  EXPECT_EQ(constructed, 1000);
+  EXPECT_GT(face, 50);
+  EXPECT_GT(deferred, 50);
+  EXPECT_GT(culled, 50);
+}
+
 TEST(Narrowphase, CapsuleBoxAgreesWithFclAndRestsOnTwoPoints) {
   Rng rng(7);
   int separated = 0;
