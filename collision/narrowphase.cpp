@@ -413,29 +413,27 @@ Vector3d closest_on_ellipsoid(const Vector3d& r2, const Vector3d& p, double& t) 
 
 }  // namespace
 
-int collide_capsule_ellipsoid(const GeomPose& c, double radius, double half_length, const GeomPose& e,
-                              const Vector3d& radii, double margin, ContactPoint* out) {
-  // the segment x(s) = x0 + s d, s in [0, 1], in the ellipsoid frame
-  const Vector3d x0 = e.rot.transpose() * (c.pos - half_length * c.rot.col(2) - e.pos);
-  const Vector3d d = e.rot.transpose() * (2 * half_length * c.rot.col(2));
+namespace {
+
+// Closest points x (on the segment x0 + s d, s in [0, 1]) and y (on the ellipsoid surface) in the
+// ellipsoid's frame; false when the segment enters the ellipsoid.
+bool segment_ellipsoid_closest(const Vector3d& x0, const Vector3d& d, const Vector3d& radii, Vector3d& x, Vector3d& y) {
+  // inside test in the scaled frame, where the ellipsoid is the unit ball: the segment's nearest
+  // point to the origin in closed form
   const Vector3d inv_r = radii.cwiseInverse();
-  // the segment entering the ellipsoid is a deep overlap (deeper than the capsule radius): the
-  // general path's EPA handles it. Inside test in the scaled frame, where the ellipsoid is the
-  // unit ball: the segment's nearest point to the origin in closed form.
   const Vector3d u0 = x0.cwiseProduct(inv_r), du = d.cwiseProduct(inv_r);
   const double s_in = du.squaredNorm() > 0 ? std::clamp(-u0.dot(du) / du.squaredNorm(), 0.0, 1.0) : 0.0;
-  if ((u0 + s_in * du).squaredNorm() <= 1) return -1;
+  if ((u0 + s_in * du).squaredNorm() <= 1) return false;
 
   // g(s) = |x(s) - y(x(s))|, the distance of the segment point to the ellipsoid, is convex and C1
   // outside it with g'(s) = n(s) . d, n the outward unit direction: minimize by a bracketed root
   // of g' (regula falsi, Illinois variant) unless an end is the minimum.
   const Vector3d r2 = radii.cwiseProduct(radii);
   double t = 0;
-  Vector3d y;
   auto slope = [&](double s) {  // g'(s); leaves y at the closest point of x(s)
-    const Vector3d x = x0 + s * d;
-    y = closest_on_ellipsoid(r2, x, t);
-    const Vector3d gap = x - y;
+    const Vector3d xs = x0 + s * d;
+    y = closest_on_ellipsoid(r2, xs, t);
+    const Vector3d gap = xs - y;
     const double len = gap.norm();
     return len > 0 ? gap.dot(d) / len : 0.0;
   };
@@ -467,23 +465,94 @@ int collide_capsule_ellipsoid(const GeomPose& c, double radius, double half_leng
       }
     }
   }
-  const Vector3d x = x0 + s * d;
+  x = x0 + s * d;
   y = closest_on_ellipsoid(r2, x, t);
-  Vector3d gap = y - x;  // capsule axis -> ellipsoid surface
-  double len = gap.norm();
-  if (!(len > 1e-12)) {  // the axis touches the surface: the surface normal is the direction
-    gap = -y.cwiseProduct(r2.cwiseInverse());
-    len = gap.norm();
-  }
+  return true;
+}
+
+// Unit direction from the segment point x to the ellipsoid point y (ellipsoid frame); where they
+// coincide, the inward surface normal at y.
+Vector3d towards_ellipsoid(const Vector3d& x, const Vector3d& y, const Vector3d& radii) {
+  const Vector3d gap = y - x;
+  const double len = gap.norm();
+  if (len > 1e-12) return gap / len;
+  return -y.cwiseQuotient(radii.cwiseProduct(radii)).normalized();
+}
+
+}  // namespace
+
+int collide_capsule_ellipsoid(const GeomPose& c, double radius, double half_length, const GeomPose& e,
+                              const Vector3d& radii, double margin, ContactPoint* out) {
+  // the axis x0 + s d, s in [0, 1], in the ellipsoid frame
+  const Vector3d x0 = e.rot.transpose() * (c.pos - half_length * c.rot.col(2) - e.pos);
+  const Vector3d d = e.rot.transpose() * (2 * half_length * c.rot.col(2));
+  // the axis entering the ellipsoid is a deep overlap (deeper than the capsule radius): the
+  // general path's EPA handles it
+  Vector3d x, y;
+  if (!segment_ellipsoid_closest(x0, d, radii, x, y)) return -1;
   const double dist = (y - x).norm() - radius;
   if (dist >= margin) return 0;
-  const Vector3d n = gap / len;
+  const Vector3d n = towards_ellipsoid(x, y, radii);
   out->normal = e.rot * n;
   out->dist = dist;
   out->pos = e.pos + e.rot * (0.5 * (x + radius * n + y));
   out->feature = 0;
   return 1;
 }
+
+namespace {
+
+// The separated box-ellipsoid pair beside the best face (axis, side): the closest points between
+// the ellipsoid and the box edges next to where its extreme point overhangs, accepted only when
+// they meet the optimality conditions of the whole box (the direction to the ellipsoid lies in
+// the box's normal cone at the edge point), so the answer is exact or deferred (-1).
+int box_edge_ellipsoid(const GeomPose& box, const Vector3d& half, const GeomPose& e, const Vector3d& radii, int axis,
+                       double side, const Vector3d& support, double margin, ContactPoint* out) {
+  // the corner below the overhang, and the candidate edges through it
+  Vector3d corner;
+  int over = 0;
+  for (int j = 0; j < 3; ++j) {
+    const bool beyond = j != axis && std::abs(support[j]) > half[j];
+    over += beyond;
+    corner[j] = (j == axis ? side : support[j] >= 0 ? 1.0 : -1.0) * half[j];
+  }
+  const Eigen::Matrix3d to_e = e.rot.transpose() * box.rot;
+  const Vector3d offset = e.rot.transpose() * (box.pos - e.pos);
+  double best = INFINITY;
+  Vector3d best_x, best_y;
+  int best_edge = -1;
+  for (int k = 0; k < 3; ++k) {  // the edge along axis k through the corner
+    // one overhang: only the edge along the axis that does not overhang; two: all three
+    if (over == 1 && (k == axis || std::abs(support[k]) > half[k])) continue;
+    Vector3d a = corner, b = corner;
+    a[k] = -half[k];
+    b[k] = half[k];
+    Vector3d x, y;
+    if (!segment_ellipsoid_closest(to_e * a + offset, to_e * (b - a), radii, x, y)) return -1;
+    const double dist = (y - x).norm();
+    if (dist < best) best = dist, best_x = x, best_y = y, best_edge = k;
+  }
+  if (best_edge < 0) return -1;
+  if (best >= margin) return 0;
+  // optimality in the box frame: u = direction to the ellipsoid must lie in the normal cone at x
+  const Vector3d x_box = to_e.transpose() * (best_x - offset);
+  const Vector3d u = to_e.transpose() * towards_ellipsoid(best_x, best_y, radii);
+  for (int j = 0; j < 3; ++j) {
+    const double tol = 1e-9;
+    if (std::abs(x_box[j]) >= half[j] - 1e-12) {  // on the face side j: u may not point inwards
+      if ((x_box[j] > 0 ? u[j] : -u[j]) < -tol) return -1;
+    } else if (std::abs(u[j]) > tol) {  // interior along j: u perpendicular to it
+      return -1;
+    }
+  }
+  out->normal = box.rot * u;
+  out->dist = best;
+  out->pos = box.pos + box.rot * (0.5 * (x_box + to_e.transpose() * (best_y - offset)));
+  out->feature = 6 + best_edge;
+  return 1;
+}
+
+}  // namespace
 
 int collide_box_ellipsoid(const GeomPose& box, const Vector3d& half, const GeomPose& e, const Vector3d& radii,
                           double margin, ContactPoint* out) {
@@ -505,8 +574,9 @@ int collide_box_ellipsoid(const GeomPose& box, const Vector3d& half, const GeomP
   // its foot on the face) realizes the bound. Elsewhere (edges, corners) the general path decides.
   const double side = c[axis] >= 0 ? 1.0 : -1.0;
   const Vector3d support = c - side * M.col(axis) / std::sqrt(M(axis, axis));
-  for (int j = 0; j < 3; ++j)
-    if (j != axis && std::abs(support[j]) > half[j]) return -1;
+  bool over_face = true;
+  for (int j = 0; j < 3; ++j) over_face &= j == axis || std::abs(support[j]) <= half[j];
+  if (!over_face) return box_edge_ellipsoid(box, half, e, radii, axis, side, support, margin, out);
   Vector3d foot = support;
   foot[axis] = side * half[axis];
   Vector3d n = Vector3d::Zero();

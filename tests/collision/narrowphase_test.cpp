@@ -264,9 +264,9 @@ TEST(Narrowphase, CapsuleEllipsoidIsTheTrueMinimumAndBoundsFclFromBelow) {
   EXPECT_GT(deep, 5);
 }
 
-TEST(Narrowphase, EllipsoidOverABoxFaceIsExactAndElsewhereDefers) {
+TEST(Narrowphase, EllipsoidBoxIsExactOverFacesAndEdgesAndElsewhereDefers) {
   Rng rng(9);
-  int constructed = 0, face = 0, deferred = 0, culled = 0;
+  int constructed = 0, face = 0, edge = 0, deferred = 0, culled = 0;
   for (int i = 0; i < 1000; ++i) {
     const GeomPose box = rng.pose(0.05);
     const Vector3d half(rng.uniform(0.02, 0.06), rng.uniform(0.01, 0.06), rng.uniform(0.02, 0.06));
@@ -289,7 +289,7 @@ TEST(Narrowphase, EllipsoidOverABoxFaceIsExactAndElsewhereDefers) {
     EXPECT_NEAR((ours[0].normal - box.rot * n_local).norm(), 0, 1e-12);
     EXPECT_NEAR((ours[0].pos - (box.pos + box.rot * (foot + 0.5 * delta * n_local))).norm(), 0, 1e-12);
     ++constructed;
-    // random poses: a face contact is never farther than FCL's (FCL's GJK can only be above the
+    // random poses: a face or edge contact is never farther than FCL's (FCL's GJK can only be above the
     // true distance, by up to 0.11 mm on curved shapes); a cull only when FCL agrees it is far
     const Vector3d reach = half + Vector3d::Constant(radii.maxCoeff() + 0.005);
     e.pos = box.pos + box.rot * Vector3d(rng.uniform(-reach.x(), reach.x()), rng.uniform(-reach.y(), reach.y()),
@@ -308,13 +308,29 @@ TEST(Narrowphase, EllipsoidOverABoxFaceIsExactAndElsewhereDefers) {
     } else if (ref[0].dist > 0) {
       EXPECT_LE(ours[0].dist, ref[0].dist + 1e-12) << "pose " << i;
       EXPECT_LT(ref[0].dist - ours[0].dist, 2e-4) << "pose " << i;
-      EXPECT_NEAR((ours[0].normal - ref[0].normal).norm(), 0, 2e-2) << "pose " << i;
-      ++face;
+      // and it is the true minimum: the optimality conditions of both sets hold at its points
+      // (FCL's normals are too rough to compare at small gaps)
+      const ContactPoint& p = ours[0];
+      const Vector3d y = e.rot.transpose() * (p.pos + 0.5 * p.dist * p.normal - e.pos);
+      EXPECT_NEAR(y.cwiseQuotient(radii).norm(), 1, 1e-11) << "on the ellipsoid, pose " << i;
+      const Vector3d outward = y.cwiseQuotient(radii.cwiseProduct(radii)).normalized();
+      EXPECT_NEAR((e.rot * outward + p.normal).norm(), 0, 1e-9) << "the ellipsoid's normal, pose " << i;
+      const Vector3d x = box.rot.transpose() * (p.pos - 0.5 * p.dist * p.normal - box.pos);
+      const Vector3d u = box.rot.transpose() * p.normal;
+      EXPECT_NEAR((x.cwiseAbs() - half).maxCoeff(), 0, 1e-11) << "on the box, pose " << i;
+      for (int j = 0; j < 3; ++j) {
+        if (std::abs(x[j]) >= half[j] - 1e-11) EXPECT_GE(x[j] > 0 ? u[j] : -u[j], -1e-9) << "pose " << i;
+        else EXPECT_NEAR(u[j], 0, 1e-9) << "in the box's normal cone, pose " << i;
+      }
+      ++(p.feature < 6 ? face : edge);
+    } else {
+      EXPECT_LE(ours[0].dist, 0) << "a positive distance is certified: never for an overlapping pair, pose " << i;
     }
   }
   EXPECT_EQ(constructed, 1000);
   EXPECT_GT(face, 50);
-  EXPECT_GT(deferred, 50);
+  EXPECT_GT(edge, 50);
+  EXPECT_GT(deferred, 20);
   EXPECT_GT(culled, 50);
 }
 
