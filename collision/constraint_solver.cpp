@@ -212,17 +212,25 @@ double dual_cost(const ConstraintWorkspace& ws, int n) {
 
 // Projected Gauss-Seidel; records sweeps used and the last sweep's cost decrease.
 // `cost` is the dual cost at the starting impulses; returns the cost at the end.
+// The residual b + (A+R) lambda is kept as a vector: a row's update reads its entry and adds its
+// column times the change (an AXPY, no reduction on the critical path between consecutive rows,
+// which a dot product per row would be), and it is recomputed exactly at the start of each sweep.
 double pgs(const Model& m, std::span<const Contact> con, ConstraintWorkspace& ws, int n, double cost, SolverStats& st) {
   const ContactOptions& o = m.opt.contact;
-  auto residual = [&](int r) { return ws.b[r] + ws.AR.col(r).head(n).dot(ws.lambda.head(n)); };
+  auto res = ws.residual.head(n);
+  for (int r = 0; r < n; ++r) ws.inv_diag[r] = 1 / ws.AR(r, r);
+  auto spread = [&](int r, double delta) {
+    if (delta != 0) res.noalias() += ws.AR.col(r).head(n) * delta;
+  };
   // one row towards its unconstrained minimum; returns the cost change
   auto relax = [&](int r, double lo, double hi) {
-    const double res = residual(r);
+    const double rr = res[r];
     const double old = ws.lambda[r];
-    const double x = std::clamp(old - res / ws.AR(r, r), lo, hi);
+    const double x = std::clamp(old - rr * ws.inv_diag[r], lo, hi);
     const double delta = x - old;
     ws.lambda[r] = x;
-    return delta * res + 0.5 * ws.AR(r, r) * delta * delta;
+    spread(r, delta);
+    return delta * rr + 0.5 * ws.AR(r, r) * delta * delta;
   };
   // a contact's friction pair minimized exactly over the disc |t| <= limit in the A+R metric:
   // the 2D trust-region problem (A_tt + nu I) t = -r0, nu >= 0 with |t| = limit when the
@@ -231,7 +239,7 @@ double pgs(const Model& m, std::span<const Contact> con, ConstraintWorkspace& ws
   auto relax_friction = [&](int r, double limit) {
     const double a11 = ws.AR(r, r), a12 = ws.AR(r, r + 1), a22 = ws.AR(r + 1, r + 1);
     const double t1 = ws.lambda[r], t2 = ws.lambda[r + 1];
-    const double res1 = residual(r), res2 = residual(r + 1);
+    const double res1 = res[r], res2 = res[r + 1];
     const double r01 = res1 - a11 * t1 - a12 * t2, r02 = res2 - a12 * t1 - a22 * t2;  // at t = 0
     double x1 = 0, x2 = 0;
     if (limit > 0) {
@@ -269,6 +277,8 @@ double pgs(const Model& m, std::span<const Contact> con, ConstraintWorkspace& ws
     const double d1 = x1 - t1, d2 = x2 - t2;
     ws.lambda[r] = x1;
     ws.lambda[r + 1] = x2;
+    spread(r, d1);
+    spread(r + 1, d2);
     return d1 * res1 + d2 * res2 + 0.5 * (a11 * d1 * d1 + 2 * a12 * d1 * d2 + a22 * d2 * d2);
   };
   st.sweeps = 0;
@@ -280,6 +290,8 @@ double pgs(const Model& m, std::span<const Contact> con, ConstraintWorkspace& ws
     // alternate the sweep direction so that no row is always first (order bias, PGS asymmetry);
     // a contact's three rows form a block: normal then its friction pair
     const bool forward = sweep % 2 == 0;
+    res = ws.b.head(n);
+    res.noalias() += ws.AR.topLeftCorner(n, n) * ws.lambda.head(n);
     for (int k = 0; k < nblock; ++k) {
       const int r = ws.block_row[forward ? k : nblock - 1 - k];
       if (ws.row_kind[r] != kRowNormal) {

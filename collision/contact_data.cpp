@@ -19,6 +19,8 @@ ConstraintWorkspace::ConstraintWorkspace(const Model& m, const ContactModel& cm)
       lo(cm.max_rows),
       hi(cm.max_rows),
       phi(cm.max_rows),
+      residual(cm.max_rows),
+      inv_diag(cm.max_rows),
       row_kind(cm.max_rows, 0),
       free_rows(cm.max_rows, 0),
       delta(cm.max_rows),

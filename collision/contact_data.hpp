@@ -51,6 +51,7 @@ struct ConstraintWorkspace {
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> J, Y;
   Eigen::MatrixXd AR;                  // [max_rows x max_rows] J M^-1 J^T + R
   Eigen::VectorXd b, lambda, lo, hi, phi;  // [max_rows]
+  Eigen::VectorXd residual, inv_diag;  // [max_rows] b + (A+R) lambda kept by the sweeps, 1 / (A+R)_ii
   std::vector<int> row_kind;           // [max_rows] RowKind
   std::vector<int> free_rows;          // [max_rows] rows of the active-set refinement
   Eigen::VectorXd delta, lambda_saved; // [max_rows]
