@@ -380,31 +380,29 @@ namespace {
 
 // Closest point y of the ellipsoid sum (y_i / r_i)^2 <= 1 (its own frame, r2 = squared semi-axes)
 // to a point p outside it: y_i = r2_i p_i / (r2_i + t), t > 0 the root of
-//   F(t) = sum (r_i p_i / (r2_i + t))^2 - 1
-// (Eberly, "Distance from a point to an ellipse, an ellipsoid, or a hyperellipsoid", 2013). F is
-// convex and decreasing for t > -min r2_i, so Newton started at or below the root climbs to it
-// monotonically and never overshoots. `t` is the start on entry (0 is always safe), the root on exit.
+//   q(t) = |(D + t I)^-1 g| = 1,  D = diag(r2), g_i = r_i p_i
+// (Eberly, "Distance from a point to an ellipse, an ellipsoid, or a hyperellipsoid", 2013). This is
+// the trust-region secular equation: 1/q(t) is concave and increasing (More and Sorensen, 1983), so
+// Newton on 1/q = 1 from a start at or below the root climbs to it monotonically, and for a
+// near-spherical ellipsoid (1/q is linear for a sphere) in two or three steps. `t` is the start on
+// entry (0 is always safe), the root on exit.
 Vector3d closest_on_ellipsoid(const Vector3d& r2, const Vector3d& p, double& t) {
-  auto excess = [&](double x) {  // F(x)
-    double f = -1;
-    for (int i = 0; i < 3; ++i) {
-      const double a = p[i] / (r2[i] + x);
-      f += r2[i] * a * a;
-    }
-    return f;
-  };
-  if (!(t > 0) || excess(t) < 0) t = 0;  // a guess above the root would make Newton overshoot
+  const Vector3d g2 = r2.cwiseProduct(p).cwiseProduct(p);
+  auto q2_at = [&](double x) { return g2[0] / ((r2[0] + x) * (r2[0] + x)) + g2[1] / ((r2[1] + x) * (r2[1] + x)) +
+                                      g2[2] / ((r2[2] + x) * (r2[2] + x)); };
+  if (!(t > 0) || q2_at(t) < 1) t = 0;  // a start above the root would make Newton overshoot
   const double scale = r2.maxCoeff();
   for (int it = 0; it < 100; ++it) {
-    double f = -1, slope = 0;  // F and -F'/2
+    double q2 = 0, slope = 0;  // q^2 and -d(q^2)/dt / 2
     for (int i = 0; i < 3; ++i) {
       const double inv = 1 / (r2[i] + t);
-      const double a2 = r2[i] * p[i] * p[i] * inv * inv;
-      f += a2;
-      slope += a2 * inv;
+      const double a = g2[i] * inv * inv;
+      q2 += a;
+      slope += a * inv;
     }
-    if (f <= 0 || slope <= 0) break;
-    const double step = f / (2 * slope);
+    if (q2 <= 1 || slope <= 0) break;
+    const double q = std::sqrt(q2);
+    const double step = (q - 1) * q2 / slope;
     t += step;
     if (step <= 1e-15 * (t + scale)) break;
   }
