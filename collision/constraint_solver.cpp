@@ -64,10 +64,22 @@ struct Impedance {
 // Builds the rows of one env into ws (J, kinds, bounds, distances phi) and returns their count.
 int build_rows(const Model& m, const ContactModel& cm, ConstraintWorkspace& ws, std::span<const Contact> con) {
   double* phi = ws.phi.data();
+  const double h = m.opt.timestep;
   int n = 0;
   for (int i = 0; i < static_cast<int>(con.size()); ++i) {
     const Contact& c = con[i];
     const bool frictionless = c.friction == 0;
+    if (c.dist > m.opt.contact.margin_min) {
+      // a speculative contact (found within the speed-scaled margin) gets rows only if the free
+      // motion v* closes its gap within two steps, as for the joint rows below: the margin is a
+      // bound over the geoms' fastest points, the normal velocity J_n v* is the pair's own
+      double* row = ws.J.row(n).data();
+      std::fill_n(row, m.nv, 0.0);
+      add_point_row(m, cm, ws, c.body[1], c.pos, c.frame.col(0), 1.0, row);
+      add_point_row(m, cm, ws, c.body[0], c.pos, c.frame.col(0), -1.0, row);
+      const double closing = -Eigen::Map<const Eigen::VectorXd>(row, m.nv).dot(ws.vstar);
+      if (c.dist >= m.opt.contact.margin_min + 2 * h * std::max(closing, 0.0)) continue;
+    }
     for (int a = 0; a < (frictionless ? 1 : 3); ++a, ++n) {
       double* row = ws.J.row(n).data();
       std::fill_n(row, m.nv, 0.0);
@@ -82,7 +94,6 @@ int build_rows(const Model& m, const ContactModel& cm, ConstraintWorkspace& ws, 
       phi[n] = c.dist;
     }
   }
-  const double h = m.opt.timestep;
   const double margin = m.opt.contact.limit_margin;
   for (int r = 0; r < static_cast<int>(cm.joint_rows.size()); ++r) {
     const JointRow& jr = cm.joint_rows[r];

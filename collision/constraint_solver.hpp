@@ -12,7 +12,9 @@
 //   v_ref = (1 - h b) J v - h k d phi,  b = 2 / (d tc),  k = 1 / (d^2 tc^2 dr^2),  tc >= 2h,
 // a critically damped push-out (no velocity bias is left behind, so no energy is injected),
 // capped at push_velocity. Separated rows within the margin are speculative: v_ref = -phi / h
-// (same R), so the pair lands in contact instead of passing through. Friction rows
+// (same R), so the pair lands in contact instead of passing through. A contact farther than
+// margin_min gets rows only if its own free normal velocity closes the gap within two steps (the
+// collision margin bounds the geoms' fastest points; most such pairs are not closing at all). Friction rows
 // aim at zero slip with R = friction_regularization A_ii (creep ~ that times h g).
 //
 // Solver: projected Gauss-Seidel on the dense A + R built from the sparse L'DL factor

@@ -49,6 +49,29 @@ TEST(Impact, FreeBodiesConserveMomentumAndNeverGainEnergy) {
               e0, e_prev, max_gain);
 }
 
+// A speculative contact gets solver rows only when the pair's own normal velocity closes its gap
+// within two steps: two fast balls flying apart are found within the speed-scaled margin but cost
+// no rows; flying towards each other at the same speeds they do.
+TEST(Impact, SpeculativeContactsGetRowsOnlyWhenClosing) {
+  for (const double direction : {1.0, -1.0}) {
+    ModelBuilder b;
+    b.options().gravity = {0, 0, 0};
+    add_free_shape(b, "a", GeomType::kSphere, {0.02, 0, 0}, 0.3, {0, 0, 0}, 0.7, false);
+    add_free_shape(b, "b", GeomType::kSphere, {0.02, 0, 0}, 0.3, {0.05, 0, 0}, 0.7, false);  // 1 cm gap
+    Sim<double> sim(b.compile());
+    sim.data.qvel.set(0, 0, -direction * 1.0);  // 1 m/s each: margin 2 h 1 m/s = 1.7 cm > gap
+    sim.data.qvel.set(0, 6, direction * 1.0);
+    sim.step();
+    ASSERT_EQ(sim.contacts.contacts(0).size(), 1u) << "within the margin either way";
+    if (direction > 0) {
+      EXPECT_EQ(sim.contacts.stats[0].rows, 0) << "separating: no rows";
+      EXPECT_EQ(sim.contacts.contacts(0)[0].impulse.norm(), 0.0);
+    } else {
+      EXPECT_EQ(sim.contacts.stats[0].rows, 3) << "closing at 2 m/s over 1 cm: a normal and two friction rows";
+    }
+  }
+}
+
 TEST(Impact, SmallFastBallDoesNotTunnelThroughThinBox) {
   ModelBuilder b;
   GeomSpec slab;
