@@ -383,14 +383,12 @@ namespace {
 //   q(t) = |(D + t I)^-1 g| = 1,  D = diag(r2), g_i = r_i p_i
 // (Eberly, "Distance from a point to an ellipse, an ellipsoid, or a hyperellipsoid", 2013). This is
 // the trust-region secular equation: 1/q(t) is concave and increasing (More and Sorensen, 1983), so
-// Newton on 1/q = 1 from a start at or below the root climbs to it monotonically, and for a
-// near-spherical ellipsoid (1/q is linear for a sphere) in two or three steps. `t` is the start on
-// entry (0 is always safe), the root on exit.
+// Newton on 1/q = 1 from a start at or below the root climbs to it monotonically, and from above
+// it lands below in one step; for a near-spherical ellipsoid (1/q is linear for a sphere) it takes
+// two or three steps. `t` is the start on entry (the previous root along a segment), the root on exit.
 Vector3d closest_on_ellipsoid(const Vector3d& r2, const Vector3d& p, double& t) {
   const Vector3d g2 = r2.cwiseProduct(p).cwiseProduct(p);
-  auto q2_at = [&](double x) { return g2[0] / ((r2[0] + x) * (r2[0] + x)) + g2[1] / ((r2[1] + x) * (r2[1] + x)) +
-                                      g2[2] / ((r2[2] + x) * (r2[2] + x)); };
-  if (!(t > 0) || q2_at(t) < 1) t = 0;  // a start above the root would make Newton overshoot
+  if (!(t > 0)) t = 0;  // any start is fine (see the loop); 0 is below every root
   const double scale = r2.maxCoeff();
   for (int it = 0; it < 100; ++it) {
     double q2 = 0, slope = 0;  // q^2 and -d(q^2)/dt / 2
@@ -400,11 +398,15 @@ Vector3d closest_on_ellipsoid(const Vector3d& r2, const Vector3d& p, double& t) 
       q2 += a;
       slope += a * inv;
     }
-    if (q2 <= 1 || slope <= 0) break;
+    if (!(slope > 0)) break;
     const double q = std::sqrt(q2);
     const double step = (q - 1) * q2 / slope;
-    t += step;
-    if (step <= 1e-15 * (t + scale)) break;
+    // quadratic convergence: after a step this small the error is below 1e-16 of the scale
+    const bool converged = std::abs(step) <= 1e-9 * (t + scale);
+    // a negative step means the start was above the root: 1/q is concave, so the step lands at
+    // or below it, where the iteration is monotone (or at 0, below every root of an outside point)
+    t = std::max(t + step, 0.0);
+    if (converged) break;
   }
   return {r2[0] * p[0] / (r2[0] + t), r2[1] * p[1] / (r2[1] + t), r2[2] * p[2] / (r2[2] + t)};
 }
@@ -428,7 +430,9 @@ bool segment_ellipsoid_closest(const Vector3d& x0, const Vector3d& d, const Vect
   // of g' (regula falsi, Illinois variant) unless an end is the minimum.
   const Vector3d r2 = radii.cwiseProduct(radii);
   double t = 0;
+  double last_s = -1;
   auto slope = [&](double s) {  // g'(s); leaves y at the closest point of x(s)
+    last_s = s;
     const Vector3d xs = x0 + s * d;
     y = closest_on_ellipsoid(r2, xs, t);
     const Vector3d gap = xs - y;
@@ -464,7 +468,7 @@ bool segment_ellipsoid_closest(const Vector3d& x0, const Vector3d& d, const Vect
     }
   }
   x = x0 + s * d;
-  y = closest_on_ellipsoid(r2, x, t);
+  if (s != last_s) y = closest_on_ellipsoid(r2, x, t);  // else y is still that of x(s)
   return true;
 }
 
