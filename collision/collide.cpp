@@ -14,46 +14,60 @@ double pair_margin(const Model& m, double sa, double sb) {
 
 namespace {
 
-// Geom poses and speed bounds of one env; false if the state is not finite.
+// Geom poses and speed bounds of every env of a block, computed for all lanes at once in the lane
+// type, then stored per lane in double (ws.geom_pose, ws.geom_speed); bad[lane] is set where the
+// state is not finite.
 template <class T>
-bool geom_poses(const Model& m, const ContactModel& cm, const Data<T>& d, int blk, int lane,
-                ConstraintWorkspace& ws) {
+void block_geom_poses(const Model& m, const ContactModel& cm, const Data<T>& d, int blk, ConstraintWorkspace& ws,
+                      bool* bad) {
+  constexpr int W = lane_width_v<T>;
   const T* xpos = d.xpos.block(blk);
   const T* xmat = d.xmat.block(blk);
   const T* cvel = d.cvel.block(blk);
   const double gravity_step = m.opt.timestep * std::sqrt(m.opt.gravity[0] * m.opt.gravity[0] +
                                                          m.opt.gravity[1] * m.opt.gravity[1] +
                                                          m.opt.gravity[2] * m.opt.gravity[2]);
+  for (int lane = 0; lane < W; ++lane) bad[lane] = false;
   for (int g = 0; g < m.ngeom; ++g) {
     const GeomSpec& gs = m.geoms[g];
     const int b = gs.body;
-    Vector3d p;
-    Eigen::Matrix3d R;
-    for (int i = 0; i < 3; ++i) p[i] = double(lane_get(xpos[3 * b + i], lane));
-    for (int i = 0; i < 9; ++i) R(i / 3, i % 3) = double(lane_get(xmat[9 * b + i], lane));
-    GeomPose& pose = ws.geom_pose[g];
-    pose.pos = p + R * Vector3d(gs.pos[0], gs.pos[1], gs.pos[2]);
-    pose.rot = R * cm.geom_local_rot[g];
-    if (!pose.pos.allFinite() || !pose.rot.allFinite()) return false;
-    if (cm.geom_static[g]) {
-      ws.geom_speed[g] = 0;
-      continue;
+    const T* R = xmat + 9 * b;  // row-major body rotation
+    const Eigen::Matrix3d& local = cm.geom_local_rot[g];
+    T p[3], rot[9];
+    for (int i = 0; i < 3; ++i)
+      p[i] = xpos[3 * b + i] + R[3 * i] * T(gs.pos[0]) + R[3 * i + 1] * T(gs.pos[1]) + R[3 * i + 2] * T(gs.pos[2]);
+    for (int i = 0; i < 3; ++i)
+      for (int k = 0; k < 3; ++k)
+        rot[3 * i + k] = R[3 * i] * T(local(0, k)) + R[3 * i + 1] * T(local(1, k)) + R[3 * i + 2] * T(local(2, k));
+    T speed = T(0);
+    if (!cm.geom_static[g]) {
+      const T* w = cvel + 6 * b;
+      const T* v = w + 3;
+      // velocity of the geom origin (cvel is the spatial velocity at the world origin), plus the
+      // rotation's share at the bounding radius, plus one step of gravity
+      const T u0 = v[0] + w[1] * p[2] - w[2] * p[1];
+      const T u1 = v[1] + w[2] * p[0] - w[0] * p[2];
+      const T u2 = v[2] + w[0] * p[1] - w[1] * p[0];
+      const double rb = std::isfinite(cm.geom_rbound[g]) ? cm.geom_rbound[g] : 0.0;
+      speed = lane_sqrt(u0 * u0 + u1 * u1 + u2 * u2) + lane_sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]) * T(rb) +
+              T(m.body_gravity[b] ? gravity_step : 0.0);
     }
-    Vector3d w, v;
-    for (int i = 0; i < 3; ++i) w[i] = double(lane_get(cvel[6 * b + i], lane));
-    for (int i = 0; i < 3; ++i) v[i] = double(lane_get(cvel[6 * b + 3 + i], lane));
-    const double rb = std::isfinite(cm.geom_rbound[g]) ? cm.geom_rbound[g] : 0.0;
-    ws.geom_speed[g] = (v + w.cross(pose.pos)).norm() + w.norm() * rb + (m.body_gravity[b] ? gravity_step : 0.0);
-    if (!std::isfinite(ws.geom_speed[g])) return false;
+    for (int lane = 0; lane < W; ++lane) {
+      GeomPose& pose = ws.geom_pose[static_cast<size_t>(lane) * m.ngeom + g];
+      for (int i = 0; i < 3; ++i) pose.pos[i] = double(lane_get(p[i], lane));
+      for (int i = 0; i < 9; ++i) pose.rot(i / 3, i % 3) = double(lane_get(rot[i], lane));
+      const double sp = double(lane_get(speed, lane));
+      ws.geom_speed[static_cast<size_t>(lane) * m.ngeom + g] = sp;
+      // NaN or inf anywhere in the pose or the velocity makes the sum non-finite
+      bad[lane] |= !std::isfinite(sp + pose.pos.sum() + pose.rot.sum());
+    }
   }
-  return true;
 }
 
 // Bounding-sphere test: can the pair be closer than margin?
-bool may_touch(const Model& m, const ContactModel& cm, const GeomPair& pair, const ConstraintWorkspace& ws,
-               double margin) {
+bool may_touch(const Model& m, const ContactModel& cm, const GeomPair& pair, const GeomPose* pose, double margin) {
   const int a = pair.geom[0], b = pair.geom[1];
-  const GeomPose &pa = ws.geom_pose[a], &pb = ws.geom_pose[b];
+  const GeomPose &pa = pose[a], &pb = pose[b];
   if (m.geoms[a].type == GeomType::kPlane)
     return pa.rot.col(2).dot(pb.pos - pa.pos) - cm.geom_rbound[b] < margin;
   if ((pb.pos - pa.pos).norm() - cm.geom_rbound[a] - cm.geom_rbound[b] >= margin) return false;
@@ -74,23 +88,26 @@ template <class T>
 void collide(const Model& m, const ContactModel& cm, const Data<T>& d, ContactData& c, ConstraintWorkspace& ws,
              int blk) {
   constexpr int W = lane_width_v<T>;
+  bool bad[W];
+  block_geom_poses(m, cm, d, blk, ws, bad);
   for (int lane = 0; lane < W; ++lane) {
     const int env = blk * W + lane;
     if (env >= c.nenv) break;
     Contact* out = c.begin_contacts(env);
     c.dropped[env] = 0;
-    if (!geom_poses(m, cm, d, blk, lane, ws)) {
+    if (bad[lane]) {
       c.fault[env] = 1;
       continue;
     }
+    const GeomPose* pose = ws.geom_pose.data() + static_cast<size_t>(lane) * m.ngeom;
+    const double* speed = ws.geom_speed.data() + static_cast<size_t>(lane) * m.ngeom;
     // narrow phase of every pair that survives culling
     int npoint = 0;
     for (int p = 0; p < static_cast<int>(cm.pairs.size()); ++p) {
       const GeomPair& pair = cm.pairs[p];
-      const double margin = pair_margin(m, ws.geom_speed[pair.geom[0]], ws.geom_speed[pair.geom[1]]);
-      if (!may_touch(m, cm, pair, ws, margin)) continue;
-      const int n = collide_pair(m, cm, pair, ws.geom_pose[pair.geom[0]], ws.geom_pose[pair.geom[1]], margin,
-                                 ws.points.data() + npoint);
+      const double margin = pair_margin(m, speed[pair.geom[0]], speed[pair.geom[1]]);
+      if (!may_touch(m, cm, pair, pose, margin)) continue;
+      const int n = collide_pair(m, cm, pair, pose[pair.geom[0]], pose[pair.geom[1]], margin, ws.points.data() + npoint);
       for (int k = 0; k < n; ++k) ws.point_pair[npoint + k] = p;
       npoint += n;
     }

@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <string>
 
+#include "engine/lanes.hpp"
+
 namespace safehands {
 
 ConstraintWorkspace::ConstraintWorkspace(const Model& m, const ContactModel& cm)
-    : geom_pose(m.ngeom),
-      geom_speed(m.ngeom, 0.0),
+    : geom_pose(static_cast<size_t>(kMaxLaneWidth) * m.ngeom),
+      geom_speed(static_cast<size_t>(kMaxLaneWidth) * m.ngeom, 0.0),
       points(cm.pairs.size() * kMaxPairPoints),
       point_pair(cm.pairs.size() * kMaxPairPoints, -1),
       depth_scratch(cm.pairs.size() * kMaxPairPoints, 0.0),

@@ -42,8 +42,10 @@ struct SolverStats {
 struct ConstraintWorkspace {
   ConstraintWorkspace(const Model& m, const ContactModel& cm);
   // collision
-  std::vector<GeomPose> geom_pose;     // [ngeom]
-  std::vector<double> geom_speed;      // [ngeom] bound on the speed of any point of the geom
+  // geom poses and speed bounds (of any point of the geom) of every env of a block, computed
+  // for the block's lanes at once: env lane l of the block at [l * ngeom, (l + 1) * ngeom)
+  std::vector<GeomPose> geom_pose;     // [kMaxLaneWidth x ngeom]
+  std::vector<double> geom_speed;      // [kMaxLaneWidth x ngeom]
   std::vector<ContactPoint> points;    // [npair x kMaxPairPoints]
   std::vector<int> point_pair;         // [npair x kMaxPairPoints]
   std::vector<double> depth_scratch;   // [npair x kMaxPairPoints]

@@ -78,6 +78,7 @@ inline constexpr int lane_width_v = LaneTraits<T>::width;
 
 // Native-width packs: the throughput path.
 using PackF = Lanes<float, kSimdBytes / 4>;
+inline constexpr int kMaxLaneWidth = kSimdBytes / 4;  // the widest pack: floats
 using PackD = Lanes<double, kSimdBytes / 8>;
 
 // ---- per-lane access --------------------------------------------------------------------------
