@@ -70,9 +70,10 @@ bool may_touch(const Model& m, const ContactModel& cm, const GeomPair& pair, con
   const GeomPose &pa = pose[a], &pb = pose[b];
   if (m.geoms[a].type == GeomType::kPlane)
     return pa.rot.col(2).dot(pb.pos - pa.pos) - cm.geom_rbound[b] < margin;
-  if ((pb.pos - pa.pos).norm() - cm.geom_rbound[a] - cm.geom_rbound[b] >= margin) return false;
+  const double reach = cm.geom_rbound[a] + cm.geom_rbound[b] + margin;
+  if ((pb.pos - pa.pos).squaredNorm() >= reach * reach) return false;
   // a sphere or capsule near an ellipsoid (the egg among the fingers): a tighter bound spares
-  // most calls to GJK
+  // most of the iterative narrow-phase solves
   const GeomSpec &ga = m.geoms[a], &gb = m.geoms[b];  // ordered by type: the ellipsoid is b
   if (gb.type == GeomType::kEllipsoid && (ga.type == GeomType::kSphere || ga.type == GeomType::kCapsule)) {
     const double half = ga.type == GeomType::kCapsule ? ga.size[1] : 0.0;

@@ -225,7 +225,7 @@ double dual_cost(const ConstraintWorkspace& ws, int n) {
 // `cost` is the dual cost at the starting impulses; returns the cost at the end.
 // The residual b + (A+R) lambda is kept as a vector: a row's update reads its entry and adds its
 // column times the change (an AXPY, no reduction on the critical path between consecutive rows,
-// which a dot product per row would be), and it is recomputed exactly at the start of each sweep.
+// which a dot product per row would be), and it is recomputed exactly every 8 sweeps.
 double pgs(const Model& m, std::span<const Contact> con, ConstraintWorkspace& ws, int n, double cost, SolverStats& st) {
   const ContactOptions& o = m.opt.contact;
   auto res = ws.residual.head(n);
@@ -301,8 +301,10 @@ double pgs(const Model& m, std::span<const Contact> con, ConstraintWorkspace& ws
     // alternate the sweep direction so that no row is always first (order bias, PGS asymmetry);
     // a contact's three rows form a block: normal then its friction pair
     const bool forward = sweep % 2 == 0;
-    res = ws.b.head(n);
-    res.noalias() += ws.AR.topLeftCorner(n, n) * ws.lambda.head(n);
+    if (sweep % 8 == 0) {  // exact again now and then: the updates' rounding does not build up
+      res = ws.b.head(n);
+      res.noalias() += ws.AR.topLeftCorner(n, n) * ws.lambda.head(n);
+    }
     for (int k = 0; k < nblock; ++k) {
       const int r = ws.block_row[forward ? k : nblock - 1 - k];
       if (ws.row_kind[r] != kRowNormal) {
