@@ -1,7 +1,7 @@
 // Contact-rich throughput: the capsule hand grasping a ball (robots/capsule_grasp_scene.hpp,
 // 3 to 10 active contacts), full steps for env and thread counts given as arguments, the
 // collision and constraint stages alone, and MuJoCo 2.2.2's mj_step on the same scene exported
-// with its contacts, measured in the same process: ratio_vs_mujoco = ours per core / MuJoCo per
+// with its contacts, timed just before and after each of our runs: ratio_vs_mujoco = ours per core / MuJoCo per
 // core. Also the broad phase: our static pair list with sphere culling against FCL's dynamic
 // AABB tree manager on the same geoms.
 //   contact_bench --benchmark_format=json
@@ -21,6 +21,7 @@
 #ifdef SAFEHANDS_WITH_MUJOCO
 #include <mujoco/mujoco.h>
 
+#include "bench/side_by_side.hpp"
 #include "robots/mujoco_model.hpp"
 #endif
 
@@ -72,32 +73,36 @@ void mujoco_prepare(const mjModel* mm, mjData* md) {
   for (int i = 0; i < kSettleSteps; ++i) mj_step(mm, md);
 }
 
+// MuJoCo's steps per second on one core over ~0.25 s and its mean contact count, from the scene
+// loaded and settled once per process.
 struct MujocoRate {
   double steps_per_s = 0, contacts = 0;
 };
-const MujocoRate& mujoco_rate() {
-  static const MujocoRate rate = [] {
-    MujocoRate r;
+MujocoRate mujoco_rate() {
+  struct Loaded {
+    mjModel* mm = nullptr;
+    mjData* md = nullptr;
+  };
+  static const Loaded loaded = [] {
+    Loaded l;
     char err[1000] = "";
-    mjModel* mm = load_mujoco(err, sizeof(err));
-    if (!mm) return r;
-    mjData* md = mj_makeData(mm);
-    mujoco_prepare(mm, md);
-    long n = 0;
-    double ncon = 0;
-    const auto t0 = std::chrono::steady_clock::now();
-    while (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < 1.0) {
-      for (int i = 0; i < 100; ++i) mj_step(mm, md);
-      n += 100;
-      ncon += md->ncon;
-    }
-    r.steps_per_s = n / std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    r.contacts = ncon / (n / 100);
-    mj_deleteData(md);
-    mj_deleteModel(mm);
-    return r;
+    l.mm = load_mujoco(err, sizeof(err));
+    if (!l.mm) return l;
+    l.md = mj_makeData(l.mm);
+    mujoco_prepare(l.mm, l.md);
+    return l;
   }();
-  return rate;
+  MujocoRate r;
+  if (!loaded.mm) return r;
+  long calls = 0;
+  double ncon = 0;
+  r.steps_per_s = bench::calls_per_second([&] {
+    mj_step(loaded.mm, loaded.md);
+    ncon += loaded.md->ncon;
+    ++calls;
+  });
+  r.contacts = ncon / static_cast<double>(calls);
+  return r;
 }
 
 void BM_MujocoContactStep(benchmark::State& state) {
@@ -137,6 +142,9 @@ void BM_ContactStep(benchmark::State& state) {
   set_engine_threads(threads);
   prepare(m, cm, d, c);
   double contacts = 0, rows = 0, sweeps = 0;
+#ifdef SAFEHANDS_WITH_MUJOCO
+  const MujocoRate before = mujoco_rate();
+#endif
   const auto t0 = std::chrono::steady_clock::now();
   for (auto _ : state) {
     step(m, cm, d, c);
@@ -153,10 +161,12 @@ void BM_ContactStep(benchmark::State& state) {
   state.counters["sweeps_env0"] = sweeps / state.iterations();
   state.counters["faults"] = static_cast<double>(c.total_faults());
 #ifdef SAFEHANDS_WITH_MUJOCO
+  const MujocoRate after = mujoco_rate();
+  const bench::SideBySide mujoco{before.steps_per_s, after.steps_per_s};
   const double ours_per_core = static_cast<double>(state.iterations()) * nenv / seconds / threads;
-  state.counters["mujoco_steps_per_s"] = mujoco_rate().steps_per_s;
-  state.counters["mujoco_contacts"] = mujoco_rate().contacts;
-  state.counters["ratio_vs_mujoco"] = ours_per_core / mujoco_rate().steps_per_s;
+  state.counters["mujoco_steps_per_s"] = mujoco.rate();
+  state.counters["mujoco_contacts"] = after.contacts;
+  state.counters["ratio_vs_mujoco"] = ours_per_core / mujoco.rate();
 #endif
 }
 

@@ -1,7 +1,8 @@
 // Smooth-dynamics throughput of the batched engine on a two-hand-sized scene (two 24-DoF hand
 // trees + one free body), per stage and end to end, for env and thread counts given as
 // arguments; and MuJoCo 2.2.2's mj_step on the same model (contacts and constraints disabled),
-// measured in the same process, for the counter ratio_vs_mujoco = ours per core / MuJoCo per core.
+// timed just before and after each of our runs (bench/side_by_side.hpp), for the counter
+// ratio_vs_mujoco = ours per core / MuJoCo per core.
 //   engine_bench --benchmark_format=json   (or --benchmark_out=FILE --benchmark_out_format=json)
 #include <benchmark/benchmark.h>
 
@@ -15,6 +16,8 @@
 #include "robots/two_hand_scene.hpp"
 #ifdef SAFEHANDS_WITH_MUJOCO
 #include <mujoco/mujoco.h>
+
+#include "bench/side_by_side.hpp"
 
 #include "robots/mujoco_model.hpp"
 #endif
@@ -57,27 +60,24 @@ mjModel* load_mujoco_scene(char* err, int err_size) {
   return mm;
 }
 
-// mj_step rate on one core, measured once per process over ~1 s.
+// mj_step rate on one core over ~0.25 s, from the scene loaded once per process.
 double mujoco_steps_per_second() {
-  static const double rate = [] {
+  struct Loaded {
+    mjModel* mm = nullptr;
+    mjData* md = nullptr;
+  };
+  static const Loaded loaded = [] {
+    Loaded l;
     char err[1000] = "";
-    mjModel* mm = load_mujoco_scene(err, sizeof(err));
-    if (!mm) return 0.0;
-    mjData* md = mj_makeData(mm);
-    for (int i = 0; i < mm->nu; ++i) md->ctrl[i] = 0.3;
-    for (int i = 0; i < 200; ++i) mj_step(mm, md);
-    const auto t0 = std::chrono::steady_clock::now();
-    long n = 0;
-    while (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < 1.0) {
-      for (int i = 0; i < 100; ++i) mj_step(mm, md);
-      n += 100;
-    }
-    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    mj_deleteData(md);
-    mj_deleteModel(mm);
-    return n / s;
+    l.mm = load_mujoco_scene(err, sizeof(err));
+    if (!l.mm) return l;
+    l.md = mj_makeData(l.mm);
+    for (int i = 0; i < l.mm->nu; ++i) l.md->ctrl[i] = 0.3;
+    for (int i = 0; i < 200; ++i) mj_step(l.mm, l.md);
+    return l;
   }();
-  return rate;
+  if (!loaded.mm) return 0.0;
+  return bench::calls_per_second([&] { mj_step(loaded.mm, loaded.md); });
 }
 
 void BM_MujocoStep(benchmark::State& state) {
@@ -109,21 +109,28 @@ void BM_Step(benchmark::State& state) {
   const int saved = engine_threads();
   set_engine_threads(threads);
   for (int i = 0; i < 5; ++i) step(m, d);
+#ifdef SAFEHANDS_WITH_MUJOCO
+  bench::SideBySide mujoco;
+  mujoco.before = mujoco_steps_per_second();
+#endif
   const auto t0 = std::chrono::steady_clock::now();
   for (auto _ : state) {
     step(m, d);
     benchmark::ClobberMemory();
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+#ifdef SAFEHANDS_WITH_MUJOCO
+  mujoco.after = mujoco_steps_per_second();
+#endif
   set_engine_threads(saved);
   state.SetItemsProcessed(state.iterations() * nenv);
   state.counters["bytes_per_env"] = static_cast<double>(d.bytes_per_env());
   state.counters["threads"] = threads;
 #ifdef SAFEHANDS_WITH_MUJOCO
-  // ours per core over MuJoCo per core (MuJoCo measured on one core in this process)
+  // ours per core over MuJoCo per core (MuJoCo on one core, just before and after our loop)
   const double ours_per_core = static_cast<double>(state.iterations()) * nenv / seconds / threads;
-  state.counters["mujoco_steps_per_s"] = mujoco_steps_per_second();
-  state.counters["ratio_vs_mujoco"] = ours_per_core / mujoco_steps_per_second();
+  state.counters["mujoco_steps_per_s"] = mujoco.rate();
+  state.counters["ratio_vs_mujoco"] = ours_per_core / mujoco.rate();
 #endif
 }
 

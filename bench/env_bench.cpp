@@ -1,7 +1,8 @@
 // Env-steps per second of the task environments with random actions, for env and thread counts
 // given as arguments, with the share of time in physics, observations and resets; and MuJoCo
 // 2.2.2 stepping the same Hand Over scene (hands and egg, contacts on, the same 2 substeps per
-// control step), for ratio_vs_mujoco = ours per core / MuJoCo per core.
+// control step), for ratio_vs_mujoco = ours per core / MuJoCo per core, MuJoCo timed just before
+// and after each Hand Over run (bench/side_by_side.hpp).
 //   env_bench --benchmark_format=json
 #include <benchmark/benchmark.h>
 
@@ -14,6 +15,7 @@
 #ifdef SAFEHANDS_WITH_MUJOCO
 #include <mujoco/mujoco.h>
 
+#include "bench/side_by_side.hpp"
 #include "robots/mujoco_model.hpp"
 #endif
 
@@ -21,38 +23,38 @@ namespace safehands {
 namespace {
 
 #ifdef SAFEHANDS_WITH_MUJOCO
-// MuJoCo control steps per second on one core: the Hand Over scene with gravity on for the hands
-// (MuJoCo 2.2.2 has no per-body switch; the hands are on fixed bases and hold their pose).
+// MuJoCo control steps per second on one core over ~0.25 s: the Hand Over scene with gravity on
+// for the hands (MuJoCo 2.2.2 has no per-body switch; the hands are on fixed bases and hold their
+// pose), random targets each control step, loaded once per process.
 double mujoco_control_steps_per_second() {
-  static const double rate = [] {
-    Scene scene = build_scene(Task::kHandOver);
-    // export with gravity everywhere (MuJoCo 2.2.2 has no per-body switch)
-    Model m = scene.model;
+  struct Loaded {
+    mjModel* mm = nullptr;
+    mjData* md = nullptr;
+  };
+  static const Loaded loaded = [] {
+    Loaded l;
+    Model m = build_scene(Task::kHandOver).model;
     for (auto& g : m.body_gravity) g = 1;
     std::string error;
-    mjModel* mm = load_into_mujoco(m, {.contacts = true}, error);
-    if (!mm) {
+    l.mm = load_into_mujoco(m, {.contacts = true}, error);
+    if (!l.mm) {
       std::fprintf(stderr, "MuJoCo could not load the exported Hand Over scene: %s\n", error.c_str());
-      return 0.0;
+      return l;
     }
-    mjData* md = mj_makeData(mm);
-    std::mt19937 rng(1);
-    std::uniform_real_distribution<double> u(0, 1);
-    long n = 0;
-    const auto t0 = std::chrono::steady_clock::now();
-    while (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < 1.0) {
-      for (int a = 0; a < mm->nu; ++a)
-        md->ctrl[a] = mm->actuator_ctrlrange[2 * a] + u(rng) * (mm->actuator_ctrlrange[2 * a + 1] - mm->actuator_ctrlrange[2 * a]);
-      mj_step(mm, md);
-      mj_step(mm, md);
-      ++n;
-    }
-    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    mj_deleteData(md);
-    mj_deleteModel(mm);
-    return n / s;
+    l.md = mj_makeData(l.mm);
+    return l;
   }();
-  return rate;
+  if (!loaded.mm) return 0.0;
+  static std::mt19937 rng(1);
+  std::uniform_real_distribution<double> u(0, 1);
+  const mjModel* mm = loaded.mm;
+  mjData* md = loaded.md;
+  return bench::calls_per_second([&] {
+    for (int a = 0; a < mm->nu; ++a)
+      md->ctrl[a] = mm->actuator_ctrlrange[2 * a] + u(rng) * (mm->actuator_ctrlrange[2 * a + 1] - mm->actuator_ctrlrange[2 * a]);
+    mj_step(mm, md);
+    mj_step(mm, md);
+  });
 }
 #endif
 
@@ -74,6 +76,10 @@ void BM_Env(benchmark::State& state) {
     env->step(a);
   }
   env->times = {};
+#ifdef SAFEHANDS_WITH_MUJOCO
+  bench::SideBySide mujoco;
+  if (kTask == Task::kHandOver) mujoco.before = mujoco_control_steps_per_second();
+#endif
   double contacts = 0, rows = 0, sweeps = 0;  // per env and physics step, sampled after each step
   const auto t0 = std::chrono::steady_clock::now();
   for (auto _ : state) {
@@ -87,6 +93,9 @@ void BM_Env(benchmark::State& state) {
     }
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+#ifdef SAFEHANDS_WITH_MUJOCO
+  if (kTask == Task::kHandOver) mujoco.after = mujoco_control_steps_per_second();
+#endif
   set_engine_threads(saved);
   state.SetItemsProcessed(state.iterations() * nenv);
   const double total = env->times.physics + env->times.observe + env->times.reset;
@@ -102,8 +111,8 @@ void BM_Env(benchmark::State& state) {
 #ifdef SAFEHANDS_WITH_MUJOCO
   if (kTask == Task::kHandOver) {
     const double ours_per_core = static_cast<double>(state.iterations()) * nenv / seconds / threads;
-    state.counters["mujoco_steps_per_s"] = mujoco_control_steps_per_second();
-    state.counters["ratio_vs_mujoco"] = ours_per_core / mujoco_control_steps_per_second();
+    state.counters["mujoco_steps_per_s"] = mujoco.rate();
+    state.counters["ratio_vs_mujoco"] = ours_per_core / mujoco.rate();
   }
 #else
   (void)seconds;
