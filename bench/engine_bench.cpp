@@ -125,6 +125,7 @@ void BM_Step(benchmark::State& state) {
   set_engine_threads(saved);
   state.SetItemsProcessed(state.iterations() * nenv);
   state.counters["bytes_per_env"] = static_cast<double>(d.bytes_per_env());
+  state.counters["scratch_bytes_per_thread"] = static_cast<double>(d.scratch_bytes_per_thread());
   state.counters["threads"] = threads;
 #ifdef SAFEHANDS_WITH_MUJOCO
   // ours per core over MuJoCo per core (MuJoCo on one core, just before and after our loop)

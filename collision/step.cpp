@@ -24,9 +24,10 @@ void forward_block(const Model& m, const ContactModel& cm, Data<T>& d, ContactDa
 }
 
 template <class T>
-void begin_step(const Model& m, const ContactModel& cm, const Data<T>& d, ContactData& c) {
+void begin_step(const Model& m, const ContactModel& cm, Data<T>& d, ContactData& c) {
   if (c.nenv != d.nenv) throw std::invalid_argument("ContactData and Data have different env counts");
   c.ensure_workspaces(m, cm, engine_threads());
+  d.reserve_scratch(engine_threads());
   std::fill(c.fault.begin(), c.fault.end(), 0);
 }
 

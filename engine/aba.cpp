@@ -26,12 +26,12 @@ void aba(const Model& m, Data<T>& d, int blk, const T* tau, const T* extra_diag,
   const T* cdof_dot = d.cdof_dot.block(blk);
   const T* xipos = d.xipos.block(blk);
   const T* xfrc = d.xfrc_applied.block(blk);
-  T* IA = d.aba_IA.block(blk);
-  T* pA = d.cfrc.block(blk);
-  T* U = d.aba_U.block(blk);
-  T* D = d.aba_D.block(blk);
-  T* u = d.aba_u.block(blk);
-  T* cacc = d.cacc.block(blk);
+  T* IA = d.scratch(d.aba_IA);
+  T* pA = d.scratch(d.cfrc);
+  T* U = d.scratch(d.aba_U);
+  T* D = d.scratch(d.aba_D);
+  T* u = d.scratch(d.aba_u);
+  T* cacc = d.scratch(d.cacc);
   const Vec3<T> gravity = broadcast3<T>(m.opt.gravity);
 
   // pass 1: rigid-body inertias and bias forces (RBDA Table 7.1, lines 5-8)

@@ -7,7 +7,7 @@ template <class T>
 void mass_matrix(const Model& m, Data<T>& d, int blk) {
   const T* cinert = d.cinert.block(blk);
   const T* cdof = d.cdof.block(blk);
-  T* crb = d.crb.block(blk);
+  T* crb = d.scratch(d.crb);
   T* M = d.qM.block(blk);
 
   // composite inertias, leaves to root (RBDA Table 6.2, lines 2-6; world coordinates need no

@@ -1,6 +1,10 @@
 #include "engine/data.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
+#include <cstdio>
+#include <cstdlib>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -61,26 +65,50 @@ Data<T>::Data(const Model& m, int nenv_) : nenv(nenv_) {
   qacc.resize(nblock, m.nv);
   actuator_force.resize(nblock, m.nu);
   actuator_implicit.resize(nblock, m.nu);
-  crb.resize(nblock, m.nbody * 10);
-  cacc.resize(nblock, m.nbody * 6);
-  cfrc.resize(nblock, m.nbody * 6);
-  aba_IA.resize(nblock, m.nbody * 21);
-  aba_U.resize(nblock, m.nv * 6);
-  aba_D.resize(nblock, m.nv);
-  aba_u.resize(nblock, m.nv);
+  crb.resize(0, m.nbody * 10);
+  cacc.resize(0, m.nbody * 6);
+  cfrc.resize(0, m.nbody * 6);
+  aba_IA.resize(0, m.nbody * 21);
+  aba_U.resize(0, m.nv * 6);
+  aba_D.resize(0, m.nv);
+  aba_u.resize(0, m.nv);
+  reserve_scratch(std::max(1, omp_get_max_threads()));
   // every lane, padding included, starts at the reference state
   for (int lane = 0; lane < nblock * W; ++lane) reset_lane(m, *this, lane);
 }
 
 template <class T>
+void Data<T>::reserve_scratch(int threads) {
+  if (threads <= nscratch) return;
+  for (LaneArray<T>* f : {&crb, &cacc, &cfrc, &aba_IA, &aba_U, &aba_D, &aba_u}) f->resize(threads, f->count());
+  nscratch = threads;
+}
+
+template <class T>
+T* Data<T>::scratch(LaneArray<T>& field) const {
+  const int slot = omp_get_thread_num();
+  if (slot >= nscratch) {
+    std::fprintf(stderr, "safehands: an engine kernel ran on OpenMP thread %d, but Data has scratch for %d threads "
+                         "(call Data::reserve_scratch before running kernels on more threads)\n",
+                 slot, nscratch);
+    std::abort();
+  }
+  return field.block(slot);
+}
+
+template <class T>
 size_t Data<T>::bytes_per_env() const {
   size_t values = 0;
-  for (const LaneArray<T>* f :
-       {&qpos, &qvel, &ctrl, &qfrc_applied, &xfrc_applied, &time, &xpos, &xmat, &xipos, &cinert,
-        &cvel, &cdof, &cdof_dot, &qfrc_bias, &qfrc_actuator, &qfrc_smooth, &qM, &qH, &qacc,
-        &actuator_force, &actuator_implicit, &crb, &cacc, &cfrc, &aba_IA, &aba_U, &aba_D, &aba_u})
-    values += static_cast<size_t>(f->count());
+  for (const LaneArray<T>* f : persistent_fields()) values += static_cast<size_t>(f->count());
   return values * sizeof(Scalar);
+}
+
+template <class T>
+size_t Data<T>::scratch_bytes_per_thread() const {
+  size_t values = 0;
+  for (const LaneArray<T>* f : {&crb, &cacc, &cfrc, &aba_IA, &aba_U, &aba_D, &aba_u})
+    values += static_cast<size_t>(f->count());
+  return values * sizeof(T);
 }
 
 template <class T>

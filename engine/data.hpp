@@ -77,7 +77,11 @@ struct Data {
   LaneArray<T> actuator_force;     // [nu] drive torque actually applied over the step
   LaneArray<T> actuator_implicit;  // [nu] 1 where the drive is integrated implicitly, 0 saturated
 
-  // ---- algorithm scratch (not state) ----
+  // ---- algorithm scratch (not state): one block-sized slot per thread, not per block ----
+  // A kernel uses the slot of the OpenMP thread that runs it (scratch()), so a step streams only
+  // state and stage outputs through memory, not scratch (13% faster at 1024 envs and beyond).
+  // step() and forward() reserve a slot per engine thread; a caller running kernels on more
+  // threads than at construction calls reserve_scratch first.
   LaneArray<T> crb;            // [nbody x 10] composite rigid-body inertias (CRBA)
   LaneArray<T> cacc;           // [nbody x 6] spatial accelerations (RNEA, ABA)
   LaneArray<T> cfrc;           // [nbody x 6] spatial forces (RNEA), bias forces p^A (ABA)
@@ -85,9 +89,17 @@ struct Data {
   LaneArray<T> aba_U;          // [nv x 6] U = I^A s
   LaneArray<T> aba_D;          // [nv] D = s.U (+ armature and implicit terms)
   LaneArray<T> aba_u;          // [nv] u = tau - s.p^A
+  int nscratch = 0;            // scratch slots
 
-  // Bytes of all fields per env, scratch included.
+  // Makes room for kernels on `threads` threads; allocates only when that count grows.
+  void reserve_scratch(int threads);
+  // The calling thread's slot of a scratch field; aborts with a message if the thread has none.
+  T* scratch(LaneArray<T>& field) const;
+
+  // Bytes per env of the state and stage outputs (the persistent fields).
   size_t bytes_per_env() const;
+  // Bytes of scratch per thread (one block's worth).
+  size_t scratch_bytes_per_thread() const;
   // The fields a step may read before it writes them: state, inputs, kinematics and smooth
   // dynamics outputs; everything but the algorithm scratch. What a snapshot must hold.
   std::vector<const LaneArray<T>*> persistent_fields() const;

@@ -13,8 +13,8 @@ void inverse_dynamics(const Model& m, Data<T>& d, int blk, const T* qacc, T* tau
   const T* cdof_dot = d.cdof_dot.block(blk);
   const T* xipos = d.xipos.block(blk);
   const T* xfrc = d.xfrc_applied.block(blk);
-  T* cacc = d.cacc.block(blk);
-  T* cfrc = d.cfrc.block(blk);
+  T* cacc = d.scratch(d.cacc);
+  T* cfrc = d.scratch(d.cfrc);
   const T zero(0);
   const Vec3<T> gravity = broadcast3<T>(m.opt.gravity);
 

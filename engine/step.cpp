@@ -31,11 +31,13 @@ void step_block(const Model& m, Data<T>& d, int blk) {
 
 template <class T>
 void step(const Model& m, Data<T>& d) {
+  d.reserve_scratch(engine_threads());
   parallel_for_blocks(d.nblock, [&](int blk) { step_block(m, d, blk); });
 }
 
 template <class T>
 void forward(const Model& m, Data<T>& d) {
+  d.reserve_scratch(engine_threads());
   parallel_for_blocks(d.nblock, [&](int blk) { forward_block(m, d, blk); });
 }
 

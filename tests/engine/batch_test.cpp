@@ -172,6 +172,27 @@ TEST(Batch, FloatTracksDouble) {
   EXPECT_LT(worst, 1e-3);
 }
 
+// Scratch is per thread, not per env: its size does not grow with the batch, and a Data made
+// while one thread was set gets a slot for the second thread when a step first runs on two.
+TEST(Batch, ScratchIsPerThreadAndGrowsWithTheThreadCount) {
+  const Model m = actuated_tree();
+  const int saved = engine_threads();
+  set_engine_threads(1);
+  const int nenv = 8 * lane_width_v<PackF>;
+  Data<PackF> small(m, lane_width_v<PackF>), a(m, nenv), b(m, nenv);
+  EXPECT_EQ(small.scratch_bytes_per_thread(), a.scratch_bytes_per_thread());
+  EXPECT_EQ(small.bytes_per_env(), a.bytes_per_env());
+  EXPECT_EQ(a.nscratch, 1);
+  fill_random(m, a, 5);
+  fill_random(m, b, 5);
+  for (int k = 0; k < 20; ++k) step(m, a);
+  set_engine_threads(2);
+  for (int k = 0; k < 20; ++k) step(m, b);
+  EXPECT_EQ(b.nscratch, 2);
+  set_engine_threads(saved);
+  expect_bitwise_equal(m, a, b, nenv);
+}
+
 TEST(Batch, StateRoundTripAndErrors) {
   const Model m = actuated_tree();
   Data<PackF> d(m, 5);
