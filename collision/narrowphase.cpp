@@ -535,8 +535,9 @@ int box_edge_ellipsoid(const GeomPose& box, const Vector3d& half, const GeomPose
     if (dist < best) best = dist, best_x = x, best_y = y, best_edge = k;
   }
   if (best_edge < 0) return -1;
-  if (best >= margin) return 0;
-  // optimality in the box frame: u = direction to the ellipsoid must lie in the normal cone at x
+  // optimality in the box frame: u = direction to the ellipsoid must lie in the normal cone at x.
+  // Only a certified pair is the distance (an edge alone bounds it from above), so the margin
+  // test comes after.
   const Vector3d x_box = to_e.transpose() * (best_x - offset);
   const Vector3d u = to_e.transpose() * towards_ellipsoid(best_x, best_y, radii);
   for (int j = 0; j < 3; ++j) {
@@ -547,6 +548,7 @@ int box_edge_ellipsoid(const GeomPose& box, const Vector3d& half, const GeomPose
       return -1;
     }
   }
+  if (best >= margin) return 0;
   out->normal = box.rot * u;
   out->dist = best;
   out->pos = box.pos + box.rot * (0.5 * (x_box + to_e.transpose() * (best_y - offset)));
@@ -573,7 +575,7 @@ int collide_box_ellipsoid(const GeomPose& box, const Vector3d& half, const GeomP
   }
   if (phi >= margin) return 0;
   // the best face is the answer when the support point lies over it: the pair (support point,
-  // its foot on the face) realizes the bound. Elsewhere (edges, corners) the general path decides.
+  // its foot on the face) realizes the bound. Elsewhere, the edges under the overhang.
   const double side = c[axis] >= 0 ? 1.0 : -1.0;
   const Vector3d support = c - side * M.col(axis) / std::sqrt(M(axis, axis));
   bool over_face = true;
