@@ -79,26 +79,17 @@ struct MujocoRate {
   double steps_per_s = 0, contacts = 0;
 };
 MujocoRate mujoco_rate() {
-  struct Loaded {
-    mjModel* mm = nullptr;
-    mjData* md = nullptr;
-  };
-  static const Loaded loaded = [] {
-    Loaded l;
+  static const bench::MujocoScene scene = [] {
     char err[1000] = "";
-    l.mm = load_mujoco(err, sizeof(err));
-    if (!l.mm) return l;
-    l.md = mj_makeData(l.mm);
-    mujoco_prepare(l.mm, l.md);
-    return l;
+    return bench::make_mujoco_scene(load_mujoco(err, sizeof(err)), mujoco_prepare);
   }();
   MujocoRate r;
-  if (!loaded.mm) return r;
+  if (!scene) return r;
   long calls = 0;
   double ncon = 0;
   r.steps_per_s = bench::calls_per_second([&] {
-    mj_step(loaded.mm, loaded.md);
-    ncon += loaded.md->ncon;
+    mj_step(scene.model, scene.data);
+    ncon += scene.data->ncon;
     ++calls;
   });
   r.contacts = ncon / static_cast<double>(calls);

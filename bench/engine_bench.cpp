@@ -62,22 +62,15 @@ mjModel* load_mujoco_scene(char* err, int err_size) {
 
 // mj_step rate on one core over ~0.25 s, from the scene loaded once per process.
 double mujoco_steps_per_second() {
-  struct Loaded {
-    mjModel* mm = nullptr;
-    mjData* md = nullptr;
-  };
-  static const Loaded loaded = [] {
-    Loaded l;
+  static const bench::MujocoScene scene = [] {
     char err[1000] = "";
-    l.mm = load_mujoco_scene(err, sizeof(err));
-    if (!l.mm) return l;
-    l.md = mj_makeData(l.mm);
-    for (int i = 0; i < l.mm->nu; ++i) l.md->ctrl[i] = 0.3;
-    for (int i = 0; i < 200; ++i) mj_step(l.mm, l.md);
-    return l;
+    return bench::make_mujoco_scene(load_mujoco_scene(err, sizeof(err)), [](const mjModel* mm, mjData* md) {
+      for (int i = 0; i < mm->nu; ++i) md->ctrl[i] = 0.3;
+      for (int i = 0; i < 200; ++i) mj_step(mm, md);
+    });
   }();
-  if (!loaded.mm) return 0.0;
-  return bench::calls_per_second([&] { mj_step(loaded.mm, loaded.md); });
+  if (!scene) return 0.0;
+  return bench::calls_per_second([&] { mj_step(scene.model, scene.data); });
 }
 
 void BM_MujocoStep(benchmark::State& state) {

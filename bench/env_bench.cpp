@@ -27,28 +27,19 @@ namespace {
 // for the hands (MuJoCo 2.2.2 has no per-body switch; the hands are on fixed bases and hold their
 // pose), random targets each control step, loaded once per process.
 double mujoco_control_steps_per_second() {
-  struct Loaded {
-    mjModel* mm = nullptr;
-    mjData* md = nullptr;
-  };
-  static const Loaded loaded = [] {
-    Loaded l;
+  static const bench::MujocoScene scene = [] {
     Model m = build_scene(Task::kHandOver).model;
     for (auto& g : m.body_gravity) g = 1;
     std::string error;
-    l.mm = load_into_mujoco(m, {.contacts = true}, error);
-    if (!l.mm) {
-      std::fprintf(stderr, "MuJoCo could not load the exported Hand Over scene: %s\n", error.c_str());
-      return l;
-    }
-    l.md = mj_makeData(l.mm);
-    return l;
+    mjModel* mm = load_into_mujoco(m, {.contacts = true}, error);
+    if (!mm) std::fprintf(stderr, "MuJoCo could not load the exported Hand Over scene: %s\n", error.c_str());
+    return bench::make_mujoco_scene(mm, [](const mjModel*, mjData*) {});
   }();
-  if (!loaded.mm) return 0.0;
+  if (!scene) return 0.0;
   static std::mt19937 rng(1);
   std::uniform_real_distribution<double> u(0, 1);
-  const mjModel* mm = loaded.mm;
-  mjData* md = loaded.md;
+  const mjModel* mm = scene.model;
+  mjData* md = scene.data;
   return bench::calls_per_second([&] {
     for (int a = 0; a < mm->nu; ++a)
       md->ctrl[a] = mm->actuator_ctrlrange[2 * a] + u(rng) * (mm->actuator_ctrlrange[2 * a + 1] - mm->actuator_ctrlrange[2 * a]);

@@ -1,8 +1,10 @@
 // Ratios against a reference measured side by side: the reference (MuJoCo) is timed right before
 // and right after each of our timed loops, and the ratio uses the mean of the two, so both sides
 // see the same machine. On these shared machines one process's MuJoCo rate was seen to drift from
-// 47 K to 65 K steps/s, which made a rate measured once per process a poor denominator.
+// 46 K to 66 K steps/s, which made a rate measured once per process a poor denominator.
 #pragma once
+
+#include <mujoco/mujoco.h>
 
 #include <chrono>
 
@@ -27,5 +29,24 @@ struct SideBySide {
   double before = 0, after = 0;
   double rate() const { return 0.5 * (before + after); }
 };
+
+// A MuJoCo model with its data, for a reference loop that keeps stepping one state.
+struct MujocoScene {
+  mjModel* model = nullptr;
+  mjData* data = nullptr;
+  explicit operator bool() const { return model != nullptr; }
+};
+
+// The scene of `model` (null if it could not be made) with fresh data passed through
+// prepare(model, data); meant to initialize a function-local static, once per process.
+template <class Prepare>
+MujocoScene make_mujoco_scene(mjModel* model, Prepare&& prepare) {
+  MujocoScene s;
+  if (!model) return s;
+  s.model = model;
+  s.data = mj_makeData(model);
+  prepare(s.model, s.data);
+  return s;
+}
 
 }  // namespace safehands::bench
