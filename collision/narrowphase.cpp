@@ -439,16 +439,22 @@ bool segment_ellipsoid_closest(const Vector3d& x0, const Vector3d& d, const Vect
     const double len = gap.norm();
     return len > 0 ? gap.dot(d) / len : 0.0;
   };
-  double s = 0;
+  // g' is increasing (g convex). The first probe is s_in, the nearest point in the scaled frame,
+  // which for a near-spherical ellipsoid is close to the answer: its sign says which end brackets
+  // the root, and an end that does not bracket it is the minimum.
+  double s = s_in;
   const double d_len = d.norm();
   if (d_len > 0) {
-    const double g0 = slope(0);
-    if (g0 < 0) {
-      const double g1 = slope(1);
-      if (g1 <= 0) {
-        s = 1;
+    const double f_mid = slope(s_in);
+    if (std::abs(f_mid) > 1e-13 * d_len) {
+      const bool root_above = f_mid < 0;
+      const double end = root_above ? 1.0 : 0.0;
+      const double f_end = end == s_in ? f_mid : slope(end);
+      if (root_above ? f_end <= 0 : f_end >= 0) {
+        s = end;
       } else {
-        double lo = 0, hi = 1, f_lo = g0, f_hi = g1;
+        double lo = root_above ? s_in : 0.0, hi = root_above ? 1.0 : s_in;
+        double f_lo = root_above ? f_mid : f_end, f_hi = root_above ? f_end : f_mid;
         int side = 0;
         for (int it = 0; it < 100 && hi - lo > 1e-13; ++it) {
           s = (lo * f_hi - hi * f_lo) / (f_hi - f_lo);
