@@ -1,6 +1,7 @@
 // The engine's parallel loops: blocks of envs spread over OpenMP threads (a static schedule for
 // the smooth step, a dynamic one with contacts). Results never depend on the partition because a
-// block reads and writes only its own slices and a thread's scratch carries nothing between blocks. Each thread sets flush-to-zero / denormals-are-zero first: a thread inherits the
+// block reads and writes only its own slices and a thread's scratch carries nothing between
+// blocks. Each thread sets flush-to-zero / denormals-are-zero first: a thread inherits the
 // floating-point mode of its creator, and denormal arithmetic runs ~2x slower here.
 #pragma once
 
