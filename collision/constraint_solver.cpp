@@ -69,22 +69,22 @@ int build_rows(const Model& m, const ContactModel& cm, ConstraintWorkspace& ws, 
   for (int i = 0; i < static_cast<int>(con.size()); ++i) {
     const Contact& c = con[i];
     const bool frictionless = c.friction == 0;
+    auto contact_row = [&](int r, int axis) {  // J row r: the relative velocity along frame axis
+      double* row = ws.J.row(r).data();
+      std::fill_n(row, m.nv, 0.0);
+      add_point_row(m, cm, ws, c.body[1], c.pos, c.frame.col(axis), 1.0, row);
+      add_point_row(m, cm, ws, c.body[0], c.pos, c.frame.col(axis), -1.0, row);
+    };
+    contact_row(n, 0);
     if (c.dist > m.opt.contact.margin_min) {
       // a speculative contact (found within the speed-scaled margin) gets rows only if the free
       // motion v* closes its gap within two steps, as for the joint rows below: the margin is a
       // bound over the geoms' fastest points, the normal velocity J_n v* is the pair's own
-      double* row = ws.J.row(n).data();
-      std::fill_n(row, m.nv, 0.0);
-      add_point_row(m, cm, ws, c.body[1], c.pos, c.frame.col(0), 1.0, row);
-      add_point_row(m, cm, ws, c.body[0], c.pos, c.frame.col(0), -1.0, row);
-      const double closing = -Eigen::Map<const Eigen::VectorXd>(row, m.nv).dot(ws.vstar);
-      if (c.dist >= m.opt.contact.margin_min + 2 * h * std::max(closing, 0.0)) continue;
+      const double closing = -ws.J.row(n).dot(ws.vstar);
+      if (c.dist >= m.opt.contact.margin_min + 2 * h * std::max(closing, 0.0)) continue;  // row n is reused
     }
     for (int a = 0; a < (frictionless ? 1 : 3); ++a, ++n) {
-      double* row = ws.J.row(n).data();
-      std::fill_n(row, m.nv, 0.0);
-      add_point_row(m, cm, ws, c.body[1], c.pos, c.frame.col(a), 1.0, row);
-      add_point_row(m, cm, ws, c.body[0], c.pos, c.frame.col(a), -1.0, row);
+      if (a > 0) contact_row(n, a);  // the normal row is built above
       ws.row_leaf[2 * n] = cm.body_last_dof[c.body[1]];
       ws.row_leaf[2 * n + 1] = cm.body_last_dof[c.body[0]];
       ws.row_kind[n] = frictionless ? kRowFrictionless : a == 0 ? kRowNormal : kRowFriction;
@@ -178,6 +178,15 @@ void build_delassus(const Model& m, ConstraintWorkspace& ws, int n) {
 
 // Starting impulses: the previous step's, matched by (pair, feature) for contacts and by row for
 // joint rows, re-expressed in the new frames and projected onto the bounds.
+// The previous step's contact with c's pair and feature, or null. Contacts are listed in pair
+// order, so `p` only moves forward over a step's rows.
+const Contact* previous_match(const Contact& c, std::span<const Contact> prev, size_t& p) {
+  while (p < prev.size() && prev[p].pair < c.pair) ++p;
+  for (size_t q = p; q < prev.size() && prev[q].pair == c.pair; ++q)
+    if (prev[q].feature == c.feature) return &prev[q];
+  return nullptr;
+}
+
 void warm_start(ConstraintWorkspace& ws, int n, std::span<const Contact> con, std::span<const Contact> prev,
                 std::span<const double> joint_impulse) {
   size_t p = 0;
@@ -187,27 +196,19 @@ void warm_start(ConstraintWorkspace& ws, int n, std::span<const Contact> con, st
     if (ws.row_kind[r] == kRowNormal) {
       ws.lambda[r + 1] = ws.lambda[r + 2] = 0;
       const Contact& c = con[ws.row_source[r]];
-      while (p < prev.size() && prev[p].pair < c.pair) ++p;
-      for (size_t q = p; q < prev.size() && prev[q].pair == c.pair; ++q) {
-        if (prev[q].feature != c.feature) continue;
-        const Vector3d local = c.frame.transpose() * (prev[q].frame * prev[q].impulse);
+      if (const Contact* old = previous_match(c, prev, p)) {
+        const Vector3d local = c.frame.transpose() * (old->frame * old->impulse);
         ws.lambda[r] = std::max(local[0], 0.0);
         ws.lambda[r + 1] = local[1];
         ws.lambda[r + 2] = local[2];
         project_cone(c.friction, ws.lambda[r], ws.lambda[r + 1], ws.lambda[r + 2]);
-        break;
       }
       r += 2;  // the friction rows were set with their normal
       continue;
     }
     if (ws.row_kind[r] == kRowFrictionless) {
       const Contact& c = con[ws.row_source[r]];
-      while (p < prev.size() && prev[p].pair < c.pair) ++p;
-      for (size_t q = p; q < prev.size() && prev[q].pair == c.pair; ++q) {
-        if (prev[q].feature != c.feature) continue;
-        x = std::max(c.frame.col(0).dot(prev[q].frame * prev[q].impulse), 0.0);
-        break;
-      }
+      if (const Contact* old = previous_match(c, prev, p)) x = std::max(c.frame.col(0).dot(old->frame * old->impulse), 0.0);
       continue;
     }
     if (ws.row_kind[r] == kRowUnilateral || ws.row_kind[r] == kRowBox)
