@@ -367,13 +367,19 @@ int collide_capsule_box(const GeomPose& c, double radius, double half_length, co
   return k;
 }
 
+namespace {
+// Parameter in [0, 1] of the point of the segment u0 + s du nearest to the origin.
+double nearest_to_origin(const Vector3d& u0, const Vector3d& du) {
+  return du.squaredNorm() > 0 ? std::clamp(-u0.dot(du) / du.squaredNorm(), 0.0, 1.0) : 0.0;
+}
+}  // namespace
+
 double ellipsoid_capsule_distance_bound(const GeomPose& e, const Vector3d& radii, const GeomPose& c, double radius,
                                         double half_length) {
   const Vector3d inv_s = radii.cwiseInverse();
   const Vector3d u0 = (e.rot.transpose() * (c.pos - half_length * c.rot.col(2) - e.pos)).cwiseProduct(inv_s);
   const Vector3d du = (e.rot.transpose() * (2 * half_length * c.rot.col(2))).cwiseProduct(inv_s);
-  const double t = du.squaredNorm() > 0 ? std::clamp(-u0.dot(du) / du.squaredNorm(), 0.0, 1.0) : 0.0;
-  return radii.minCoeff() * ((u0 + t * du).norm() - 1) - radius;
+  return radii.minCoeff() * ((u0 + nearest_to_origin(u0, du) * du).norm() - 1) - radius;
 }
 
 namespace {
@@ -411,10 +417,6 @@ Vector3d closest_on_ellipsoid(const Vector3d& r2, const Vector3d& p, double& t) 
   return {r2[0] * p[0] / (r2[0] + t), r2[1] * p[1] / (r2[1] + t), r2[2] * p[2] / (r2[2] + t)};
 }
 
-}  // namespace
-
-namespace {
-
 // Closest points x (on the segment x0 + s d, s in [0, 1]) and y (on the ellipsoid surface) in the
 // ellipsoid's frame; false when the segment enters the ellipsoid.
 bool segment_ellipsoid_closest(const Vector3d& x0, const Vector3d& d, const Vector3d& radii, Vector3d& x, Vector3d& y) {
@@ -422,7 +424,7 @@ bool segment_ellipsoid_closest(const Vector3d& x0, const Vector3d& d, const Vect
   // point to the origin in closed form
   const Vector3d inv_r = radii.cwiseInverse();
   const Vector3d u0 = x0.cwiseProduct(inv_r), du = d.cwiseProduct(inv_r);
-  const double s_in = du.squaredNorm() > 0 ? std::clamp(-u0.dot(du) / du.squaredNorm(), 0.0, 1.0) : 0.0;
+  const double s_in = nearest_to_origin(u0, du);
   if ((u0 + s_in * du).squaredNorm() <= 1) return false;
 
   // g(s) = |x(s) - y(x(s))|, the distance of the segment point to the ellipsoid, is convex and C1
@@ -663,7 +665,7 @@ int collide_pair(const Model& m, const ContactModel& cm, const GeomPair& pair, c
     case PairKind::kBoxEllipsoid: {
       const int n = collide_box_ellipsoid(pa, sa, pb, sb, margin, out);
       if (n >= 0) return n;
-      // over an edge or a corner: the general path
+      // an overlap over an edge or corner, or an uncertified pair: the general path
       return collide_fcl(*cm.geom_shape[pair.geom[0]], pa, *cm.geom_shape[pair.geom[1]], pb, margin, out);
     }
     case PairKind::kBoxBox: {

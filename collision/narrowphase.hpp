@@ -7,8 +7,9 @@
 //   feature a stable id within the pair (corner, capsule end, ...) used to warm-start.
 // Flat contacts get a manifold (box-plane and box-box faces up to 4 points, capsule-plane both
 // ends); capsule-ellipsoid is ours in closed form up to two 1-D solves, box-ellipsoid ours over a
-// face; FCL covers every other pair (one point from GJK/EPA), box-box edge contacts, capsules whose
-// axis enters an ellipsoid and ellipsoids over a box edge or corner.
+// face and beside it where certified; FCL covers every other pair (one point from GJK/EPA),
+// box-box edge contacts, capsules whose axis enters an ellipsoid and the uncertified box-ellipsoid
+// cases.
 #pragma once
 
 #include <Eigen/Geometry>
@@ -66,10 +67,11 @@ int collide_box_box(const GeomPose& a, const Eigen::Vector3d& ha, const GeomPose
 // the general path).
 int collide_capsule_ellipsoid(const GeomPose& capsule, double radius, double half_length, const GeomPose& ellipsoid,
                               const Eigen::Vector3d& radii, double margin, ContactPoint* out);
-// Box against an ellipsoid over one of the box's faces: one point, exact, when the ellipsoid's
-// extreme point towards the face lies over the face (an egg on a palm); 0 when even the best
-// face's separating-axis gap is beyond the margin; -1 over an edge or a corner (the caller then
-// uses the general path).
+// Box against an ellipsoid: one point, exact, when the ellipsoid's extreme point towards the best
+// face lies over the face (an egg on a palm), or, beside it, when the closest points to the edges
+// under the overhang pass the box's optimality test; 0 when even the best face's separating-axis
+// gap (or a certified edge distance) is beyond the margin; -1 otherwise (an edge or corner
+// overlap, or an uncertified pair: the caller then uses the general path).
 int collide_box_ellipsoid(const GeomPose& box, const Eigen::Vector3d& half, const GeomPose& ellipsoid,
                           const Eigen::Vector3d& radii, double margin, ContactPoint* out);
 // A lower bound on the distance between an ellipsoid (semi-axes `radii`) and a capsule (a sphere
