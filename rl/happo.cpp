@@ -25,11 +25,8 @@ void update_happo(UpdateContext& ctx) {
       stats.grad_norm = agent.policy_step(obs, act, w.data(), ctx.config.entropy_coef);
       critic_steps(agent, b, a, false, stats);
     }
-    const Eigen::MatrixXf logp_new = agent.log_prob(obs, act);  // for the stats and the next factor
-    record_policy_stats(ctx, a, logp_new, logp_buf, ctx.config.clip);
     // M <- M * this agent's ratio, full batch, unclipped
-    const std::vector<float> change = log_ratio(logp_new, logp_old);
-    for (int i = 0; i < n; ++i) factor[i] *= std::exp(change[i]);
+    finish_agent_turn(ctx, a, obs, act, logp_buf, logp_old, ctx.config.clip, factor);
   }
 }
 

@@ -56,10 +56,7 @@ void update_macpao(UpdateContext& ctx) {
       lagrange_step(agent, c, ctx.last_ep_cost[a], f, adv_c);
       critic_steps(agent, b, a, true, stats);
     }
-    const Eigen::MatrixXf logp_new = agent.log_prob(obs, act);  // for the stats and the next factor
-    record_policy_stats(ctx, a, logp_new, logp_buf, eps);
-    const std::vector<float> change = log_ratio(logp_new, logp_old);
-    for (int i = 0; i < n; ++i) M[i] *= std::exp(change[i]);
+    finish_agent_turn(ctx, a, obs, act, logp_buf, logp_old, eps, M);
   }
 }
 

@@ -76,10 +76,7 @@ void update_macpo(UpdateContext& ctx) {
       accepted = kl < cfg.kl_threshold && (dual.which_case <= 1 || s_r > s_r0) && s_c - s_c0 <= std::max(-c, 0.0);
     }
     if (!accepted) agent.set_policy_parameters(theta0);
-    const Eigen::MatrixXf logp_new = agent.log_prob(obs, act);  // for the stats and the next factor
-    record_policy_stats(ctx, a, logp_new, logp_buf, cfg.clip);
-    const std::vector<float> change = log_ratio(logp_new, logp_old);
-    for (int i = 0; i < n; ++i) factor[i] *= std::exp(change[i]);
+    finish_agent_turn(ctx, a, obs, act, logp_buf, logp_old, cfg.clip, factor);
   }
 }
 

@@ -29,10 +29,7 @@ void update_mappo_lagrangian(UpdateContext& ctx) {
       lagrange_step(agent, ctx.config, ctx.last_ep_cost[a], ratio, adv_c);
       critic_steps(agent, b, a, true, stats);
     }
-    const Eigen::MatrixXf logp_new = agent.log_prob(obs, act);  // for the stats and the next factor
-    record_policy_stats(ctx, a, logp_new, logp_buf, ctx.config.clip);
-    const std::vector<float> change = log_ratio(logp_new, logp_old);
-    for (int i = 0; i < n; ++i) factor[i] *= std::exp(change[i]);
+    finish_agent_turn(ctx, a, obs, act, logp_buf, logp_old, ctx.config.clip, factor);
   }
 }
 

@@ -105,6 +105,12 @@ void critic_steps(Agent& agent, RolloutBuffer& b, int a, bool with_cost, AgentSt
 // into stats.agent[a].
 void record_policy_stats(UpdateContext& ctx, int a, const Eigen::MatrixXf& logp_updated,
                          const Eigen::MatrixXf& logp_rollout, float eps);
+// The end of agent a's turn in a sequential update: its policy stats against the rollout's
+// (record_policy_stats, `eps` its clip range), and factor *= its ratio updated / before its update
+// (logp_old), sample by sample: the next agent's product of the updated agents' ratios.
+void finish_agent_turn(UpdateContext& ctx, int a, const Eigen::MatrixXf& obs, const Eigen::MatrixXf& act,
+                       const Eigen::MatrixXf& logp_rollout, const Eigen::MatrixXf& logp_old, float eps,
+                       std::vector<float>& factor);
 // The Lagrange multiplier step of MAPPO-L (algorithms_reference 4).
 void lagrange_step(Agent& agent, const TrainConfig& c, double ep_cost, const std::vector<float>& ratio,
                    const std::vector<float>& adv_c);

@@ -58,6 +58,15 @@ void record_policy_stats(UpdateContext& ctx, int a, const Eigen::MatrixXf& logp_
   s.entropy = agent.dist.entropy();
 }
 
+void finish_agent_turn(UpdateContext& ctx, int a, const Eigen::MatrixXf& obs, const Eigen::MatrixXf& act,
+                       const Eigen::MatrixXf& logp_rollout, const Eigen::MatrixXf& logp_old, float eps,
+                       std::vector<float>& factor) {
+  const Eigen::MatrixXf logp_new = ctx.agents[a].log_prob(obs, act);  // once, for both uses
+  record_policy_stats(ctx, a, logp_new, logp_rollout, eps);
+  const std::vector<float> change = log_ratio(logp_new, logp_old);
+  for (size_t i = 0; i < factor.size(); ++i) factor[i] *= std::exp(change[i]);
+}
+
 void lagrange_step(Agent& agent, const TrainConfig& c, double ep_cost, const std::vector<float>& ratio,
                    const std::vector<float>& adv_c) {
   // lambda <- max(0, lambda + lr ((J_c - d)(1 - gamma) + mean(rho A_C)))  (algorithms_reference 4)
