@@ -69,9 +69,10 @@ void BM_MlpPass(benchmark::State& state) {
   critic.backward(dy_c);
   for (auto _ : state) {
     actor.forward(obs);
-    benchmark::DoNotOptimize(actor.backward(dy_a).data());
+    actor.backward(dy_a);
     critic.forward(st);
-    benchmark::DoNotOptimize(critic.backward(dy_c).data());
+    critic.backward(dy_c);
+    benchmark::DoNotOptimize(critic.gradients().front().data());
   }
   // forward 2 flops per multiply-add, backward twice that (input and weight gradients)
   const double flops = 6.0 * batch * double(linear_macs(actor) + linear_macs(critic)) * double(state.iterations());

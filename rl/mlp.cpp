@@ -111,16 +111,22 @@ const typename Mlp<S>::Mat& Mlp<S>::forward(const ConstRef& x) {
     const Eigen::Index cols = in.cols();
     switch (l.kind) {
       case Layer::kLinear:
-        l.output.noalias() = l.W * in;  // Eigen spreads the GEMM over the threads itself
-        for_column_blocks(l.output.rows(), cols, [&](Eigen::Index c, Eigen::Index n) { l.output.middleCols(c, n).colwise() += l.b; });
+        // the bias first, then the GEMM accumulates onto it: `output = W * in` would zero the
+        // output before accumulating anyway, and a separate bias pass would read it once more
+        l.output.resize(l.W.rows(), cols);
+        for_column_blocks(l.output.rows(), cols, [&](Eigen::Index c, Eigen::Index n) { l.output.middleCols(c, n).colwise() = l.b; });
+        l.output.noalias() += l.W * in;  // Eigen spreads the GEMM over the threads itself
         break;
       case Layer::kActivation:
         l.output.resize(in.rows(), cols);
         for_column_blocks(in.rows(), cols, [&](Eigen::Index c, Eigen::Index n) {
           const auto x_ = in.middleCols(c, n).array();
           auto y = l.output.middleCols(c, n).array();
+          // ELU branch-free (a select would not vectorize); exp - 1 and not expm1, whose
+          // vectorized form goes through a logarithm and cost 9% of a training iteration; the
+          // difference is below one ulp of 1, the scale of the values around it
           if (l.activation == Activation::kElu)
-            y = x_.max(S(0)) + x_.min(S(0)).expm1();  // ELU exactly, and vectorizes (a select would not)
+            y = x_.max(S(0)) + (x_.min(S(0)).exp() - S(1));
           else if (l.activation == Activation::kRelu)
             y = x_.max(S(0));
           else
@@ -151,7 +157,17 @@ const typename Mlp<S>::Mat& Mlp<S>::forward(const ConstRef& x) {
 }
 
 template <class S>
-const typename Mlp<S>::Mat& Mlp<S>::backward(const Mat& dy) {
+void Mlp<S>::backward(const Mat& dy) {
+  backward_through(dy, false);
+}
+
+template <class S>
+const typename Mlp<S>::Mat& Mlp<S>::backward_to_input(const Mat& dy) {
+  return backward_through(dy, true);
+}
+
+template <class S>
+const typename Mlp<S>::Mat& Mlp<S>::backward_through(const Mat& dy, bool to_input) {
   // each layer writes the gradient w.r.t. its input into its own `grad`, which keeps its size
   // from call to call: no allocation after the first pass (fresh multi-megabyte temporaries
   // cost more in page faults than the GEMMs cost in flops)
@@ -159,13 +175,16 @@ const typename Mlp<S>::Mat& Mlp<S>::backward(const Mat& dy) {
   for (int i = static_cast<int>(layers.size()) - 1; i >= 0; --i) {
     Layer& l = layers[i];
     const Mat& in = input_of(size_t(i));
+    // the first layer's input gradient is the network's, which training never reads
+    const bool input_gradient = i > 0 || to_input;
     switch (l.kind) {
       case Layer::kLinear:
         l.gW.noalias() += *g * in.transpose();
         l.gb.noalias() += g->rowwise().sum();
-        l.grad.noalias() = l.W.transpose() * *g;
+        if (input_gradient) l.grad.noalias() = l.W.transpose() * *g;
         break;
       case Layer::kActivation:
+        if (!input_gradient) break;
         l.grad.resize(g->rows(), g->cols());
         for_column_blocks(g->rows(), g->cols(), [&](Eigen::Index c, Eigen::Index n) {
           auto out = l.grad.middleCols(c, n);
@@ -177,6 +196,7 @@ const typename Mlp<S>::Mat& Mlp<S>::backward(const Mat& dy) {
         // the parameter gradients sum over samples: kept serial, so the order never changes
         l.ggamma.noalias() += g->cwiseProduct(l.xhat).rowwise().sum();
         l.gb.noalias() += g->rowwise().sum();
+        if (!input_gradient) break;
         // per sample: dx = inv_std / n (n dxhat - sum dxhat - xhat sum(dxhat xhat)), dxhat = gamma dy
         l.grad.resize(g->rows(), g->cols());
         for_column_blocks(g->rows(), g->cols(), [&](Eigen::Index c0, Eigen::Index count) {

@@ -2,7 +2,7 @@
 // learners: Linear, ELU / ReLU / Tanh, LayerNorm, in any order. A batch is a matrix with one
 // sample per column (features x batch), so every layer is one GEMM. Forward caches what
 // backward needs; backward accumulates parameter gradients (zero_grad() clears them) and
-// returns the gradient with respect to the input. Templated on the scalar: float for training,
+// returns, when asked, the gradient with respect to the input. Templated on the scalar: float for training,
 // double for the finite-difference tests.
 #pragma once
 
@@ -52,8 +52,11 @@ class Mlp {
                   std::mt19937_64& rng);
 
   const Mat& forward(const ConstRef& x);
-  // dy: gradient of the loss w.r.t. the last forward output; returns the gradient w.r.t. the input.
-  const Mat& backward(const Mat& dy);  // valid until the next backward()
+  // dy: gradient of the loss w.r.t. the last forward output. backward() accumulates the
+  // parameter gradients only; backward_to_input() also returns the gradient w.r.t. the input
+  // (valid until the next backward), which costs one more GEMM (or LayerNorm pass) per batch.
+  void backward(const Mat& dy);
+  const Mat& backward_to_input(const Mat& dy);
   // Forward-mode derivative at the last forward input: the change of the output for parameter
   // tangents laid out as parameters() (the input held fixed). With backward() it gives exact
   // Jacobian-vector and vector-Jacobian products, hence the Fisher-vector product.
@@ -70,6 +73,7 @@ class Mlp {
   const Mat& input_of(size_t i) const { return i == 0 ? layers.front().input : layers[i - 1].output; }
 
  private:
+  const Mat& backward_through(const Mat& dy, bool to_input);
   int in_ = 0, out_ = 0;
 };
 

@@ -28,7 +28,7 @@ void check_gradients(Mlp<double>& net, const MatD& x, double tol) {
   for (int i = 0; i < C.size(); ++i) C.data()[i] = n(rng);
   net.zero_grad();
   net.forward(x);
-  const MatD dx = net.backward(C);
+  const MatD dx = net.backward_to_input(C);
   auto loss = [&](const MatD& in) { return net.forward(in).cwiseProduct(C).sum(); };
   const double h = 1e-6;
   // parameters
@@ -84,6 +84,33 @@ TEST(Mlp, ReferenceTrunkPassesFiniteDifferences) {
   EXPECT_EQ(net.out_dim(), 4);
   EXPECT_EQ(net.num_parameters(), 2 * 9 + (9 * 16 + 16) + 2 * 16 + 2 * (16 * 16 + 16 + 2 * 16) + 16 * 4 + 4);
   check_gradients(net, random_batch(9, 5, 3), 1e-6);
+}
+
+// backward() skips the network's input gradient (a GEMM or a LayerNorm pass); the parameter
+// gradients must be those of backward_to_input(), bit for bit, whatever the first layer is.
+TEST(Mlp, ParameterOnlyBackwardGivesTheSameParameterGradients) {
+  for (bool feature_norm : {true, false}) {
+    std::mt19937_64 rng(4);
+    Mlp<float> net = Mlp<float>::make(9, 16, 2, 3, Activation::kElu, feature_norm, 0.5f, rng);
+    const Eigen::MatrixXf x = random_batch(9, 6, 5).cast<float>(), dy = random_batch(3, 6, 6).cast<float>();
+    auto gradients_of = [&](bool to_input) {
+      net.zero_grad();
+      net.forward(x);
+      if (to_input)
+        EXPECT_EQ(net.backward_to_input(dy).rows(), 9);
+      else
+        net.backward(dy);
+      std::vector<Eigen::VectorXf> g;
+      for (const auto& v : net.gradients()) g.emplace_back(v);
+      return g;
+    };
+    const auto full = gradients_of(true), params_only = gradients_of(false);
+    ASSERT_EQ(full.size(), params_only.size());
+    for (size_t k = 0; k < full.size(); ++k) {
+      EXPECT_GT(full[k].norm(), 0) << "block " << k;
+      EXPECT_EQ(full[k], params_only[k]) << "feature_norm " << feature_norm << ", block " << k;
+    }
+  }
 }
 
 TEST(Mlp, OrthogonalInitHasOrthonormalRowsOrColumnsTimesGain) {
