@@ -1,6 +1,7 @@
 #include "rl/agent.hpp"
 
 #include <cmath>
+#include <stdexcept>
 #include <string>
 
 #include "rl/surrogate.hpp"
@@ -33,6 +34,7 @@ Agent::Agent(int obs_dim, int state_dim, int act_dim, const NetworkConfig& c, st
       critic_c_opt(critic_c.parameters(), c.critic_lr, c.adam_eps) {}
 
 std::vector<Eigen::Map<Eigen::VectorXf>> Agent::actor_params() {
+  log_prob_pass_ = -1;
   auto p = actor.parameters();
   p.emplace_back(dist.p.data(), dist.p.size());
   return p;
@@ -60,10 +62,21 @@ float Agent::critic_step(bool cost, const ConstRef& state, const float* v_old, c
   return loss;
 }
 
-// Gradient of sum_i scale * w_i * log_ratio_i into the actor's and the std's gradient buffers.
-void Agent::accumulate_log_ratio_gradient(const Mat& obs, const Mat& actions, const float* weight, float scale) {
-  const int n = static_cast<int>(obs.cols());
+Eigen::MatrixXf Agent::log_prob(const Mat& obs, const Mat& actions) {
   const Mat& mu = actor.forward(obs);
+  log_prob_pass_ = actor.passes();
+  return dist.log_prob(mu, actions);
+}
+
+// Gradient of sum_i scale * w_i * log_ratio_i into the actor's and the std's gradient buffers,
+// through the forward pass of the last log_prob().
+void Agent::accumulate_log_ratio_gradient(const Mat& actions, const float* weight, float scale) {
+  if (log_prob_pass_ != actor.passes())
+    throw std::logic_error("Agent: a policy step or gradient needs the log_prob() of its batch just before it "
+                           "(the actor has run another pass or changed since)");
+  const Mat& mu = actor.layers.back().output;
+  const int n = static_cast<int>(mu.cols());
+  if (actions.cols() != n) throw std::logic_error("Agent: actions are not the batch of the last log_prob()");
   actor.zero_grad();
   dist.gp.setZero();
   // d log_ratio_i / d logp(d, i) = 1 for every action dimension d
@@ -72,16 +85,16 @@ void Agent::accumulate_log_ratio_gradient(const Mat& obs, const Mat& actions, co
   actor.backward(dist.backward_log_prob(mu, actions, w));
 }
 
-float Agent::policy_step(const Mat& obs, const Mat& actions, const float* weight, float entropy_coef) {
-  accumulate_log_ratio_gradient(obs, actions, weight, -1.0f);  // loss = -sum_i w_i log_ratio_i
+float Agent::policy_step(const Mat& actions, const float* weight, float entropy_coef) {
+  accumulate_log_ratio_gradient(actions, weight, -1.0f);  // loss = -sum_i w_i log_ratio_i
   if (entropy_coef != 0) dist.backward_entropy(-entropy_coef);
   const float norm = clip_grad_norm<float>(actor_grads(), config.max_grad_norm);
   actor_opt.step(actor_params(), actor_grads());
   return norm;
 }
 
-PolicyVector<float> Agent::policy_gradient(const Mat& obs, const Mat& actions, const float* weight) {
-  accumulate_log_ratio_gradient(obs, actions, weight, 1.0f);
+PolicyVector<float> Agent::policy_gradient(const Mat& actions, const float* weight) {
+  accumulate_log_ratio_gradient(actions, weight, 1.0f);
   PolicyVector<float> g;
   for (const auto& v : actor.gradients()) g.net.emplace_back(v);
   g.p = dist.gp;
@@ -96,6 +109,7 @@ PolicyVector<float> Agent::policy_parameters() {
 }
 
 void Agent::set_policy_parameters(const PolicyVector<float>& theta) {
+  log_prob_pass_ = -1;
   auto params = actor.parameters();
   for (size_t k = 0; k < params.size(); ++k) params[k] = theta.net[k];
   dist.p = theta.p;

@@ -3,6 +3,7 @@
 // critic on the centralized state (outputs in normalised value units), an Adam per network with
 // global-norm clipping, a value normaliser per critic, and the agent's Lagrange multiplier.
 // The algorithms differ only in the per-sample weights they hand to policy_step().
+// An actor update is log_prob() on a batch, then policy_step() on that same forward pass.
 #pragma once
 
 #include <cstdint>
@@ -48,20 +49,24 @@ class Agent {
   // Returns the loss before the step.
   float critic_step(bool cost, const ConstRef& state, const float* v_old, const float* ret, int n);
 
-  // One Adam step on the actor for the loss -sum_i w_i * log_ratio_i (+ -entropy_coef * H), where
-  // w = d surrogate / d log_ratio from surrogate.hpp; log_ratio_i = sum_d (logp_new - logp_old).
-  // Returns the gradient norm before clipping.
-  float policy_step(const Mat& obs, const Mat& actions, const float* weight, float entropy_coef);
+  // Per-dimension log-probs [act_dim x B] of actions under the current actor. The actor keeps
+  // this forward pass, and policy_step() and policy_gradient() back-propagate through it rather
+  // than repeat it (an epoch evaluates the ratio and then its gradient on the same batch).
+  Mat log_prob(const Mat& obs, const Mat& actions);
 
-  // The gradient of sum_i w_i log_ratio_i with respect to (network parameters, std parameters),
-  // without a step (MACPO's natural-gradient direction starts from it).
-  PolicyVector<float> policy_gradient(const Mat& obs, const Mat& actions, const float* weight);
+  // One Adam step on the actor for the loss -sum_i w_i * log_ratio_i (+ -entropy_coef * H), where
+  // w = d surrogate / d log_ratio from surrogate.hpp; log_ratio_i = sum_d (logp_new - logp_old),
+  // on the batch of the last log_prob(). Returns the gradient norm before clipping.
+  // Throws std::logic_error if the actor has run another pass or changed since that log_prob().
+  float policy_step(const Mat& actions, const float* weight, float entropy_coef);
+
+  // The gradient of sum_i w_i log_ratio_i with respect to (network parameters, std parameters)
+  // on the batch of the last log_prob(), without a step (MACPO's natural-gradient direction
+  // starts from it). The same precondition as policy_step().
+  PolicyVector<float> policy_gradient(const Mat& actions, const float* weight);
   // Parameters as a vector, and setting them back (line searches).
   PolicyVector<float> policy_parameters();
   void set_policy_parameters(const PolicyVector<float>& theta);
-
-  // Per-dimension log-probs [act_dim x B] of actions under the current actor.
-  Mat log_prob(const Mat& obs, const Mat& actions) { return dist.log_prob(actor.forward(obs), actions); }
 
   NetworkConfig config;
   Mlp<float> actor, critic_r, critic_c;
@@ -71,11 +76,13 @@ class Agent {
   double lambda = 0.78;  // Lagrange multiplier (MAPPO-L, MACPAO)
 
   // The actor's trainable tensors: the MLP's, then the std parameters (as its Adam sees them).
+  // The views are writable, so the pass of the last log_prob() counts as stale after this.
   std::vector<Eigen::Map<Eigen::VectorXf>> actor_params();
 
  private:
   std::vector<Eigen::Map<Eigen::VectorXf>> actor_grads();
-  void accumulate_log_ratio_gradient(const Mat& obs, const Mat& actions, const float* weight, float scale);
+  void accumulate_log_ratio_gradient(const Mat& actions, const float* weight, float scale);
+  long log_prob_pass_ = -1;  // actor.passes() right after the last log_prob(), -1 once stale
 };
 
 // An agent's complete learnable state (weights, std parameters, Adam moments and step counts,

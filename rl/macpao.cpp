@@ -35,12 +35,14 @@ void update_macpao(UpdateContext& ctx) {
     AgentStats& stats = ctx.stats.agent[a];
     const float eps = paper ? c.clip : c.clip * 0.9f + c.clip * 0.1f * float(k + 1) / float(agents);
     const Eigen::MatrixXf obs = b.obs_matrix(a, 0, b.T), act = b.action_matrix(a), logp_buf = b.logp_matrix(a);
-    const Eigen::MatrixXf logp_old = agent.log_prob(obs, act);
+    Eigen::MatrixXf logp_old;  // before this agent's update: its first epoch's log-probs
     const std::vector<float> adv_r = normalized_advantage(b, a, false, 1e-8f);
     const std::vector<float> adv_c = normalized_advantage(b, a, true, 1e-8f);
     for (int i = 0; i < n; ++i) h[i] = paper ? std::clamp(M[i], 1 - eps / 2, 1 + eps / 2) : 1.0f;
     for (int epoch = 0; epoch < c.ppo_epochs; ++epoch) {
-      const std::vector<float> lr = log_ratio(agent.log_prob(obs, act), logp_buf);
+      const Eigen::MatrixXf logp = agent.log_prob(obs, act);
+      if (epoch == 0) logp_old = logp;
+      const std::vector<float> lr = log_ratio(logp, logp_buf);
       for (int i = 0; i < n; ++i) f[i] = std::exp(lr[i]) * h[i];
       if (paper) {
         // d(S_R - lambda S_C) / d log_ratio, paper eqs. 5 and 6
@@ -52,7 +54,7 @@ void update_macpao(UpdateContext& ctx) {
         for (int i = 0; i < n; ++i) hybrid[i] = adv_r[i] - float(agent.lambda) * adv_c[i];
         stats.policy_loss = -clipped_surrogate(lr.data(), ones.data(), hybrid.data(), n, eps, w.data());
       }
-      stats.grad_norm = agent.policy_step(obs, act, w.data(), c.entropy_coef);
+      stats.grad_norm = agent.policy_step(act, w.data(), c.entropy_coef);
       lagrange_step(agent, c, ctx.last_ep_cost[a], f, adv_c);
       critic_steps(agent, b, a, true, stats);
     }

@@ -40,8 +40,8 @@ void update_macpo(UpdateContext& ctx) {
     };
     double s_r0, s_c0;
     surrogates(s_r0, s_c0);
-    const PolicyVector<float> g = agent.policy_gradient(obs, act, wg.data());
-    const PolicyVector<float> bvec = agent.policy_gradient(obs, act, wb.data());
+    const PolicyVector<float> g = agent.policy_gradient(act, wg.data());
+    const PolicyVector<float> bvec = agent.policy_gradient(act, wb.data());
     // natural directions: the network holds the forward pass of `obs` the Fisher product needs
     const Eigen::MatrixXf mean_old = agent.mean(obs);
     const Eigen::VectorXf std_old = agent.dist.std();

@@ -105,6 +105,7 @@ template <class S>
 const typename Mlp<S>::Mat& Mlp<S>::forward(const ConstRef& x) {
   // only the first layer keeps a copy of its input; the others read the previous layer's output
   layers.front().input = x;
+  ++passes_;
   for (size_t i = 0; i < layers.size(); ++i) {
     Layer& l = layers[i];
     const Mat& in = input_of(i);

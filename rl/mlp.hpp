@@ -52,6 +52,7 @@ class Mlp {
                   std::mt19937_64& rng);
 
   const Mat& forward(const ConstRef& x);
+  long passes() const { return passes_; }  // forward() calls so far: tells a caller whose pass the caches hold
   // dy: gradient of the loss w.r.t. the last forward output. backward() accumulates the
   // parameter gradients only; backward_to_input() also returns the gradient w.r.t. the input
   // (valid until the next backward), which costs one more GEMM (or LayerNorm pass) per batch.
@@ -75,6 +76,7 @@ class Mlp {
  private:
   const Mat& backward_through(const Mat& dy, bool to_input);
   int in_ = 0, out_ = 0;
+  long passes_ = 0;
 };
 
 }  // namespace safehands::rl

@@ -15,6 +15,7 @@ Trainer::Trainer(MultiAgentEnv& env, const TrainConfig& c)
     throw std::invalid_argument("unknown algorithm '" + c.algorithm + "' (happo, mappo_l, macpao, macpo)");
   if (c.macpao_mode != "paper" && c.macpao_mode != "code")
     throw std::invalid_argument("macpao_mode must be 'paper' or 'code', got '" + c.macpao_mode + "'");
+  if (c.ppo_epochs < 1) throw std::invalid_argument("ppo_epochs must be at least 1, got " + std::to_string(c.ppo_epochs));
   for (int a = 0; a < 2; ++a) {
     agents.emplace_back(env.obs_dim(), env.state_dim(), env.act_dim(), c.network, c.seed * 2 + a);
     agents.back().lambda = c.lambda_init;

@@ -49,7 +49,10 @@ TEST(Agent, PolicyStepFollowsTheSurrogateWeights) {
     // the PPO surrogate at ratio 1 with advantages of one sign
     std::vector<float> zero(32, 0.0f), ones(32, 1.0f), adv(32, sign), w(32);
     clipped_surrogate(zero.data(), ones.data(), adv.data(), 32, 0.2f, w.data());
-    for (int it = 0; it < 5; ++it) agent.policy_step(obs, actions, w.data(), 0.0f);
+    for (int it = 0; it < 5; ++it) {
+      agent.log_prob(obs, actions);
+      agent.policy_step(actions, w.data(), 0.0f);
+    }
     const float change = (agent.log_prob(obs, actions) - logp0).sum();
     EXPECT_GT(sign * change, 0.0f) << "advantage sign " << sign;
   }
@@ -63,12 +66,47 @@ TEST(Agent, GradientClippingBoundsTheReportedNorm) {
   const Eigen::MatrixXf obs = batch(4, 16, 7);
   const Eigen::MatrixXf actions = batch(2, 16, 8);
   std::vector<float> w(16, 100.0f);
-  const float norm = agent.policy_step(obs, actions, w.data(), 0.0f);
+  agent.log_prob(obs, actions);
+  const float norm = agent.policy_step(actions, w.data(), 0.0f);
   EXPECT_GT(norm, 1e-2f) << "the raw gradient is large";
   // what Adam saw: the clipped gradients, left in the buffers
   double sq = agent.dist.gp.squaredNorm();
   for (const auto& g : agent.actor.gradients()) sq += g.squaredNorm();
   EXPECT_LE(std::sqrt(sq), 1e-3 * (1 + 1e-3));
+}
+
+// A policy step back-propagates through the forward pass of the last log_prob(): the gradient
+// it uses must be the gradient at that batch, and a step whose pass is gone (another forward,
+// or changed parameters) is refused instead of silently using the wrong activations.
+TEST(Agent, PolicyStepsUseTheLogProbPassOfTheirBatchOrRefuse) {
+  NetworkConfig cfg;
+  cfg.hidden = 16;
+  Agent agent(5, 5, 2, cfg, 9);
+  const Eigen::MatrixXf obs = batch(5, 12, 10), other = batch(5, 12, 11), actions = batch(2, 12, 12);
+  std::vector<float> w(12);
+  for (int i = 0; i < 12; ++i) w[i] = 0.1f * float(i) - 0.5f;
+  // the gradient after unrelated passes in between equals the one right after log_prob
+  agent.log_prob(obs, actions);
+  const PolicyVector<float> g1 = agent.policy_gradient(actions, w.data());
+  agent.mean(other);
+  agent.log_prob(obs, actions);
+  const PolicyVector<float> g2 = agent.policy_gradient(actions, w.data());
+  const PolicyVector<float> g3 = agent.policy_gradient(actions, w.data());  // the pass survives a gradient
+  EXPECT_GT(g1.dot(g1), 0.0f);
+  for (const PolicyVector<float>* g : {&g2, &g3}) {
+    EXPECT_EQ(g->p, g1.p);
+    for (size_t k = 0; k < g1.net.size(); ++k) EXPECT_EQ(g->net[k], g1.net[k]) << "tensor " << k;
+  }
+  agent.mean(other);
+  EXPECT_THROW(agent.policy_step(actions, w.data(), 0.0f), std::logic_error) << "another pass since log_prob";
+  agent.log_prob(obs, actions);
+  agent.policy_step(actions, w.data(), 0.0f);
+  EXPECT_THROW(agent.policy_step(actions, w.data(), 0.0f), std::logic_error) << "the step changed the actor";
+  agent.log_prob(obs, actions);
+  agent.set_policy_parameters(agent.policy_parameters());
+  EXPECT_THROW(agent.policy_gradient(actions, w.data()), std::logic_error) << "parameters were set";
+  agent.log_prob(obs, actions);
+  EXPECT_THROW(agent.policy_gradient(batch(2, 7, 13), w.data()), std::logic_error) << "another batch size";
 }
 
 }  // namespace
