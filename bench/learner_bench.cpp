@@ -11,6 +11,7 @@
 #include <benchmark/benchmark.h>
 
 #include <chrono>
+#include <map>
 #include <random>
 
 #include "engine/parallel.hpp"
@@ -22,23 +23,24 @@ namespace {
 
 constexpr int kObs = 211, kState = 398, kAct = 20, kRollout = 8, kEnvs = 256;
 
+// A 1024^3 float GEMM on Eigen's current thread count (the engine's), measured once per count.
 double eigen_peak_gflops() {
-  static const double peak = [] {
-    const int n = 1024;
-    Eigen::MatrixXf a = Eigen::MatrixXf::Random(n, n), b = Eigen::MatrixXf::Random(n, n), c(n, n);
-    c.noalias() = a * b;  // warm up
-    int reps = 0;
-    const auto t0 = std::chrono::steady_clock::now();
-    double s = 0;
-    while (s < 1.0) {
-      c.noalias() = a * b;
-      ++reps;
-      s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    }
-    benchmark::DoNotOptimize(c.data());
-    return 2.0 * n * n * n * reps / s * 1e-9;
-  }();
-  return peak;
+  static std::map<int, double> peak;
+  const int threads = Eigen::nbThreads();
+  if (auto it = peak.find(threads); it != peak.end()) return it->second;
+  const int n = 1024;
+  Eigen::MatrixXf a = Eigen::MatrixXf::Random(n, n), b = Eigen::MatrixXf::Random(n, n), c(n, n);
+  c.noalias() = a * b;  // warm up
+  int reps = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  double s = 0;
+  while (s < 1.0) {
+    c.noalias() = a * b;
+    ++reps;
+    s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+  benchmark::DoNotOptimize(c.data());
+  return peak[threads] = 2.0 * n * n * n * reps / s * 1e-9;
 }
 
 void BM_EigenPeak(benchmark::State& state) {
@@ -52,6 +54,20 @@ long linear_macs(const rl::Mlp<float>& net) {
   for (const auto& l : net.layers)
     if (l.kind == rl::Mlp<float>::Layer::kLinear) macs += long(l.W.rows()) * l.W.cols();
   return macs;
+}
+
+// Flops of one forward and one parameter-only backward over `batch` samples, as Mlp runs them:
+// 2 per multiply-add forward, twice that backward (weight and input gradients), except the
+// first Linear's input gradient, which backward() never forms (the network's input gradient,
+// or behind an input LayerNorm one it folds into the weight-gradient product).
+double pass_flops(const rl::Mlp<float>& net, int batch) {
+  long first = 0;
+  for (const auto& l : net.layers)
+    if (l.kind == rl::Mlp<float>::Layer::kLinear) {
+      first = long(l.W.rows()) * l.W.cols();
+      break;
+    }
+  return 2.0 * batch * double(3 * linear_macs(net) - first);
 }
 
 void BM_MlpPass(benchmark::State& state) {
@@ -74,8 +90,7 @@ void BM_MlpPass(benchmark::State& state) {
     critic.backward(dy_c);
     benchmark::DoNotOptimize(critic.gradients().front().data());
   }
-  // forward 2 flops per multiply-add, backward twice that (input and weight gradients)
-  const double flops = 6.0 * batch * double(linear_macs(actor) + linear_macs(critic)) * double(state.iterations());
+  const double flops = (pass_flops(actor, batch) + pass_flops(critic, batch)) * double(state.iterations());
   state.counters["gflops"] = benchmark::Counter(flops * 1e-9, benchmark::Counter::kIsRate);
   state.counters["fraction_of_peak"] =
       benchmark::Counter(flops * 1e-9 / eigen_peak_gflops(), benchmark::Counter::kIsRate);
@@ -150,8 +165,21 @@ void BM_HandOverIteration(benchmark::State& state) {
     rollout += s.rollout_seconds;
     update += s.update_seconds;
   }
+  // The learner's GEMM work per iteration (MACPAO, rl/macpao.cpp): per agent and epoch a
+  // forward and backward of the actor and both critics, then one actor forward to end its turn.
+  const rl::Agent& agent = trainer.agents[0];
+  const int batch = kRollout * kEnvs;
+  const double actor_forward = 2.0 * batch * double(linear_macs(agent.actor));
+  const double learner_flops = double(trainer.agents.size()) *
+      (c.ppo_epochs * (pass_flops(agent.actor, batch) + pass_flops(agent.critic_r, batch) +
+                       pass_flops(agent.critic_c, batch)) + actor_forward);
+  const double n = double(state.iterations());
+  const double peak = eigen_peak_gflops() * 1e9;  // on `threads` threads, like the iteration
   set_engine_threads(saved);
   state.counters["learner_share"] = update / (rollout + update);
+  state.counters["learner_fraction_of_peak"] = learner_flops * n / update / peak;
+  // the share the learner would still take if every one of its flops ran at Eigen's peak
+  state.counters["learner_share_at_peak"] = learner_flops * n / peak / (learner_flops * n / peak + rollout);
   state.counters["env_steps_per_s"] = double(kRollout) * kEnvs * double(state.iterations()) / (rollout + update);
   state.counters["threads"] = threads;
 }

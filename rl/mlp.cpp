@@ -173,9 +173,28 @@ const typename Mlp<S>::Mat& Mlp<S>::backward_through(const Mat& dy, bool to_inpu
   // from call to call: no allocation after the first pass (fresh multi-megabyte temporaries
   // cost more in page faults than the GEMMs cost in flops)
   const Mat* g = &dy;
+  // An input LayerNorm feeding a Linear, without the input gradient: the Linear's gradient
+  // w.r.t. its input (a GEMM as big as its weight gradient) is only needed for the LayerNorm's
+  // gamma and beta, and those follow from P = g xhat^T instead. With y = gamma . xhat + beta,
+  //   dL/dW = g y^T = P diag(gamma) + (g 1) beta^T,  dL/db = g 1,
+  //   dL/dgamma_i = sum_j (W^T g)_ij xhat_ij = sum_k W_ki P_ki,  dL/dbeta = W^T (g 1),
+  // one GEMM for both layers instead of two (critics: 20% of their backward flops).
+  const bool fuse_input_norm =
+      !to_input && layers.size() > 1 && layers[0].kind == Layer::kLayerNorm && layers[1].kind == Layer::kLinear;
   for (int i = static_cast<int>(layers.size()) - 1; i >= 0; --i) {
     Layer& l = layers[i];
     const Mat& in = input_of(size_t(i));
+    if (fuse_input_norm && i == 1) {
+      Layer& norm = layers[0];
+      const Vec g_sum = g->rowwise().sum();
+      fused_product_.noalias() = *g * norm.xhat.transpose();
+      l.gW.noalias() += fused_product_ * norm.gamma.asDiagonal();
+      l.gW.noalias() += g_sum * norm.b.transpose();
+      l.gb.noalias() += g_sum;
+      norm.ggamma.noalias() += l.W.cwiseProduct(fused_product_).colwise().sum().transpose();
+      norm.gb.noalias() += l.W.transpose() * g_sum;
+      break;
+    }
     // the first layer's input gradient is the network's, which training never reads
     const bool input_gradient = i > 0 || to_input;
     switch (l.kind) {

@@ -77,6 +77,7 @@ class Mlp {
   const Mat& backward_through(const Mat& dy, bool to_input);
   int in_ = 0, out_ = 0;
   long passes_ = 0;
+  Mat fused_product_;  // backward: g xhat^T of a fused input LayerNorm and first Linear
 };
 
 }  // namespace safehands::rl

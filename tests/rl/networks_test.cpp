@@ -86,13 +86,18 @@ TEST(Mlp, ReferenceTrunkPassesFiniteDifferences) {
   check_gradients(net, random_batch(9, 5, 3), 1e-6);
 }
 
-// backward() skips the network's input gradient (a GEMM or a LayerNorm pass); the parameter
-// gradients must be those of backward_to_input(), bit for bit, whatever the first layer is.
+// backward() skips the network's input gradient (a GEMM or a LayerNorm pass) and, behind an
+// input LayerNorm, takes the LayerNorm's and the first Linear's gradients from one product (see
+// backward_through); the parameter gradients must be backward_to_input()'s, whose are checked
+// by finite differences above, to rounding (double), whatever the first layer is.
 TEST(Mlp, ParameterOnlyBackwardGivesTheSameParameterGradients) {
   for (bool feature_norm : {true, false}) {
     std::mt19937_64 rng(4);
-    Mlp<float> net = Mlp<float>::make(9, 16, 2, 3, Activation::kElu, feature_norm, 0.5f, rng);
-    const Eigen::MatrixXf x = random_batch(9, 6, 5).cast<float>(), dy = random_batch(3, 6, 6).cast<float>();
+    Mlp<double> net = Mlp<double>::make(9, 16, 2, 3, Activation::kElu, feature_norm, 0.5, rng);
+    for (auto& l : net.layers)  // non-trivial layer-norm parameters, so every term of the fused form counts
+      if (l.kind == Mlp<double>::Layer::kLayerNorm)
+        l.gamma = VecD::LinSpaced(l.gamma.size(), 0.5, 1.5), l.b = VecD::LinSpaced(l.b.size(), -0.2, 0.3);
+    const MatD x = random_batch(9, 6, 5), dy = random_batch(3, 6, 6);
     auto gradients_of = [&](bool to_input) {
       net.zero_grad();
       net.forward(x);
@@ -100,7 +105,7 @@ TEST(Mlp, ParameterOnlyBackwardGivesTheSameParameterGradients) {
         EXPECT_EQ(net.backward_to_input(dy).rows(), 9);
       else
         net.backward(dy);
-      std::vector<Eigen::VectorXf> g;
+      std::vector<VecD> g;
       for (const auto& v : net.gradients()) g.emplace_back(v);
       return g;
     };
@@ -108,7 +113,8 @@ TEST(Mlp, ParameterOnlyBackwardGivesTheSameParameterGradients) {
     ASSERT_EQ(full.size(), params_only.size());
     for (size_t k = 0; k < full.size(); ++k) {
       EXPECT_GT(full[k].norm(), 0) << "block " << k;
-      EXPECT_EQ(full[k], params_only[k]) << "feature_norm " << feature_norm << ", block " << k;
+      EXPECT_LE((full[k] - params_only[k]).norm(), 1e-13 * full[k].norm())
+          << "feature_norm " << feature_norm << ", block " << k;
     }
   }
 }
