@@ -1,5 +1,6 @@
 #include "engine/algorithms.hpp"
 #include "engine/external_force.hpp"
+#include "engine/motion_subspace.hpp"
 #include "engine/spatial.hpp"
 
 namespace safehands {
@@ -23,7 +24,6 @@ void aba(const Model& m, Data<T>& d, int blk, const T* tau, const T* extra_diag,
   const T* cinert = d.cinert.block(blk);
   const T* cvel = d.cvel.block(blk);
   const T* cdof = d.cdof.block(blk);
-  const T* cdof_dot = d.cdof_dot.block(blk);
   const T* xipos = d.xipos.block(blk);
   const T* xfrc = d.xfrc_applied.block(blk);
   T* IA = d.scratch(d.aba_IA);
@@ -63,7 +63,7 @@ void aba(const Model& m, Data<T>& d, int blk, const T* tau, const T* extra_diag,
       const T inv_D = T(1) / Di;
       for (int r = 0; r < 6; ++r)
         for (int c = 0; c <= r; ++c) A(r, c) -= Uv[r] * Uv[c] * inv_D;
-      const Motion<T> c = qvel[i] * motion_from(cdof_dot + 6 * i);
+      const Motion<T> c = qvel[i] * subspace_derivative(m, b, k, motion_from(cvel + 6 * b), s);
       p = p + A * c + (ui * inv_D) * Ui;
     }
     const int parent = m.body_parent[b];
@@ -78,12 +78,14 @@ void aba(const Model& m, Data<T>& d, int blk, const T* tau, const T* extra_diag,
   for (int i = 0; i < 6; ++i) cacc[i] = T(0);
   for (int b = 1; b < m.nbody; ++b) {
     Motion<T> a = motion_from(cacc + 6 * m.body_parent[b]);
+    const Motion<T> V = motion_from(cvel + 6 * b);
     const int dof0 = m.body_dofadr[b];
     for (int k = 0; k < m.body_dofnum[b]; ++k) {
       const int i = dof0 + k;
-      a = a + qvel[i] * motion_from(cdof_dot + 6 * i);
+      const Motion<T> s = motion_from(cdof + 6 * i);
+      a = a + qvel[i] * subspace_derivative(m, b, k, V, s);
       qacc[i] = (u[i] - dot(a, force_from(U + 6 * i))) / D[i];
-      a = a + qacc[i] * motion_from(cdof + 6 * i);
+      a = a + qacc[i] * s;
     }
     to_array(a, cacc + 6 * b);
   }

@@ -13,8 +13,8 @@
 
 namespace safehands {
 
-// Body poses, COM inertias, DoF motion subspaces, body velocities and the subspaces' time
-// derivatives, all in world coordinates at the world origin.
+// Body poses, COM inertias, DoF motion subspaces and body velocities, all in world
+// coordinates at the world origin (the subspaces' time derivatives: motion_subspace.hpp).
 template <class T>
 void forward_kinematics(const Model& m, Data<T>& d, int block);
 

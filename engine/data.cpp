@@ -56,7 +56,6 @@ Data<T>::Data(const Model& m, int nenv_) : nenv(nenv_) {
   cinert.resize(nblock, m.nbody * 10);
   cvel.resize(nblock, m.nbody * 6);
   cdof.resize(nblock, m.nv * 6);
-  cdof_dot.resize(nblock, m.nv * 6);
   qfrc_bias.resize(nblock, m.nv);
   qfrc_actuator.resize(nblock, m.nv);
   qfrc_smooth.resize(nblock, m.nv);
@@ -114,7 +113,7 @@ size_t Data<T>::scratch_bytes_per_thread() const {
 template <class T>
 std::vector<const LaneArray<T>*> Data<T>::persistent_fields() const {
   return {&qpos,  &qvel,      &ctrl,          &qfrc_applied, &xfrc_applied,  &time,           &xpos,
-          &xmat,  &xipos,     &cinert,        &cvel,         &cdof,          &cdof_dot,       &qfrc_bias,
+          &xmat,  &xipos,     &cinert,        &cvel,         &cdof,          &qfrc_bias,
           &qfrc_actuator, &qfrc_smooth, &qM, &qH,         &qacc,          &actuator_force, &actuator_implicit};
 }
 

@@ -65,7 +65,6 @@ struct Data {
   LaneArray<T> cinert;         // [nbody x 10] spatial inertia at world origin: m, h(3), I(6)
   LaneArray<T> cvel;           // [nbody x 6] spatial velocity at world origin (w, v)
   LaneArray<T> cdof;           // [nv x 6] motion subspace column of each DoF, world
-  LaneArray<T> cdof_dot;       // [nv x 6] its time derivative
 
   // ---- smooth dynamics ----
   LaneArray<T> qfrc_bias;      // [nv] Coriolis, centrifugal, gravity and xfrc_applied: RNEA(q, v, 0)

@@ -54,7 +54,6 @@ void forward_kinematics(const Model& m, Data<T>& d, int blk) {
   T* cinert = d.cinert.block(blk);
   T* cvel = d.cvel.block(blk);
   T* cdof = d.cdof.block(blk);
-  T* cdof_dot = d.cdof_dot.block(blk);
   const T zero(0), one(1);
 
   // world body: identity pose, at rest, no inertia
@@ -121,14 +120,6 @@ void forward_kinematics(const Model& m, Data<T>& d, int blk) {
     store3(xpos + 3 * b, p_WB);
     to_array(V, cvel + 6 * b);
 
-    // subspace derivatives: an axis fixed in the body moves with the body velocity (V x s);
-    // a free joint's linear axes are fixed in the world
-    for (int k = 0; k < m.body_dofnum[b]; ++k) {
-      const bool world_fixed_axis = m.jnt_type[jid] == JointType::kFree && k < 3;
-      const Motion<T> sdot = world_fixed_axis ? Motion<T>{{zero, zero, zero}, {zero, zero, zero}}
-                                              : cross_motion(V, motion_from(cdof + 6 * (dof + k)));
-      to_array(sdot, cdof_dot + 6 * (dof + k));
-    }
 
     // body inertia in world coordinates
     const auto& Ib = m.body_inertia[b];

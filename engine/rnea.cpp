@@ -1,5 +1,6 @@
 #include "engine/algorithms.hpp"
 #include "engine/external_force.hpp"
+#include "engine/motion_subspace.hpp"
 #include "engine/spatial.hpp"
 
 namespace safehands {
@@ -10,7 +11,6 @@ void inverse_dynamics(const Model& m, Data<T>& d, int blk, const T* qacc, T* tau
   const T* cinert = d.cinert.block(blk);
   const T* cvel = d.cvel.block(blk);
   const T* cdof = d.cdof.block(blk);
-  const T* cdof_dot = d.cdof_dot.block(blk);
   const T* xipos = d.xipos.block(blk);
   const T* xfrc = d.xfrc_applied.block(blk);
   T* cacc = d.scratch(d.cacc);
@@ -22,14 +22,15 @@ void inverse_dynamics(const Model& m, Data<T>& d, int blk, const T* qacc, T* tau
   // forward pass: accelerations and net body forces (RBDA Table 5.1, lines 4-8)
   for (int b = 1; b < m.nbody; ++b) {
     Motion<T> a = motion_from(cacc + 6 * m.body_parent[b]);
+    const Motion<T> V = motion_from(cvel + 6 * b);
     const int dof = m.body_dofadr[b];
     for (int k = 0; k < m.body_dofnum[b]; ++k) {
-      a = a + qacc[dof + k] * motion_from(cdof + 6 * (dof + k));
-      a = a + qvel[dof + k] * motion_from(cdof_dot + 6 * (dof + k));
+      const Motion<T> s = motion_from(cdof + 6 * (dof + k));
+      a = a + qacc[dof + k] * s;
+      a = a + qvel[dof + k] * subspace_derivative(m, b, k, V, s);
     }
     to_array(a, cacc + 6 * b);
     const Inertia<T> I = load_inertia(cinert + 10 * b);
-    const Motion<T> V = motion_from(cvel + 6 * b);
     Force<T> f = I * a + cross_force(V, I * V);
     to_array(f - external_force(m, xipos, xfrc, b, I.m, gravity), cfrc + 6 * b);
   }
