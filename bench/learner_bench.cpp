@@ -176,6 +176,8 @@ void BM_HandOverIteration(benchmark::State& state) {
   const double n = double(state.iterations());
   const double peak = eigen_peak_gflops() * 1e9;  // on `threads` threads, like the iteration
   set_engine_threads(saved);
+  state.counters["rollout_ms"] = 1e3 * rollout / n;
+  state.counters["update_ms"] = 1e3 * update / n;
   state.counters["learner_share"] = update / (rollout + update);
   state.counters["learner_fraction_of_peak"] = learner_flops * n / update / peak;
   // the share the learner would still take if every one of its flops ran at Eigen's peak
