@@ -152,9 +152,9 @@ def main():
               "is not a refutation. Where every algorithm is over the limit (Hand Over starts at about 74 "
               "cost-steps of 75, design.md 2), \"HAPPO violates\" says nothing about HAPPO; where every "
               "algorithm is under it, the constraint is not yet binding. A longer run shows more: the README's "
-              "main job (MACPAO on Hand Over, 2.46 M env-steps) brings both agents' cost from about 70 to 2.4, "
-              "under the limit after 1.27 M env-steps ([figure](" +
-              os.path.relpath(os.path.join(ROOT, "docs/results/main_job_hand_over_macpao.png"), a.out) + ")).", ""]
+              "main job (MACPAO on Hand Over, 2.46 M env-steps; its figure and numbers in the README, "
+              "[figure](" + os.path.relpath(os.path.join(ROOT, "docs/results/main_job_hand_over_macpao.png"), a.out) +
+              ")) brings both agents' cost from about 70 to under the limit.", ""]
     with open(os.path.join(a.out, "README.md"), "w") as f:
         f.write("\n".join(lines))
     print(f"wrote {a.out}/README.md and the figures")
