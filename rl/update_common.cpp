@@ -1,3 +1,5 @@
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
 #include <numeric>
@@ -36,9 +38,29 @@ std::vector<float> log_ratio(const Eigen::MatrixXf& logp_new, const Eigen::Matri
 void critic_steps(Agent& agent, RolloutBuffer& b, int a, bool with_cost, AgentStats& stats) {
   const int n = b.T * b.N;
   const auto state = b.state_matrix(0, b.T);  // a view: the critics read the buffer in place
-  stats.value_loss = agent.critic_step(false, state, b.value_r_at(a, 0), b.ret_r.data() + size_t(a) * n, n);
-  if (with_cost)
+  auto reward_step = [&] {
+    stats.value_loss = agent.critic_step(false, state, b.value_r_at(a, 0), b.ret_r.data() + size_t(a) * n, n);
+  };
+  auto cost_step = [&] {
     stats.cost_value_loss = agent.critic_step(true, state, b.value_c_at(a, 0), b.ret_c.data() + size_t(a) * n, n);
+  };
+  if (!with_cost) return reward_step();
+  // The two critics share nothing but their input, so with two or more threads each takes one
+  // thread whole: the GEMMs of these shapes reach a larger share of a core alone than split
+  // over two. A step inside a section runs its GEMMs and layer loops on its own thread (OpenMP
+  // does not nest), so the result does not depend on which thread takes which critic.
+  if (omp_get_max_threads() < 2) {
+    reward_step();
+    cost_step();
+    return;
+  }
+#pragma omp parallel sections num_threads(2)
+  {
+#pragma omp section
+    reward_step();
+#pragma omp section
+    cost_step();
+  }
 }
 
 void record_policy_stats(UpdateContext& ctx, int a, const Eigen::MatrixXf& logp_updated,
