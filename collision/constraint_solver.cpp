@@ -176,8 +176,6 @@ void build_delassus(const Model& m, ConstraintWorkspace& ws, int n) {
   ws.AR.topLeftCorner(n, n).noalias() = ws.Y.topRows(n) * ws.Y.topRows(n).transpose();
 }
 
-// Starting impulses: the previous step's, matched by (pair, feature) for contacts and by row for
-// joint rows, re-expressed in the new frames and projected onto the bounds.
 // The previous step's contact with c's pair and feature, or null. Contacts are listed in pair
 // order, so `p` only moves forward over a step's rows.
 const Contact* previous_match(const Contact& c, std::span<const Contact> prev, size_t& p) {
@@ -187,6 +185,8 @@ const Contact* previous_match(const Contact& c, std::span<const Contact> prev, s
   return nullptr;
 }
 
+// Starting impulses: the previous step's, matched by (pair, feature) for contacts and by row for
+// joint rows, re-expressed in the new frames and projected onto the bounds.
 void warm_start(ConstraintWorkspace& ws, int n, std::span<const Contact> con, std::span<const Contact> prev,
                 std::span<const double> joint_impulse) {
   size_t p = 0;

@@ -46,6 +46,7 @@ void aba(const Model& m, Data<T>& d, int blk, const T* tau, const T* extra_diag,
   for (int b = m.nbody - 1; b > 0; --b) {
     Sym6<T> A = load_sym6(IA + 21 * b);
     Force<T> p = force_from(pA + 6 * b);
+    const Motion<T> V = motion_from(cvel + 6 * b);
     const int dof0 = m.body_dofadr[b];
     for (int k = m.body_dofnum[b] - 1; k >= 0; --k) {
       const int i = dof0 + k;
@@ -63,7 +64,7 @@ void aba(const Model& m, Data<T>& d, int blk, const T* tau, const T* extra_diag,
       const T inv_D = T(1) / Di;
       for (int r = 0; r < 6; ++r)
         for (int c = 0; c <= r; ++c) A(r, c) -= Uv[r] * Uv[c] * inv_D;
-      const Motion<T> c = qvel[i] * subspace_derivative(m, b, k, motion_from(cvel + 6 * b), s);
+      const Motion<T> c = qvel[i] * subspace_derivative(m, b, k, V, s);
       p = p + A * c + (ui * inv_D) * Ui;
     }
     const int parent = m.body_parent[b];

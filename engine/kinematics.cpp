@@ -120,7 +120,6 @@ void forward_kinematics(const Model& m, Data<T>& d, int blk) {
     store3(xpos + 3 * b, p_WB);
     to_array(V, cvel + 6 * b);
 
-
     // body inertia in world coordinates
     const auto& Ib = m.body_inertia[b];
     const Sym3<T> I_com_B{broadcast<T>(Ib[0]), broadcast<T>(Ib[1]), broadcast<T>(Ib[2]),

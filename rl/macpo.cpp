@@ -26,9 +26,10 @@ void update_macpo(UpdateContext& ctx) {
     const Eigen::MatrixXf logp_old = agent.log_prob(obs, act);
     const std::vector<float> adv_r = normalized_advantage(b, a, false, 1e-5f);
     const std::vector<float> adv_c = normalized_advantage(b, a, true, 1e-5f);
-    // surrogates S = mean(rho factor A) and their gradients (weights d S / d log_ratio)
-    auto surrogates = [&](double& s_r, double& s_c) {
-      const std::vector<float> lr = log_ratio(agent.log_prob(obs, act), logp_buf);
+    // surrogates S = mean(rho factor A) at the policy of `logp` and their gradients (weights
+    // d S / d log_ratio)
+    auto surrogates = [&](const Eigen::MatrixXf& logp, double& s_r, double& s_c) {
+      const std::vector<float> lr = log_ratio(logp, logp_buf);
       s_r = s_c = 0;
       for (int i = 0; i < n; ++i) {
         const double f = std::exp(lr[i]) * factor[i];
@@ -39,7 +40,7 @@ void update_macpo(UpdateContext& ctx) {
       }
     };
     double s_r0, s_c0;
-    surrogates(s_r0, s_c0);
+    surrogates(logp_old, s_r0, s_c0);  // the gradients below run through logp_old's pass
     const PolicyVector<float> g = agent.policy_gradient(act, wg.data());
     const PolicyVector<float> bvec = agent.policy_gradient(act, wb.data());
     // natural directions: the network holds the forward pass of `obs` the Fisher product needs
@@ -71,7 +72,7 @@ void update_macpo(UpdateContext& ctx) {
       theta.axpy(cfg.cpo_fraction * std::pow(0.5f, float(i)), x);
       agent.set_policy_parameters(theta);
       double s_r, s_c;
-      surrogates(s_r, s_c);
+      surrogates(agent.log_prob(obs, act), s_r, s_c);
       const double kl = diag_gaussian_kl<float>(mean_old, std_old, agent.mean(obs), agent.dist.std()).colwise().sum().mean();
       accepted = kl < cfg.kl_threshold && (dual.which_case <= 1 || s_r > s_r0) && s_c - s_c0 <= std::max(-c, 0.0);
     }

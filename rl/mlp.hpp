@@ -2,8 +2,8 @@
 // learners: Linear, ELU / ReLU / Tanh, LayerNorm, in any order. A batch is a matrix with one
 // sample per column (features x batch), so every layer is one GEMM. Forward caches what
 // backward needs; backward accumulates parameter gradients (zero_grad() clears them) and
-// returns, when asked, the gradient with respect to the input. Templated on the scalar: float for training,
-// double for the finite-difference tests.
+// returns, when asked, the gradient with respect to the input. Templated on the scalar: float
+// for training, double for the finite-difference tests.
 #pragma once
 
 #include <Eigen/Dense>

@@ -48,13 +48,9 @@ void critic_steps(Agent& agent, RolloutBuffer& b, int a, bool with_cost, AgentSt
   // The two critics share nothing but their input, so with two or more threads each takes one
   // thread whole: the GEMMs of these shapes reach a larger share of a core alone than split
   // over two. A step inside a section runs its GEMMs and layer loops on its own thread (OpenMP
-  // does not nest), so the result does not depend on which thread takes which critic.
-  if (omp_get_max_threads() < 2) {
-    reward_step();
-    cost_step();
-    return;
-  }
-#pragma omp parallel sections num_threads(2)
+  // does not nest), so the result does not depend on which thread takes which critic. With one
+  // thread the if clause runs the two sections in order on it.
+#pragma omp parallel sections num_threads(2) if (omp_get_max_threads() > 1)
   {
 #pragma omp section
     reward_step();
