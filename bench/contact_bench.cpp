@@ -12,6 +12,7 @@
 #include <fcl/fcl.h>
 #include <random>
 
+#include "bench/stage_timer.hpp"
 #include "collision/collide.hpp"
 #include "collision/constraint_solver.hpp"
 #include "collision/step.hpp"
@@ -161,8 +162,9 @@ void BM_ContactStep(benchmark::State& state) {
 #endif
 }
 
-// One stage over all blocks on one thread (items = env-steps): 0 kinematics, 1 collision,
-// 2 smooth dynamics, 3 constraint solve (on the state the other stages leave).
+// One stage, timed inside the block pipeline on one thread (bench/stage_timer.hpp; items =
+// env-steps): 0 kinematics, 1 collision, 2 smooth dynamics, 3 constraint solve. The state is
+// not integrated, so every iteration solves the same contacts.
 template <class T, int kStage>
 void BM_ContactStage(benchmark::State& state) {
   const Model& m = scene();
@@ -175,31 +177,23 @@ void BM_ContactStage(benchmark::State& state) {
   prepare(m, cm, d, c);
   enable_flush_to_zero();
   ConstraintWorkspace& ws = c.workspace[0];
-  // every stage before the solve, once; the solver adds to qacc, so keep the smooth qacc and
-  // restore it before each solve
-  for (int b = 0; b < d.nblock; ++b) {
-    forward_kinematics(m, d, b);
-    collide(m, cm, d, c, ws, b);
-    bias_forces(m, d, b);
-    mass_matrix(m, d, b);
-    smooth_dynamics(m, d, b);
-  }
-  std::vector<T> qacc0(d.qacc.block(0), d.qacc.block(0) + static_cast<size_t>(d.nblock) * m.nv);
+  bench::StageTimer timer(kStage);
   for (auto _ : state) {
     for (int b = 0; b < d.nblock; ++b) {
-      if (kStage == 0) forward_kinematics(m, d, b);
-      if (kStage == 1) collide(m, cm, d, c, ws, b);
-      if (kStage == 2) {
-        bias_forces(m, d, b);
-        mass_matrix(m, d, b);
-        smooth_dynamics(m, d, b);
-      }
-      if (kStage == 3) {
-        std::copy_n(qacc0.data() + static_cast<size_t>(b) * m.nv, m.nv, d.qacc.block(b));
-        solve_constraints(m, cm, d, c, ws, b);
-      }
+      timer.start();
+      forward_kinematics(m, d, b);
+      timer.lap(0);
+      collide(m, cm, d, c, ws, b);
+      timer.lap(1);
+      bias_forces(m, d, b);
+      mass_matrix(m, d, b);
+      smooth_dynamics(m, d, b);
+      timer.lap(2);
+      solve_constraints(m, cm, d, c, ws, b);
+      timer.lap(3);
     }
     benchmark::ClobberMemory();
+    state.SetIterationTime(timer.take_seconds());
   }
   set_engine_threads(saved);
   state.SetItemsProcessed(state.iterations() * nenv);
@@ -269,10 +263,10 @@ void step_args(benchmark::internal::Benchmark* b) {
 
 BENCHMARK(BM_ContactStep<PackF>)->Apply(step_args)->Name("BM_ContactStep/simd_float");
 BENCHMARK(BM_ContactStep<double>)->Args({64, 1})->UseRealTime()->Name("BM_ContactStep/scalar_double");
-BENCHMARK(BM_ContactStage<PackF, 0>)->Arg(256)->Name("BM_ContactStage/kinematics");
-BENCHMARK(BM_ContactStage<PackF, 1>)->Arg(256)->Name("BM_ContactStage/collision");
-BENCHMARK(BM_ContactStage<PackF, 2>)->Arg(256)->Name("BM_ContactStage/smooth_dynamics");
-BENCHMARK(BM_ContactStage<PackF, 3>)->Arg(256)->Name("BM_ContactStage/constraint_solve");
+BENCHMARK(BM_ContactStage<PackF, 0>)->Arg(256)->UseManualTime()->Name("BM_ContactStage/kinematics");
+BENCHMARK(BM_ContactStage<PackF, 1>)->Arg(256)->UseManualTime()->Name("BM_ContactStage/collision");
+BENCHMARK(BM_ContactStage<PackF, 2>)->Arg(256)->UseManualTime()->Name("BM_ContactStage/smooth_dynamics");
+BENCHMARK(BM_ContactStage<PackF, 3>)->Arg(256)->UseManualTime()->Name("BM_ContactStage/constraint_solve");
 
 }  // namespace
 }  // namespace safehands

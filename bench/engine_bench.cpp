@@ -9,7 +9,9 @@
 #include <chrono>
 #include <cstdio>
 #include <random>
+#include <vector>
 
+#include "bench/stage_timer.hpp"
 #include "engine/algorithms.hpp"
 #include "engine/parallel.hpp"
 #include "engine/step.hpp"
@@ -128,31 +130,42 @@ void BM_Step(benchmark::State& state) {
 #endif
 }
 
-// One stage over all blocks on one thread; items = env-steps.
+// One stage, timed inside the step's block pipeline on one thread: every block runs all stages
+// in order, as step() does (later stages read the work arrays earlier ones leave in the thread's
+// scratch), and only the chosen stage's laps count. kStage 3 is ABA on the block's qfrc_smooth,
+// after its smooth dynamics (not part of step(); its qacc goes to a buffer of its own).
+// items = env-steps.
 template <class T, int kStage>
 void BM_Stage(benchmark::State& state) {
   const Model& m = scene();
   const int nenv = static_cast<int>(state.range(0));
   Data<T> d(m, nenv);
   randomize(m, d);
+  const int saved = engine_threads();
+  set_engine_threads(1);
   enable_flush_to_zero();
-  for (int b = 0; b < d.nblock; ++b) forward_block(m, d, b);
+  std::vector<T> aba_qacc(static_cast<size_t>(m.nv));
+  bench::StageTimer timer(kStage);
   for (auto _ : state) {
     for (int b = 0; b < d.nblock; ++b) {
-      if (kStage == 0) forward_kinematics(m, d, b);
-      if (kStage == 1) {
-        bias_forces(m, d, b);
-        mass_matrix(m, d, b);
-        smooth_dynamics(m, d, b);
-      }
-      if (kStage == 2) integrate(m, d, b);
+      timer.start();
+      forward_kinematics(m, d, b);
+      timer.lap(0);
+      bias_forces(m, d, b);
+      mass_matrix(m, d, b);
+      smooth_dynamics(m, d, b);
+      timer.lap(1);
       if (kStage == 3) {
-        const T* tau = d.qfrc_smooth.block(b);
-        aba(m, d, b, tau, static_cast<const T*>(nullptr), d.qacc.block(b));
+        aba(m, d, b, d.scratch(d.qfrc_smooth), static_cast<const T*>(nullptr), aba_qacc.data());
+        timer.lap(3);
       }
+      integrate(m, d, b);
+      timer.lap(2);
     }
     benchmark::ClobberMemory();
+    state.SetIterationTime(timer.take_seconds());
   }
+  set_engine_threads(saved);
   state.SetItemsProcessed(state.iterations() * nenv);
 }
 
@@ -165,10 +178,10 @@ void step_args(benchmark::internal::Benchmark* b) {
 BENCHMARK(BM_Step<PackF>)->Apply(step_args)->Name("BM_Step/simd_float");
 BENCHMARK(BM_Step<float>)->Args({1024, 1})->UseRealTime()->Name("BM_Step/scalar_float");
 BENCHMARK(BM_Step<PackD>)->Args({1024, 1})->UseRealTime()->Name("BM_Step/simd_double");
-BENCHMARK(BM_Stage<PackF, 0>)->Arg(1024)->Name("BM_Stage/kinematics");
-BENCHMARK(BM_Stage<PackF, 1>)->Arg(1024)->Name("BM_Stage/dynamics_crba_ltdl");
-BENCHMARK(BM_Stage<PackF, 2>)->Arg(1024)->Name("BM_Stage/integrate");
-BENCHMARK(BM_Stage<PackF, 3>)->Arg(1024)->Name("BM_Stage/aba");
+BENCHMARK(BM_Stage<PackF, 0>)->Arg(1024)->Arg(8192)->UseManualTime()->Name("BM_Stage/kinematics");
+BENCHMARK(BM_Stage<PackF, 1>)->Arg(1024)->Arg(8192)->UseManualTime()->Name("BM_Stage/dynamics_crba_ltdl");
+BENCHMARK(BM_Stage<PackF, 2>)->Arg(1024)->Arg(8192)->UseManualTime()->Name("BM_Stage/integrate");
+BENCHMARK(BM_Stage<PackF, 3>)->Arg(1024)->Arg(8192)->UseManualTime()->Name("BM_Stage/aba");
 
 }  // namespace
 }  // namespace safehands

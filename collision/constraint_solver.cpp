@@ -443,8 +443,8 @@ void solve_constraints(const Model& m, const ContactModel& cm, Data<T>& d, Conta
   constexpr int W = lane_width_v<T>;
   const T* qpos = d.qpos.block(blk);
   const T* qvel = d.qvel.block(blk);
-  const T* H = d.qH.block(blk);
-  const T* cdof = d.cdof.block(blk);
+  const T* H = d.scratch(d.qH);
+  const T* cdof = d.scratch(d.cdof);
   T* qacc = d.qacc.block(blk);
   const double h = m.opt.timestep;
   for (int lane = 0; lane < W; ++lane) {

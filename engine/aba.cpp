@@ -1,6 +1,7 @@
 #include "engine/algorithms.hpp"
 #include "engine/external_force.hpp"
 #include "engine/motion_subspace.hpp"
+#include "engine/prefetch.hpp"
 #include "engine/spatial.hpp"
 
 namespace safehands {
@@ -21,9 +22,9 @@ void store_sym6(T* p, const Sym6<T>& A) {
 template <class T>
 void aba(const Model& m, Data<T>& d, int blk, const T* tau, const T* extra_diag, T* qacc) {
   const T* qvel = d.qvel.block(blk);
-  const T* cinert = d.cinert.block(blk);
+  const T* cinert = d.scratch(d.cinert);
   const T* cvel = d.cvel.block(blk);
-  const T* cdof = d.cdof.block(blk);
+  const T* cdof = d.scratch(d.cdof);
   const T* xipos = d.xipos.block(blk);
   const T* xfrc = d.xfrc_applied.block(blk);
   T* IA = d.scratch(d.aba_IA);
@@ -36,6 +37,11 @@ void aba(const Model& m, Data<T>& d, int blk, const T* tau, const T* extra_diag,
 
   // pass 1: rigid-body inertias and bias forces (RBDA Table 7.1, lines 5-8)
   for (int b = 1; b < m.nbody; ++b) {
+    if (const int a = b + kPrefetchAhead; a < m.nbody) {
+      prefetch_read(cvel + 6 * a, 6);
+      prefetch_read(xipos + 3 * a, 3);
+      prefetch_read(xfrc + 6 * a, 6);
+    }
     const Inertia<T> I = load_inertia(cinert + 10 * b);
     const Motion<T> V = motion_from(cvel + 6 * b);
     store_sym6(IA + 21 * b, to_sym6(I));

@@ -5,7 +5,10 @@
 // Dependencies between stages (as in MuJoCo's mj_forward):
 //   forward_kinematics  -> bias_forces, mass_matrix, inverse_dynamics, aba
 //   mass_matrix         -> smooth_dynamics (adds implicit terms, factors, solves)
-// step() (step.hpp) runs them in order and integrates.
+// A stage that needs another's work arrays (Data's cinert, cdof, qH, ...: thread scratch, not
+// kept per env) runs on the same thread after it, before that thread runs the earlier stage on
+// another block. step() and forward() (step.hpp) run a block's stages back to back, then
+// integrate.
 #pragma once
 
 #include "engine/data.hpp"
@@ -15,6 +18,8 @@ namespace safehands {
 
 // Body poses, COM inertias, DoF motion subspaces and body velocities, all in world
 // coordinates at the world origin (the subspaces' time derivatives: motion_subspace.hpp).
+// Poses and velocities are kept per env; inertias (cinert) and subspaces (cdof) go to the
+// calling thread's work arrays.
 template <class T>
 void forward_kinematics(const Model& m, Data<T>& d, int block);
 
@@ -59,8 +64,8 @@ void smooth_dynamics(const Model& m, Data<T>& d, int block);
 template <class T>
 void integrate(const Model& m, Data<T>& d, int block);
 
-// Kinetic energy (bodies and armature) and gravitational potential of each lane; needs
-// forward_kinematics.
+// Kinetic energy (bodies and armature) and gravitational potential of each lane; needs the
+// kept outputs of forward_kinematics only (poses and velocities), so it may run after forward().
 template <class T>
 void energy(const Model& m, Data<T>& d, int block, T& kinetic, T& potential);
 

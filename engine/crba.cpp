@@ -1,12 +1,13 @@
 #include "engine/algorithms.hpp"
+#include "engine/prefetch.hpp"
 #include "engine/spatial.hpp"
 
 namespace safehands {
 
 template <class T>
 void mass_matrix(const Model& m, Data<T>& d, int blk) {
-  const T* cinert = d.cinert.block(blk);
-  const T* cdof = d.cdof.block(blk);
+  const T* cinert = d.scratch(d.cinert);
+  const T* cdof = d.scratch(d.cdof);
   T* crb = d.scratch(d.crb);
   T* M = d.qM.block(blk);
 
@@ -19,6 +20,7 @@ void mass_matrix(const Model& m, Data<T>& d, int blk) {
   }
   // M(i, j) = s_j . (I^c_body(i) s_i) for every ancestor DoF j of i (lines 7-15)
   for (int i = 0; i < m.nv; ++i) {
+    if (const int a = i + kPrefetchAhead; a < m.nv) prefetch_write(M + m.dof_Madr[a], m.dof_depth[a] + 1);
     const Force<T> F = load_inertia(crb + 10 * m.dof_body[i]) * motion_from(cdof + 6 * i);
     T* row = M + m.dof_Madr[i];
     row[0] = dot(motion_from(cdof + 6 * i), F) + broadcast<T>(m.dof_armature[i]);

@@ -53,17 +53,18 @@ Data<T>::Data(const Model& m, int nenv_) : nenv(nenv_) {
   xpos.resize(nblock, m.nbody * 3);
   xmat.resize(nblock, m.nbody * 9);
   xipos.resize(nblock, m.nbody * 3);
-  cinert.resize(nblock, m.nbody * 10);
   cvel.resize(nblock, m.nbody * 6);
-  cdof.resize(nblock, m.nv * 6);
   qfrc_bias.resize(nblock, m.nv);
-  qfrc_actuator.resize(nblock, m.nv);
-  qfrc_smooth.resize(nblock, m.nv);
   qM.resize(nblock, m.nM);
-  qH.resize(nblock, m.nM);
   qacc.resize(nblock, m.nv);
   actuator_force.resize(nblock, m.nu);
   actuator_implicit.resize(nblock, m.nu);
+  // work arrays: sized per field here, slots added by reserve_scratch
+  cinert.resize(0, m.nbody * 10);
+  cdof.resize(0, m.nv * 6);
+  qfrc_actuator.resize(0, m.nv);
+  qfrc_smooth.resize(0, m.nv);
+  qH.resize(0, m.nM);
   crb.resize(0, m.nbody * 10);
   cacc.resize(0, m.nbody * 6);
   cfrc.resize(0, m.nbody * 6);
@@ -79,7 +80,7 @@ Data<T>::Data(const Model& m, int nenv_) : nenv(nenv_) {
 template <class T>
 void Data<T>::reserve_scratch(int threads) {
   if (threads <= nscratch) return;
-  for (LaneArray<T>* f : {&crb, &cacc, &cfrc, &aba_IA, &aba_U, &aba_D, &aba_u}) f->resize(threads, f->count());
+  for (LaneArray<T>* f : scratch_fields()) f->resize(threads, f->count());
   nscratch = threads;
 }
 
@@ -105,23 +106,39 @@ size_t Data<T>::bytes_per_env() const {
 template <class T>
 size_t Data<T>::scratch_bytes_per_thread() const {
   size_t values = 0;
-  for (const LaneArray<T>* f : {&crb, &cacc, &cfrc, &aba_IA, &aba_U, &aba_D, &aba_u})
-    values += static_cast<size_t>(f->count());
+  for (const LaneArray<T>* f : scratch_fields()) values += static_cast<size_t>(f->count());
   return values * sizeof(T);
 }
 
 template <class T>
 std::vector<const LaneArray<T>*> Data<T>::persistent_fields() const {
-  return {&qpos,  &qvel,      &ctrl,          &qfrc_applied, &xfrc_applied,  &time,           &xpos,
-          &xmat,  &xipos,     &cinert,        &cvel,         &cdof,          &qfrc_bias,
-          &qfrc_actuator, &qfrc_smooth, &qM, &qH,         &qacc,          &actuator_force, &actuator_implicit};
+  return {&qpos, &qvel,      &ctrl, &qfrc_applied, &xfrc_applied,   &time,
+          &xpos, &xmat,      &xipos, &cvel,        &qfrc_bias,      &qM,
+          &qacc, &actuator_force, &actuator_implicit};
 }
 
 template <class T>
-std::vector<LaneArray<T>*> Data<T>::persistent_fields() {
+std::vector<const LaneArray<T>*> Data<T>::scratch_fields() const {
+  return {&cinert, &cdof, &qfrc_actuator, &qfrc_smooth, &qH, &crb, &cacc, &cfrc, &aba_IA, &aba_U, &aba_D, &aba_u};
+}
+
+namespace {
+template <class T>
+std::vector<LaneArray<T>*> mutable_fields(const std::vector<const LaneArray<T>*>& fields) {
   std::vector<LaneArray<T>*> out;
-  for (const LaneArray<T>* f : std::as_const(*this).persistent_fields()) out.push_back(const_cast<LaneArray<T>*>(f));
+  for (const LaneArray<T>* f : fields) out.push_back(const_cast<LaneArray<T>*>(f));
   return out;
+}
+}  // namespace
+
+template <class T>
+std::vector<LaneArray<T>*> Data<T>::persistent_fields() {
+  return mutable_fields(std::as_const(*this).persistent_fields());
+}
+
+template <class T>
+std::vector<LaneArray<T>*> Data<T>::scratch_fields() {
+  return mutable_fields(std::as_const(*this).scratch_fields());
 }
 
 template <class T>

@@ -58,29 +58,30 @@ struct Data {
   LaneArray<T> xfrc_applied;   // [nbody x 6] user world force (3) then torque (3) at body COM
   LaneArray<T> time;           // [1] simulated time, s
 
-  // ---- kinematics (forward_kinematics) ----
-  LaneArray<T> xpos;           // [nbody x 3] body origin, world
+  // ---- stage outputs, kept per env (what tasks, collision and users read after a step) ----
+  LaneArray<T> xpos;           // [nbody x 3] body origin, world (forward_kinematics)
   LaneArray<T> xmat;           // [nbody x 9] body orientation, world, row-major
   LaneArray<T> xipos;          // [nbody x 3] body COM, world
-  LaneArray<T> cinert;         // [nbody x 10] spatial inertia at world origin: m, h(3), I(6)
   LaneArray<T> cvel;           // [nbody x 6] spatial velocity at world origin (w, v)
-  LaneArray<T> cdof;           // [nv x 6] motion subspace column of each DoF, world
-
-  // ---- smooth dynamics ----
   LaneArray<T> qfrc_bias;      // [nv] Coriolis, centrifugal, gravity and xfrc_applied: RNEA(q, v, 0)
-  LaneArray<T> qfrc_actuator;  // [nv] explicit part of the actuator torques this step
-  LaneArray<T> qfrc_smooth;    // [nv] total right-hand side of the implicit solve
-  LaneArray<T> qM;             // [nM] joint-space inertia incl. armature, tree-sparse rows
-  LaneArray<T> qH;             // [nM] M + implicit damping/PD terms, factored in place (L^T D L)
+  LaneArray<T> qM;             // [nM] joint-space inertia incl. armature, tree-sparse rows (CRBA)
   LaneArray<T> qacc;           // [nv] joint accelerations
   LaneArray<T> actuator_force;     // [nu] drive torque actually applied over the step
   LaneArray<T> actuator_implicit;  // [nu] 1 where the drive is integrated implicitly, 0 saturated
 
-  // ---- algorithm scratch (not state): one block-sized slot per thread, not per block ----
-  // A kernel uses the slot of the OpenMP thread that runs it (scratch()), so a step streams only
-  // state and stage outputs through memory, not scratch (13% faster at 1024 envs and beyond).
-  // step() and forward() reserve a slot per engine thread; a caller running kernels on more
-  // threads than at construction calls reserve_scratch first.
+  // ---- a block's work arrays: one block-sized slot per thread, not per block ----
+  // Intermediates that only later stages of the same block read live in the slot of the OpenMP
+  // thread that runs the block (scratch()), so a step streams state and stage outputs through
+  // memory but not these (4.7 KB per env in float). They are valid from the stage that
+  // writes them until the thread starts that stage on another block; step() and forward() run a
+  // block's stages back to back on one thread. step() and forward() reserve a slot per engine
+  // thread; a caller running kernels on more threads than at construction calls
+  // reserve_scratch first.
+  LaneArray<T> cinert;         // [nbody x 10] spatial inertia at world origin: m, h(3), I(6) (FK)
+  LaneArray<T> cdof;           // [nv x 6] motion subspace column of each DoF, world (FK)
+  LaneArray<T> qfrc_actuator;  // [nv] explicit part of the actuator torques (smooth_dynamics)
+  LaneArray<T> qfrc_smooth;    // [nv] total right-hand side of the implicit solve
+  LaneArray<T> qH;             // [nM] M + implicit damping/PD terms, factored in place (L^T D L)
   LaneArray<T> crb;            // [nbody x 10] composite rigid-body inertias (CRBA)
   LaneArray<T> cacc;           // [nbody x 6] spatial accelerations (RNEA, ABA)
   LaneArray<T> cfrc;           // [nbody x 6] spatial forces (RNEA), bias forces p^A (ABA)
@@ -99,10 +100,13 @@ struct Data {
   size_t bytes_per_env() const;
   // Bytes of scratch per thread (one block's worth).
   size_t scratch_bytes_per_thread() const;
-  // The fields a step may read before it writes them: state, inputs, kinematics and smooth
-  // dynamics outputs; everything but the algorithm scratch. What a snapshot must hold.
+  // The fields kept per env: state, inputs and stage outputs; everything but the work arrays.
+  // What a snapshot must hold.
   std::vector<const LaneArray<T>*> persistent_fields() const;
   std::vector<LaneArray<T>*> persistent_fields();
+  // The work arrays (one slot per thread each).
+  std::vector<LaneArray<T>*> scratch_fields();
+  std::vector<const LaneArray<T>*> scratch_fields() const;
 };
 
 // Full per-env state, in double, for get/set and checkpoints.

@@ -1,18 +1,19 @@
 #include "engine/algorithms.hpp"
+#include "engine/body_inertia.hpp"
 #include "engine/spatial.hpp"
 
 namespace safehands {
 
 template <class T>
 void energy(const Model& m, Data<T>& d, int blk, T& kinetic, T& potential) {
-  const T* cinert = d.cinert.block(blk);
+  const T* xmat = d.xmat.block(blk);
   const T* cvel = d.cvel.block(blk);
   const T* xipos = d.xipos.block(blk);
   const Vec3<T> gravity = broadcast3<T>(m.opt.gravity);
   kinetic = T(0);
   potential = T(0);
   for (int b = 1; b < m.nbody; ++b) {
-    const Inertia<T> I = load_inertia(cinert + 10 * b);
+    const Inertia<T> I = body_world_inertia(m, b, load_mat3(xmat + 9 * b), load3(xipos + 3 * b));
     const Motion<T> V = motion_from(cvel + 6 * b);
     // kinetic energy 1/2 V . (I V) (RBDA eq. 2.76), including the armature's 1/2 a v^2
     kinetic += T(lane_scalar_t<T>(0.5)) * dot(V, I * V);

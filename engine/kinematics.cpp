@@ -1,4 +1,6 @@
 #include "engine/algorithms.hpp"
+#include "engine/body_inertia.hpp"
+#include "engine/prefetch.hpp"
 #include "engine/spatial.hpp"
 
 namespace safehands {
@@ -26,21 +28,6 @@ Mat3<T> quat_matrix(T w, T x, T y, T z) {
   return R;
 }
 
-// World inertia at the origin from body-frame mass properties (RBDA eq. 2.63 and 2.71).
-template <class T>
-Inertia<T> world_inertia(T mass, const Vec3<T>& com_W, const Mat3<T>& R_WB, const Sym3<T>& I_com_B) {
-  Sym3<T> I = rotate_sym(R_WB, I_com_B);
-  // parallel axis: I_O = I_c + m (|c|^2 1 - c c^T)
-  const Vec3<T> c = com_W;
-  const T cc = dot(c, c);
-  I.xx += mass * (cc - c.x * c.x);
-  I.yy += mass * (cc - c.y * c.y);
-  I.zz += mass * (cc - c.z * c.z);
-  I.xy -= mass * c.x * c.y;
-  I.xz -= mass * c.x * c.z;
-  I.yz -= mass * c.y * c.z;
-  return {mass, mass * c, I};
-}
 
 }  // namespace
 
@@ -51,9 +38,9 @@ void forward_kinematics(const Model& m, Data<T>& d, int blk) {
   T* xpos = d.xpos.block(blk);
   T* xmat = d.xmat.block(blk);
   T* xipos = d.xipos.block(blk);
-  T* cinert = d.cinert.block(blk);
+  T* cinert = d.scratch(d.cinert);
   T* cvel = d.cvel.block(blk);
-  T* cdof = d.cdof.block(blk);
+  T* cdof = d.scratch(d.cdof);
   const T zero(0), one(1);
 
   // world body: identity pose, at rest, no inertia
@@ -64,6 +51,15 @@ void forward_kinematics(const Model& m, Data<T>& d, int blk) {
   for (int i = 0; i < 6; ++i) cvel[i] = zero;
 
   for (int b = 1; b < m.nbody; ++b) {
+    if (const int a = b + kPrefetchAhead; a < m.nbody) {
+      if (const int j = m.body_jnt[a]; j >= 0)
+        prefetch_read(qpos + m.jnt_qposadr[j], m.jnt_type[j] == JointType::kFree ? 7 : 1);
+      prefetch_read(qvel + m.body_dofadr[a], m.body_dofnum[a]);
+      prefetch_write(xpos + 3 * a, 3);
+      prefetch_write(xmat + 9 * a, 9);
+      prefetch_write(xipos + 3 * a, 3);
+      prefetch_write(cvel + 6 * a, 6);
+    }
     const int p = m.body_parent[b];
     const Mat3<T> R_WP = load_mat3(xmat + 9 * p);
     const Vec3<T> p_WP = load3(xpos + 3 * p);
@@ -120,13 +116,9 @@ void forward_kinematics(const Model& m, Data<T>& d, int blk) {
     store3(xpos + 3 * b, p_WB);
     to_array(V, cvel + 6 * b);
 
-    // body inertia in world coordinates
-    const auto& Ib = m.body_inertia[b];
-    const Sym3<T> I_com_B{broadcast<T>(Ib[0]), broadcast<T>(Ib[1]), broadcast<T>(Ib[2]),
-                          broadcast<T>(Ib[3]), broadcast<T>(Ib[4]), broadcast<T>(Ib[5])};
     const Vec3<T> com_W = p_WB + R_WB * broadcast3<T>(m.body_com[b]);
     store3(xipos + 3 * b, com_W);
-    store_inertia(cinert + 10 * b, world_inertia(broadcast<T>(m.body_mass[b]), com_W, R_WB, I_com_B));
+    store_inertia(cinert + 10 * b, body_world_inertia(m, b, R_WB, com_W));
   }
 }
 

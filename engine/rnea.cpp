@@ -1,6 +1,7 @@
 #include "engine/algorithms.hpp"
 #include "engine/external_force.hpp"
 #include "engine/motion_subspace.hpp"
+#include "engine/prefetch.hpp"
 #include "engine/spatial.hpp"
 
 namespace safehands {
@@ -8,9 +9,9 @@ namespace safehands {
 template <class T>
 void inverse_dynamics(const Model& m, Data<T>& d, int blk, const T* qacc, T* tau) {
   const T* qvel = d.qvel.block(blk);
-  const T* cinert = d.cinert.block(blk);
+  const T* cinert = d.scratch(d.cinert);
   const T* cvel = d.cvel.block(blk);
-  const T* cdof = d.cdof.block(blk);
+  const T* cdof = d.scratch(d.cdof);
   const T* xipos = d.xipos.block(blk);
   const T* xfrc = d.xfrc_applied.block(blk);
   T* cacc = d.scratch(d.cacc);
@@ -21,6 +22,7 @@ void inverse_dynamics(const Model& m, Data<T>& d, int blk, const T* qacc, T* tau
   for (int i = 0; i < 6; ++i) cacc[i] = zero;
   // forward pass: accelerations and net body forces (RBDA Table 5.1, lines 4-8)
   for (int b = 1; b < m.nbody; ++b) {
+    if (b + kPrefetchAhead < m.nbody) prefetch_read(xfrc + 6 * (b + kPrefetchAhead), 6);
     Motion<T> a = motion_from(cacc + 6 * m.body_parent[b]);
     const Motion<T> V = motion_from(cvel + 6 * b);
     const int dof = m.body_dofadr[b];

@@ -1,5 +1,6 @@
 #include "engine/algorithms.hpp"
 #include "engine/drive.hpp"
+#include "engine/prefetch.hpp"
 #include "engine/spatial.hpp"
 
 namespace safehands {
@@ -12,9 +13,9 @@ void smooth_dynamics(const Model& m, Data<T>& d, int blk) {
   const T* applied = d.qfrc_applied.block(blk);
   const T* bias = d.qfrc_bias.block(blk);
   const T* M = d.qM.block(blk);
-  T* H = d.qH.block(blk);
-  T* rhs = d.qfrc_smooth.block(blk);
-  T* qfrc_act = d.qfrc_actuator.block(blk);
+  T* H = d.scratch(d.qH);
+  T* rhs = d.scratch(d.qfrc_smooth);
+  T* qfrc_act = d.scratch(d.qfrc_actuator);
   T* act_force = d.actuator_force.block(blk);
   T* act_implicit = d.actuator_implicit.block(blk);
   T* qacc = d.qacc.block(blk);
@@ -25,6 +26,10 @@ void smooth_dynamics(const Model& m, Data<T>& d, int blk) {
   auto assemble_passive = [&] {
     for (int i = 0; i < m.nM; ++i) H[i] = M[i];
     for (int i = 0; i < m.nv; ++i) {
+      if (i + kPrefetchAhead < m.nv) {
+        prefetch_read(applied + i + kPrefetchAhead, 1);
+        prefetch_write(qacc + i + kPrefetchAhead, 1);
+      }
       const T b = broadcast<T>(m.dof_damping[i]);
       rhs[i] = applied[i] - bias[i] - b * qvel[i];
       H[m.dof_Madr[i]] += dt * b;
@@ -42,7 +47,14 @@ void smooth_dynamics(const Model& m, Data<T>& d, int blk) {
   // H's diagonal (design.md section 4). Pass 1 treats every drive as unsaturated; a drive whose
   // tau(v+) then exceeds its effort limit applies the clamped torque instead in pass 2.
   assemble_passive();
-  for (int u = 0; u < m.nu; ++u) act_implicit[u] = one;
+  for (int u = 0; u < m.nu; ++u) {
+    if (u + kPrefetchAhead < m.nu) {
+      prefetch_read(ctrl + u + kPrefetchAhead, 1);
+      prefetch_write(act_force + u + kPrefetchAhead, 1);
+      prefetch_write(act_implicit + u + kPrefetchAhead, 1);
+    }
+    act_implicit[u] = one;
+  }
   for (int pass = 0; pass < 2; ++pass) {
     if (pass == 1) {
       // decide saturation from pass 1's velocities, then rebuild the system; when no drive of

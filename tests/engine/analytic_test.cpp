@@ -6,6 +6,7 @@
 #include <numbers>
 
 #include "engine/algorithms.hpp"
+#include "engine/body_inertia.hpp"
 #include "engine/spatial.hpp"
 #include "engine/step.hpp"
 #include "support/test_models.hpp"
@@ -147,12 +148,10 @@ TEST(FreeBody, FreeFallMatchesClosedForm) {
 // World angular momentum L = R I w_body of a torque-free body.
 Vec3d world_momentum(const Model& m, Data<double>& d) {
   forward_kinematics(m, d, 0);
-  const double* c = d.cinert.block(0) + 10;
-  const double* v = d.cvel.block(0) + 6;
-  const Inertia<double> I = load_inertia(c);
-  const Force<double> h = I * motion_from(v);
-  // moment about the COM: n_O - c x p
   const Vec3<double> com = load3(d.xipos.block(0) + 3);
+  const Inertia<double> I = body_world_inertia(m, 1, load_mat3(d.xmat.block(0) + 9), com);
+  const Force<double> h = I * motion_from(d.cvel.block(0) + 6);
+  // moment about the COM: n_O - c x p
   const Vec3<double> L = h.n - cross(com, h.f);
   return {L.x, L.y, L.z};
 }
