@@ -62,6 +62,7 @@ Data<T>::Data(const Model& m, int nenv_) : nenv(nenv_) {
   // work arrays: sized per field here, slots added by reserve_scratch
   cinert.resize(0, m.nbody * 10);
   cdof.resize(0, m.nv * 6);
+  jnt_sincos.resize(0, m.njnt * 2);
   qfrc_actuator.resize(0, m.nv);
   qfrc_smooth.resize(0, m.nv);
   qH.resize(0, m.nM);
@@ -80,7 +81,11 @@ Data<T>::Data(const Model& m, int nenv_) : nenv(nenv_) {
 template <class T>
 void Data<T>::reserve_scratch(int threads) {
   if (threads <= nscratch) return;
-  for (LaneArray<T>* f : scratch_fields()) f->resize(threads, f->count());
+  // A 4 KB gap between threads' slots: a hardware prefetcher streaming to the end of one
+  // thread's slot would otherwise pull in the start of the next thread's, which that thread is
+  // writing, and the line would bounce between the cores (2-thread scaling 1.3x instead of 1.9x).
+  constexpr int kGap = static_cast<int>((4096 + sizeof(T) - 1) / sizeof(T));
+  for (LaneArray<T>* f : scratch_fields()) f->resize(threads, f->count(), kGap);
   nscratch = threads;
 }
 
@@ -119,7 +124,7 @@ std::vector<const LaneArray<T>*> Data<T>::persistent_fields() const {
 
 template <class T>
 std::vector<const LaneArray<T>*> Data<T>::scratch_fields() const {
-  return {&cinert, &cdof, &qfrc_actuator, &qfrc_smooth, &qH, &crb, &cacc, &cfrc, &aba_IA, &aba_U, &aba_D, &aba_u};
+  return {&cinert, &cdof, &jnt_sincos, &qfrc_actuator, &qfrc_smooth, &qH, &crb, &cacc, &cfrc, &aba_IA, &aba_U, &aba_D, &aba_u};
 }
 
 namespace {

@@ -23,13 +23,15 @@ class LaneArray {
   using Scalar = lane_scalar_t<T>;
   static constexpr int W = lane_width_v<T>;
 
-  void resize(int nblock, int count) {
+  // nblock slices of count values, `gap` unused values after each (see Data::reserve_scratch).
+  void resize(int nblock, int count, int gap = 0) {
     count_ = count;
-    data_.assign(static_cast<size_t>(nblock) * static_cast<size_t>(count), T(Scalar(0)));
+    stride_ = count + gap;
+    data_.assign(static_cast<size_t>(nblock) * static_cast<size_t>(stride_), T(Scalar(0)));
   }
   int count() const { return count_; }
-  T* block(int b) { return data_.data() + static_cast<size_t>(b) * count_; }
-  const T* block(int b) const { return data_.data() + static_cast<size_t>(b) * count_; }
+  T* block(int b) { return data_.data() + static_cast<size_t>(b) * stride_; }
+  const T* block(int b) const { return data_.data() + static_cast<size_t>(b) * stride_; }
   Scalar get(int env, int i) const { return lane_get(block(env / W)[i], env % W); }
   std::span<T> raw() { return data_; }
   std::span<const T> raw() const { return data_; }
@@ -38,6 +40,7 @@ class LaneArray {
  private:
   std::vector<T> data_;
   int count_ = 0;
+  int stride_ = 0;
 };
 
 template <class T>
@@ -79,6 +82,7 @@ struct Data {
   // reserve_scratch first.
   LaneArray<T> cinert;         // [nbody x 10] spatial inertia at world origin: m, h(3), I(6) (FK)
   LaneArray<T> cdof;           // [nv x 6] motion subspace column of each DoF, world (FK)
+  LaneArray<T> jnt_sincos;     // [njnt x 2] sine and cosine of each hinge angle (FK)
   LaneArray<T> qfrc_actuator;  // [nv] explicit part of the actuator torques (smooth_dynamics)
   LaneArray<T> qfrc_smooth;    // [nv] total right-hand side of the implicit solve
   LaneArray<T> qH;             // [nM] M + implicit damping/PD terms, factored in place (L^T D L)

@@ -41,7 +41,14 @@ void forward_kinematics(const Model& m, Data<T>& d, int blk) {
   T* cinert = d.scratch(d.cinert);
   T* cvel = d.cvel.block(blk);
   T* cdof = d.scratch(d.cdof);
+  T* sincos = d.scratch(d.jnt_sincos);
   const T zero(0), one(1);
+
+  // The hinges' sines and cosines first: they are independent of each other, while inside the
+  // body loop each polynomial is a serial chain the loop waits on.
+  for (int j = 0; j < m.njnt; ++j)
+    if (m.jnt_type[j] == JointType::kRevolute || m.jnt_type[j] == JointType::kContinuous)
+      lane_sincos(qpos[m.jnt_qposadr[j]], sincos[2 * j], sincos[2 * j + 1]);
 
   // world body: identity pose, at rest, no inertia
   store3(xpos, Vec3<T>{zero, zero, zero});
@@ -78,9 +85,7 @@ void forward_kinematics(const Model& m, Data<T>& d, int blk) {
         case JointType::kContinuous: {
           const Vec3<T> axis = broadcast3<T>(m.jnt_axis[jid]);
           const Vec3<T> a_W = R_WB * axis;
-          T s, c;
-          lane_sincos(qpos[qa], s, c);
-          R_WB = R_WB * axis_rotation(axis, s, c);
+          R_WB = R_WB * axis_rotation(axis, sincos[2 * jid], sincos[2 * jid + 1]);
           to_array(Motion<T>{a_W, cross(p_WB, a_W)}, cdof + 6 * dof);
           break;
         }
