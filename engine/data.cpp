@@ -81,10 +81,12 @@ Data<T>::Data(const Model& m, int nenv_) : nenv(nenv_) {
 template <class T>
 void Data<T>::reserve_scratch(int threads) {
   if (threads <= nscratch) return;
-  // A 4 KB gap between threads' slots: a hardware prefetcher streaming to the end of one
-  // thread's slot would otherwise pull in the start of the next thread's, which that thread is
-  // writing, and the line would bounce between the cores (2-thread scaling 1.3x instead of 1.9x).
-  constexpr int kGap = static_cast<int>((4096 + sizeof(T) - 1) / sizeof(T));
+  // A 64 KB gap between threads' slots: the hardware prefetchers streaming to the end of one
+  // thread's slot pull in the start of the next thread's, which that thread is writing, and the
+  // lines bounce between the cores. Measured (engine_bench, 1024 envs, 2 threads): adjacent
+  // slots 1.3x the 1-thread rate, 4 KB apart 1.6x, 16 KB 1.8x, 64 KB no further change in time
+  // but the steadiest runs. The gaps are never touched by a kernel.
+  constexpr int kGap = static_cast<int>((65536 + sizeof(T) - 1) / sizeof(T));
   for (LaneArray<T>* f : scratch_fields()) f->resize(threads, f->count(), kGap);
   nscratch = threads;
 }
