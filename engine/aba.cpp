@@ -25,7 +25,7 @@ void aba(const Model& m, Data<T>& d, int blk, const T* tau, const T* extra_diag,
   const T* cinert = d.scratch(d.cinert);
   const T* cvel = d.cvel.block(blk);
   const T* cdof = d.scratch(d.cdof);
-  const T* xipos = d.xipos.block(blk);
+  const T* xipos = d.scratch(d.xipos);
   const T* xfrc = d.xfrc_applied.block(blk);
   T* IA = d.scratch(d.aba_IA);
   T* pA = d.scratch(d.cfrc);
@@ -39,7 +39,6 @@ void aba(const Model& m, Data<T>& d, int blk, const T* tau, const T* extra_diag,
   for (int b = 1; b < m.nbody; ++b) {
     if (const int a = b + kPrefetchAhead; a < m.nbody) {
       prefetch_read(cvel + 6 * a, 6);
-      prefetch_read(xipos + 3 * a, 3);
       prefetch_read(xfrc + 6 * a, 6);
     }
     const Inertia<T> I = load_inertia(cinert + 10 * b);

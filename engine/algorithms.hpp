@@ -18,8 +18,8 @@ namespace safehands {
 
 // Body poses, COM inertias, DoF motion subspaces and body velocities, all in world
 // coordinates at the world origin (the subspaces' time derivatives: motion_subspace.hpp).
-// Poses and velocities are kept per env; inertias (cinert) and subspaces (cdof) go to the
-// calling thread's work arrays.
+// Poses and velocities are kept per env; COMs (xipos), inertias (cinert) and subspaces (cdof)
+// go to the calling thread's work arrays.
 template <class T>
 void forward_kinematics(const Model& m, Data<T>& d, int block);
 
@@ -28,11 +28,13 @@ void forward_kinematics(const Model& m, Data<T>& d, int block);
 template <class T>
 void inverse_dynamics(const Model& m, Data<T>& d, int block, const T* qacc, T* tau);
 
-// qfrc_bias = inverse_dynamics with qacc = 0.
+// qfrc_bias = inverse_dynamics with qacc = 0 (a work array; one env's on request:
+// engine/env_queries.hpp).
 template <class T>
 void bias_forces(const Model& m, Data<T>& d, int block);
 
-// Composite rigid-body algorithm (RBDA Table 6.2): qM, tree-sparse, with armature on the diagonal.
+// Composite rigid-body algorithm (RBDA Table 6.2): qM, tree-sparse, with armature on the diagonal
+// (a work array, as qfrc_bias).
 template <class T>
 void mass_matrix(const Model& m, Data<T>& d, int block);
 

@@ -1,15 +1,16 @@
 #include "engine/algorithms.hpp"
-#include "engine/prefetch.hpp"
 #include "engine/spatial.hpp"
 
 namespace safehands {
 
+// Reads and writes only work arrays (the block's inertias and subspaces from forward_kinematics),
+// so the block index is not needed.
 template <class T>
-void mass_matrix(const Model& m, Data<T>& d, int blk) {
+void mass_matrix(const Model& m, Data<T>& d, int /*block*/) {
   const T* cinert = d.scratch(d.cinert);
   const T* cdof = d.scratch(d.cdof);
   T* crb = d.scratch(d.crb);
-  T* M = d.qM.block(blk);
+  T* M = d.scratch(d.qM);
 
   // composite inertias, leaves to root (RBDA Table 6.2, lines 2-6; world coordinates need no
   // transforms)
@@ -20,7 +21,6 @@ void mass_matrix(const Model& m, Data<T>& d, int blk) {
   }
   // M(i, j) = s_j . (I^c_body(i) s_i) for every ancestor DoF j of i (lines 7-15)
   for (int i = 0; i < m.nv; ++i) {
-    if (const int a = i + kPrefetchAhead; a < m.nv) prefetch_write(M + m.dof_Madr[a], m.dof_depth[a] + 1);
     const Force<T> F = load_inertia(crb + 10 * m.dof_body[i]) * motion_from(cdof + 6 * i);
     T* row = M + m.dof_Madr[i];
     row[0] = dot(motion_from(cdof + 6 * i), F) + broadcast<T>(m.dof_armature[i]);

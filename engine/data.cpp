@@ -52,14 +52,14 @@ Data<T>::Data(const Model& m, int nenv_) : nenv(nenv_) {
   time.resize(nblock, 1);
   xpos.resize(nblock, m.nbody * 3);
   xmat.resize(nblock, m.nbody * 9);
-  xipos.resize(nblock, m.nbody * 3);
   cvel.resize(nblock, m.nbody * 6);
-  qfrc_bias.resize(nblock, m.nv);
-  qM.resize(nblock, m.nM);
   qacc.resize(nblock, m.nv);
   actuator_force.resize(nblock, m.nu);
-  actuator_implicit.resize(nblock, m.nu);
   // work arrays: sized per field here, slots added by reserve_scratch
+  xipos.resize(0, m.nbody * 3);
+  qfrc_bias.resize(0, m.nv);
+  qM.resize(0, m.nM);
+  actuator_implicit.resize(0, m.nu);
   cinert.resize(0, m.nbody * 10);
   cdof.resize(0, m.nv * 6);
   jnt_sincos.resize(0, m.njnt * 2);
@@ -119,14 +119,15 @@ size_t Data<T>::scratch_bytes_per_thread() const {
 
 template <class T>
 std::vector<const LaneArray<T>*> Data<T>::persistent_fields() const {
-  return {&qpos, &qvel,      &ctrl, &qfrc_applied, &xfrc_applied,   &time,
-          &xpos, &xmat,      &xipos, &cvel,        &qfrc_bias,      &qM,
-          &qacc, &actuator_force, &actuator_implicit};
+  return {&qpos, &qvel, &ctrl, &qfrc_applied, &xfrc_applied, &time,
+          &xpos, &xmat, &cvel, &qacc, &actuator_force};
 }
 
 template <class T>
 std::vector<const LaneArray<T>*> Data<T>::scratch_fields() const {
-  return {&cinert, &cdof, &jnt_sincos, &qfrc_actuator, &qfrc_smooth, &qH, &crb, &cacc, &cfrc, &aba_IA, &aba_U, &aba_D, &aba_u};
+  return {&xipos,         &cinert,      &cdof, &jnt_sincos, &qfrc_bias,         &qM,  &qfrc_actuator,
+          &qfrc_smooth,   &qH,          &actuator_implicit,  &crb, &cacc, &cfrc, &aba_IA,
+          &aba_U,         &aba_D,       &aba_u};
 }
 
 namespace {

@@ -64,28 +64,29 @@ struct Data {
   // ---- stage outputs, kept per env (what tasks, collision and users read after a step) ----
   LaneArray<T> xpos;           // [nbody x 3] body origin, world (forward_kinematics)
   LaneArray<T> xmat;           // [nbody x 9] body orientation, world, row-major
-  LaneArray<T> xipos;          // [nbody x 3] body COM, world
   LaneArray<T> cvel;           // [nbody x 6] spatial velocity at world origin (w, v)
-  LaneArray<T> qfrc_bias;      // [nv] Coriolis, centrifugal, gravity and xfrc_applied: RNEA(q, v, 0)
-  LaneArray<T> qM;             // [nM] joint-space inertia incl. armature, tree-sparse rows (CRBA)
   LaneArray<T> qacc;           // [nv] joint accelerations
-  LaneArray<T> actuator_force;     // [nu] drive torque actually applied over the step
-  LaneArray<T> actuator_implicit;  // [nu] 1 where the drive is integrated implicitly, 0 saturated
+  LaneArray<T> actuator_force; // [nu] drive torque actually applied over the step
 
   // ---- a block's work arrays: one block-sized slot per thread, not per block ----
   // Intermediates that only later stages of the same block read live in the slot of the OpenMP
-  // thread that runs the block (scratch()), so a step streams state and stage outputs through
-  // memory but not these (4.7 KB per env in float). They are valid from the stage that
-  // writes them until the thread starts that stage on another block; step() and forward() run a
-  // block's stages back to back on one thread. step() and forward() reserve a slot per engine
-  // thread; a caller running kernels on more threads than at construction calls
-  // reserve_scratch first.
+  // thread that runs the block (scratch()), so a step streams state and kept outputs through
+  // memory but not these (6.6 KB per env in float; at 8192 envs a step is bound by the misses it
+  // has in flight, so every byte kept per env costs). They are valid from the stage that writes
+  // them until the thread starts that stage on another block; step() and forward() run a
+  // block's stages back to back on one thread. M and the bias forces of one env on request:
+  // engine/env_queries.hpp. step() and forward() reserve a slot per engine thread; a caller
+  // running kernels on more threads than at construction calls reserve_scratch first.
+  LaneArray<T> xipos;          // [nbody x 3] body COM, world (FK)
   LaneArray<T> cinert;         // [nbody x 10] spatial inertia at world origin: m, h(3), I(6) (FK)
   LaneArray<T> cdof;           // [nv x 6] motion subspace column of each DoF, world (FK)
   LaneArray<T> jnt_sincos;     // [njnt x 2] sine and cosine of each hinge angle (FK)
+  LaneArray<T> qfrc_bias;      // [nv] Coriolis, centrifugal, gravity and xfrc_applied: RNEA(q, v, 0)
+  LaneArray<T> qM;             // [nM] joint-space inertia incl. armature, tree-sparse rows (CRBA)
   LaneArray<T> qfrc_actuator;  // [nv] explicit part of the actuator torques (smooth_dynamics)
   LaneArray<T> qfrc_smooth;    // [nv] total right-hand side of the implicit solve
   LaneArray<T> qH;             // [nM] M + implicit damping/PD terms, factored in place (L^T D L)
+  LaneArray<T> actuator_implicit;  // [nu] 1 where the drive is integrated implicitly, 0 saturated
   LaneArray<T> crb;            // [nbody x 10] composite rigid-body inertias (CRBA)
   LaneArray<T> cacc;           // [nbody x 6] spatial accelerations (RNEA, ABA)
   LaneArray<T> cfrc;           // [nbody x 6] spatial forces (RNEA), bias forces p^A (ABA)

@@ -8,16 +8,18 @@ template <class T>
 void energy(const Model& m, Data<T>& d, int blk, T& kinetic, T& potential) {
   const T* xmat = d.xmat.block(blk);
   const T* cvel = d.cvel.block(blk);
-  const T* xipos = d.xipos.block(blk);
+  const T* xpos = d.xpos.block(blk);
   const Vec3<T> gravity = broadcast3<T>(m.opt.gravity);
   kinetic = T(0);
   potential = T(0);
   for (int b = 1; b < m.nbody; ++b) {
-    const Inertia<T> I = body_world_inertia(m, b, load_mat3(xmat + 9 * b), load3(xipos + 3 * b));
+    const Mat3<T> R_WB = load_mat3(xmat + 9 * b);
+    const Vec3<T> com_W = load3(xpos + 3 * b) + R_WB * broadcast3<T>(m.body_com[b]);
+    const Inertia<T> I = body_world_inertia(m, b, R_WB, com_W);
     const Motion<T> V = motion_from(cvel + 6 * b);
     // kinetic energy 1/2 V . (I V) (RBDA eq. 2.76), including the armature's 1/2 a v^2
     kinetic += T(lane_scalar_t<T>(0.5)) * dot(V, I * V);
-    if (m.body_gravity[b]) potential -= I.m * dot(gravity, load3(xipos + 3 * b));
+    if (m.body_gravity[b]) potential -= I.m * dot(gravity, com_W);
   }
   const T* qvel = d.qvel.block(blk);
   for (int i = 0; i < m.nv; ++i)

@@ -35,7 +35,7 @@ void integrate(const Model& m, Data<T>& d, int blk) {
   const T* qacc = d.qacc.block(blk);
   const T* ctrl = d.ctrl.block(blk);
   T* act_force = d.actuator_force.block(blk);
-  const T* act_implicit = d.actuator_implicit.block(blk);
+  const T* act_implicit = d.scratch(d.actuator_implicit);
   const T dt = broadcast<T>(m.opt.timestep);
   const T one(1);
 

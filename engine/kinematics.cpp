@@ -37,7 +37,7 @@ void forward_kinematics(const Model& m, Data<T>& d, int blk) {
   const T* qvel = d.qvel.block(blk);
   T* xpos = d.xpos.block(blk);
   T* xmat = d.xmat.block(blk);
-  T* xipos = d.xipos.block(blk);
+  T* xipos = d.scratch(d.xipos);
   T* cinert = d.scratch(d.cinert);
   T* cvel = d.cvel.block(blk);
   T* cdof = d.scratch(d.cdof);
@@ -64,7 +64,6 @@ void forward_kinematics(const Model& m, Data<T>& d, int blk) {
       prefetch_read(qvel + m.body_dofadr[a], m.body_dofnum[a]);
       prefetch_write(xpos + 3 * a, 3);
       prefetch_write(xmat + 9 * a, 9);
-      prefetch_write(xipos + 3 * a, 3);
       prefetch_write(cvel + 6 * a, 6);
     }
     const int p = m.body_parent[b];

@@ -12,7 +12,7 @@ void inverse_dynamics(const Model& m, Data<T>& d, int blk, const T* qacc, T* tau
   const T* cinert = d.scratch(d.cinert);
   const T* cvel = d.cvel.block(blk);
   const T* cdof = d.scratch(d.cdof);
-  const T* xipos = d.xipos.block(blk);
+  const T* xipos = d.scratch(d.xipos);
   const T* xfrc = d.xfrc_applied.block(blk);
   T* cacc = d.scratch(d.cacc);
   T* cfrc = d.scratch(d.cfrc);
@@ -50,7 +50,7 @@ void inverse_dynamics(const Model& m, Data<T>& d, int blk, const T* qacc, T* tau
 
 template <class T>
 void bias_forces(const Model& m, Data<T>& d, int blk) {
-  T* bias = d.qfrc_bias.block(blk);
+  T* bias = d.scratch(d.qfrc_bias);
   // qacc = 0 without a scratch array: pass the output as input after zeroing it
   for (int i = 0; i < m.nv; ++i) bias[i] = T(0);
   inverse_dynamics(m, d, blk, bias, bias);

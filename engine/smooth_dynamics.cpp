@@ -11,13 +11,13 @@ void smooth_dynamics(const Model& m, Data<T>& d, int blk) {
   const T* qvel = d.qvel.block(blk);
   const T* ctrl = d.ctrl.block(blk);
   const T* applied = d.qfrc_applied.block(blk);
-  const T* bias = d.qfrc_bias.block(blk);
-  const T* M = d.qM.block(blk);
+  const T* bias = d.scratch(d.qfrc_bias);
+  const T* M = d.scratch(d.qM);
   T* H = d.scratch(d.qH);
   T* rhs = d.scratch(d.qfrc_smooth);
   T* qfrc_act = d.scratch(d.qfrc_actuator);
   T* act_force = d.actuator_force.block(blk);
-  T* act_implicit = d.actuator_implicit.block(blk);
+  T* act_implicit = d.scratch(d.actuator_implicit);
   T* qacc = d.qacc.block(blk);
   const T dt = broadcast<T>(m.opt.timestep);
   const T zero(0), one(1);
@@ -51,7 +51,6 @@ void smooth_dynamics(const Model& m, Data<T>& d, int blk) {
     if (u + kPrefetchAhead < m.nu) {
       prefetch_read(ctrl + u + kPrefetchAhead, 1);
       prefetch_write(act_force + u + kPrefetchAhead, 1);
-      prefetch_write(act_implicit + u + kPrefetchAhead, 1);
     }
     act_implicit[u] = one;
   }

@@ -148,7 +148,7 @@ TEST(FreeBody, FreeFallMatchesClosedForm) {
 // World angular momentum L = R I w_body of a torque-free body.
 Vec3d world_momentum(const Model& m, Data<double>& d) {
   forward_kinematics(m, d, 0);
-  const Vec3<double> com = load3(d.xipos.block(0) + 3);
+  const Vec3<double> com = load3(d.scratch(d.xipos) + 3);
   const Inertia<double> I = body_world_inertia(m, 1, load_mat3(d.xmat.block(0) + 9), com);
   const Force<double> h = I * motion_from(d.cvel.block(0) + 6);
   // moment about the COM: n_O - c x p

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "engine/algorithms.hpp"
+#include "engine/env_queries.hpp"
 #include "support/test_helpers.hpp"
 #include "support/test_models.hpp"
 
@@ -27,8 +28,8 @@ TEST_P(RandomTree, RneaCrbaAbaAgree) {
     forward_kinematics(m, d, 0);
     mass_matrix(m, d, 0);
     bias_forces(m, d, 0);
-    const Eigen::MatrixXd M = dense_from_sparse(m, d.qM.block(0));
-    const Eigen::VectorXd bias = to_eigen(d.qfrc_bias.block(0), m.nv);
+    const Eigen::MatrixXd M = dense_from_sparse(m, d.scratch(d.qM));
+    const Eigen::VectorXd bias = to_eigen(d.scratch(d.qfrc_bias), m.nv);
 
     // M symmetric positive definite
     Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(M);
@@ -47,7 +48,7 @@ TEST_P(RandomTree, RneaCrbaAbaAgree) {
     for (int i = 0; i < m.nv; ++i) EXPECT_NEAR(qacc[i], a[i], 1e-10 * (1 + std::abs(a[i]))) << "dof " << i;
 
     // the tree-sparse L^T D L solve equals a dense solve
-    std::vector<double> H(d.qM.block(0), d.qM.block(0) + m.nM), x(tau);
+    std::vector<double> H(d.scratch(d.qM), d.scratch(d.qM) + m.nM), x(tau);
     for (int i = 0; i < m.nv; ++i) x[i] -= bias[i];
     factor_ltdl(m, H.data());
     solve_ltdl(m, H.data(), x.data());
@@ -67,6 +68,38 @@ TEST_P(RandomTree, RneaCrbaAbaAgree) {
 
 INSTANTIATE_TEST_SUITE_P(Seeds, RandomTree, ::testing::Range(1u, 41u));
 
+// M and the bias forces are a block's work arrays, not kept per env; the per-env queries must
+// return the asked env's own lane of its own block, bit for bit what the scalar path gives for
+// that state alone (the lanes equal the scalar path exactly: engine/lanes.hpp).
+TEST(EnvQueries, MassMatrixAndBiasOfOneEnvOfABatch) {
+  const Model m = testing::random_tree(11, 9, /*with_free=*/true);
+  std::mt19937 rng(5);
+  constexpr int W = lane_width_v<PackD>;
+  const int nenv = 2 * W + 1;  // a partial last block
+  Data<PackD> batch(m, nenv);
+  std::vector<EnvState> states;
+  for (int e = 0; e < nenv; ++e) {
+    states.push_back(testing::random_state(m, rng));
+    set_state(m, batch, e, states.back());
+  }
+  for (const int env : {0, W + 2, nenv - 1}) {
+    Data<double> alone(m, 1);
+    set_state(m, alone, 0, states[env]);
+    forward_kinematics(m, alone, 0);
+    mass_matrix(m, alone, 0);
+    bias_forces(m, alone, 0);
+    const Eigen::MatrixXd M_want = dense_from_sparse(m, alone.scratch(alone.qM));
+    const std::vector<double> M = mass_matrix_of(m, batch, env);
+    const std::vector<double> bias = bias_forces_of(m, batch, env);
+    for (int i = 0; i < m.nv; ++i) {
+      EXPECT_EQ(bias[i], alone.scratch(alone.qfrc_bias)[i]) << "env " << env << " dof " << i;
+      for (int j = 0; j < m.nv; ++j) EXPECT_EQ(M[i * m.nv + j], M_want(i, j)) << "env " << env << " M(" << i << "," << j << ")";
+    }
+  }
+  EXPECT_THROW(mass_matrix_of(m, batch, nenv), std::out_of_range);
+  EXPECT_THROW(bias_forces_of(m, batch, -1), std::out_of_range);
+}
+
 // Kinetic energy from the body velocities equals 1/2 v^T M v with CRBA's M.
 TEST(MassMatrix, KineticEnergyIsHalfVMV) {
   const Model m = testing::random_tree(99, 12);
@@ -78,7 +111,7 @@ TEST(MassMatrix, KineticEnergyIsHalfVMV) {
   double T = 0, V = 0;
   energy(m, d, 0, T, V);
   const Eigen::VectorXd v = to_eigen(d.qvel.block(0), m.nv);
-  EXPECT_NEAR(T, 0.5 * v.dot(dense_from_sparse(m, d.qM.block(0)) * v), 1e-12 * (1 + T));
+  EXPECT_NEAR(T, 0.5 * v.dot(dense_from_sparse(m, d.scratch(d.qM)) * v), 1e-12 * (1 + T));
 }
 
 // Power balance of the bias forces: bias = C(q, v) v + g(q) with v.(C v) = 1/2 v.Mdot.v (the
@@ -93,9 +126,9 @@ TEST(BiasForces, PowerBalanceByFiniteDifference) {
   forward_kinematics(m, d, 0);
   mass_matrix(m, d, 0);
   bias_forces(m, d, 0);
-  const Eigen::MatrixXd M = dense_from_sparse(m, d.qM.block(0));
+  const Eigen::MatrixXd M = dense_from_sparse(m, d.scratch(d.qM));
   const Eigen::VectorXd v = to_eigen(s.qvel.data(), m.nv);
-  const double bias_power = v.dot(to_eigen(d.qfrc_bias.block(0), m.nv));
+  const double bias_power = v.dot(to_eigen(d.scratch(d.qfrc_bias), m.nv));
   // d/dt of the potential and of M along v, by central differences of a tiny exact motion step
   const double h = 1e-6;
   auto eval = [&](double t, Eigen::MatrixXd& Mt, double& Vt) {
@@ -112,7 +145,7 @@ TEST(BiasForces, PowerBalanceByFiniteDifference) {
     mass_matrix(mm, dd, 0);
     double Tt;
     energy(mm, dd, 0, Tt, Vt);
-    Mt = dense_from_sparse(mm, dd.qM.block(0));
+    Mt = dense_from_sparse(mm, dd.scratch(dd.qM));
   };
   Eigen::MatrixXd Mp, Mm;
   double Vp, Vm;

@@ -50,7 +50,7 @@ TEST_P(MujocoCrossCheck, MassMatrixBiasAndAccelerationsAgree) {
     forward_kinematics(m, d, 0);
     mass_matrix(m, d, 0);
     bias_forces(m, d, 0);
-    const Eigen::MatrixXd M = testing::dense_from_sparse(m, d.qM.block(0));
+    const Eigen::MatrixXd M = testing::dense_from_sparse(m, d.scratch(d.qM));
     std::vector<double> mjM(m.nv * m.nv);
     mj_fullM(mj.get(), mjM.data(), md->qM);
     const double Mscale = M.cwiseAbs().maxCoeff();
@@ -60,11 +60,11 @@ TEST_P(MujocoCrossCheck, MassMatrixBiasAndAccelerationsAgree) {
     double bscale = 1e-300;
     for (int i = 0; i < m.nv; ++i) bscale = std::max(bscale, std::abs(md->qfrc_bias[i]));
     for (int i = 0; i < m.nv; ++i)
-      EXPECT_NEAR(d.qfrc_bias.get(0, i), md->qfrc_bias[dof_map[i]], 1e-9 * bscale) << "bias " << i;
+      EXPECT_NEAR(d.scratch(d.qfrc_bias)[i], md->qfrc_bias[dof_map[i]], 1e-9 * bscale) << "bias " << i;
     // forward accelerations through ABA and through CRBA + L^T D L
-    std::vector<double> qacc(m.nv), rhs(m.nv), H(d.qM.block(0), d.qM.block(0) + m.nM);
+    std::vector<double> qacc(m.nv), rhs(m.nv), H(d.scratch(d.qM), d.scratch(d.qM) + m.nM);
     aba(m, d, 0, tau.data(), static_cast<const double*>(nullptr), qacc.data());
-    for (int i = 0; i < m.nv; ++i) rhs[i] = tau[i] - d.qfrc_bias.get(0, i);
+    for (int i = 0; i < m.nv; ++i) rhs[i] = tau[i] - d.scratch(d.qfrc_bias)[i];
     factor_ltdl(m, H.data());
     solve_ltdl(m, H.data(), rhs.data());
     double ascale = 1e-300;
