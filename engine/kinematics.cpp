@@ -28,7 +28,6 @@ Mat3<T> quat_matrix(T w, T x, T y, T z) {
   return R;
 }
 
-
 }  // namespace
 
 template <class T>
