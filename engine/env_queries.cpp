@@ -8,21 +8,22 @@
 namespace safehands {
 
 namespace {
-template <class T>
-int block_of(const Data<T>& d, int env) {
+// Forward kinematics and then `stage` on env's block, on the calling thread; returns env's lane.
+template <class T, class Stage>
+int run_for_env(const Model& m, Data<T>& d, int env, const Stage& stage) {
   if (env < 0 || env >= d.nenv)
     throw std::out_of_range("env " + std::to_string(env) + " out of range [0, " + std::to_string(d.nenv) + ")");
-  return env / lane_width_v<T>;
+  const int blk = env / lane_width_v<T>;
+  forward_kinematics(m, d, blk);
+  stage(blk);
+  return env % lane_width_v<T>;
 }
 }  // namespace
 
 template <class T>
 std::vector<double> mass_matrix_of(const Model& m, Data<T>& d, int env) {
-  const int blk = block_of(d, env);
-  forward_kinematics(m, d, blk);
-  mass_matrix(m, d, blk);
+  const int lane = run_for_env(m, d, env, [&](int blk) { mass_matrix(m, d, blk); });
   const T* M = d.scratch(d.qM);
-  const int lane = env % lane_width_v<T>;
   std::vector<double> dense(static_cast<size_t>(m.nv) * m.nv, 0.0);
   for (int i = 0; i < m.nv; ++i)
     for (int j = i; j >= 0; j = m.dof_parent[j])
@@ -32,11 +33,8 @@ std::vector<double> mass_matrix_of(const Model& m, Data<T>& d, int env) {
 
 template <class T>
 std::vector<double> bias_forces_of(const Model& m, Data<T>& d, int env) {
-  const int blk = block_of(d, env);
-  forward_kinematics(m, d, blk);
-  bias_forces(m, d, blk);
+  const int lane = run_for_env(m, d, env, [&](int blk) { bias_forces(m, d, blk); });
   const T* bias = d.scratch(d.qfrc_bias);
-  const int lane = env % lane_width_v<T>;
   std::vector<double> out(m.nv);
   for (int i = 0; i < m.nv; ++i) out[i] = double(lane_get(bias[i], lane));
   return out;
