@@ -62,7 +62,8 @@ template <class T>
 void smooth_dynamics(const Model& m, Data<T>& d, int block);
 
 // Semi-implicit Euler: v += dt qacc (then floating-base damping), q += dt v, quaternions by the
-// exponential map with renormalization; updates actuator_force with the end-of-step velocity.
+// exponential map with renormalization; updates actuator_force with the end-of-step velocity
+// (which drives were implicit: the work array smooth_dynamics of this block left).
 template <class T>
 void integrate(const Model& m, Data<T>& d, int block);
 
