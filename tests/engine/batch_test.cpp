@@ -191,6 +191,13 @@ TEST(Batch, ScratchIsPerThreadAndGrowsWithTheThreadCount) {
   EXPECT_EQ(b.nscratch, 2);
   set_engine_threads(saved);
   expect_bitwise_equal(m, a, b, nenv);
+  // threads' slots of every work array lie at least 64 KB apart (Data::reserve_scratch: adjacent
+  // slots let the prefetchers of one core pull in lines the other core is writing)
+  for (const LaneArray<PackF>* f : b.scratch_fields()) {
+    const auto* slot0 = reinterpret_cast<const char*>(f->block(0));
+    const auto* slot1 = reinterpret_cast<const char*>(f->block(1));
+    EXPECT_GE(slot1 - (slot0 + sizeof(PackF) * f->count()), 65536);
+  }
 }
 
 TEST(Batch, StateRoundTripAndErrors) {
