@@ -1,7 +1,7 @@
-// A body's spatial inertia in world coordinates at the world origin, from its pose and the
-// model's body-frame mass properties. Forward kinematics stores it in the block's work arrays
-// (cinert); functions that run outside a step's block pipeline (energy) rebuild it from the
-// kept pose instead.
+// A body's COM and spatial inertia in world coordinates at the world origin, from its pose and
+// the model's body-frame mass properties. Forward kinematics stores them in the block's work
+// arrays (xipos, cinert); functions that run outside a step's block pipeline (energy) rebuild
+// them from the kept pose instead.
 #pragma once
 
 #include "engine/model.hpp"
@@ -23,6 +23,12 @@ Inertia<T> world_inertia(T mass, const Vec3<T>& com_W, const Mat3<T>& R_WB, cons
   I.xz -= mass * c.x * c.z;
   I.yz -= mass * c.y * c.z;
   return {mass, mass * c, I};
+}
+
+// Body b's COM in world coordinates given its pose (R_WB, p_WB).
+template <class T>
+Vec3<T> body_com_world(const Model& m, int b, const Mat3<T>& R_WB, const Vec3<T>& p_WB) {
+  return p_WB + R_WB * broadcast3<T>(m.body_com[b]);
 }
 
 // Body b's world inertia given its orientation R_WB and world COM.

@@ -14,7 +14,7 @@ void energy(const Model& m, Data<T>& d, int blk, T& kinetic, T& potential) {
   potential = T(0);
   for (int b = 1; b < m.nbody; ++b) {
     const Mat3<T> R_WB = load_mat3(xmat + 9 * b);
-    const Vec3<T> com_W = load3(xpos + 3 * b) + R_WB * broadcast3<T>(m.body_com[b]);
+    const Vec3<T> com_W = body_com_world(m, b, R_WB, load3(xpos + 3 * b));
     const Inertia<T> I = body_world_inertia(m, b, R_WB, com_W);
     const Motion<T> V = motion_from(cvel + 6 * b);
     // kinetic energy 1/2 V . (I V) (RBDA eq. 2.76), including the armature's 1/2 a v^2

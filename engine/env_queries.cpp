@@ -23,7 +23,11 @@ int run_for_env(const Model& m, Data<T>& d, int env, const Stage& stage) {
 template <class T>
 std::vector<double> mass_matrix_of(const Model& m, Data<T>& d, int env) {
   const int lane = run_for_env(m, d, env, [&](int blk) { mass_matrix(m, d, blk); });
-  const T* M = d.scratch(d.qM);
+  return dense_from_tree_sparse(m, d.scratch(d.qM), lane);
+}
+
+template <class T>
+std::vector<double> dense_from_tree_sparse(const Model& m, const T* M, int lane) {
   std::vector<double> dense(static_cast<size_t>(m.nv) * m.nv, 0.0);
   for (int i = 0; i < m.nv; ++i)
     for (int j = i; j >= 0; j = m.dof_parent[j])
@@ -42,7 +46,8 @@ std::vector<double> bias_forces_of(const Model& m, Data<T>& d, int env) {
 
 #define SAFEHANDS_INSTANTIATE(T)                                                      \
   template std::vector<double> mass_matrix_of(const Model&, Data<T>&, int);           \
-  template std::vector<double> bias_forces_of(const Model&, Data<T>&, int);
+  template std::vector<double> bias_forces_of(const Model&, Data<T>&, int);           \
+  template std::vector<double> dense_from_tree_sparse(const Model&, const T*, int);
 SAFEHANDS_FOR_EACH_LANE_TYPE(SAFEHANDS_INSTANTIATE)
 #undef SAFEHANDS_INSTANTIATE
 

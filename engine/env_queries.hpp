@@ -20,4 +20,9 @@ std::vector<double> mass_matrix_of(const Model& m, Data<T>& d, int env);
 template <class T>
 std::vector<double> bias_forces_of(const Model& m, Data<T>& d, int env);
 
+// The dense symmetric nv x nv matrix (row-major) of one lane of a tree-sparse matrix such as qM
+// (rows of each DoF's ancestors, Model::M_index).
+template <class T>
+std::vector<double> dense_from_tree_sparse(const Model& m, const T* M, int lane);
+
 }  // namespace safehands

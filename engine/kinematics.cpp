@@ -119,7 +119,7 @@ void forward_kinematics(const Model& m, Data<T>& d, int blk) {
     store3(xpos + 3 * b, p_WB);
     to_array(V, cvel + 6 * b);
 
-    const Vec3<T> com_W = p_WB + R_WB * broadcast3<T>(m.body_com[b]);
+    const Vec3<T> com_W = body_com_world(m, b, R_WB, p_WB);
     store3(xipos + 3 * b, com_W);
     store_inertia(cinert + 10 * b, body_world_inertia(m, b, R_WB, com_W));
   }

@@ -6,6 +6,7 @@
 
 #include "engine/algorithms.hpp"
 #include "engine/data.hpp"
+#include "engine/env_queries.hpp"
 
 namespace safehands::testing {
 
@@ -33,10 +34,9 @@ inline EnvState random_state(const Model& m, std::mt19937& rng, double vel_scale
 
 // Dense symmetric matrix from the tree-sparse rows of one env (scalar data).
 inline Eigen::MatrixXd dense_from_sparse(const Model& m, const double* M) {
-  Eigen::MatrixXd D = Eigen::MatrixXd::Zero(m.nv, m.nv);
-  for (int i = 0; i < m.nv; ++i)
-    for (int j = i; j >= 0; j = m.dof_parent[j]) D(i, j) = D(j, i) = M[m.M_index(i, j)];
-  return D;
+  const std::vector<double> D = dense_from_tree_sparse(m, M, 0);
+  using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  return Eigen::Map<const RowMajor>(D.data(), m.nv, m.nv);
 }
 
 inline Eigen::VectorXd to_eigen(const double* x, int n) { return Eigen::Map<const Eigen::VectorXd>(x, n); }
