@@ -6,6 +6,7 @@ option(SAFEHANDS_NATIVE "Compile for this machine's CPU (-march=native): AVX-512
 option(SAFEHANDS_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SAFEHANDS_BUILD_BENCH "Build the Google Benchmark suite" ON)
 option(SAFEHANDS_WITH_MUJOCO "Cross-check physics against MuJoCo (libmujoco-dev) in tests and benchmarks" ON)
+option(SAFEHANDS_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer (tools/test.sh --sanitize)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -35,6 +36,11 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_L
 endif()
 if(SAFEHANDS_NATIVE)
   add_compile_options(-march=native)
+endif()
+if(SAFEHANDS_SANITIZE)
+  # every finding stops the test that made it: undefined behaviour is not reported and passed over
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)

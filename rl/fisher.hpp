@@ -37,7 +37,10 @@ PolicyVector<S> fisher_vector_product(Mlp<S>& actor, const DiagGaussian<S>& pi, 
   using Mat = typename Mlp<S>::Mat;
   const Mat jv = actor.jvp(v.net);
   const S batch = static_cast<S>(jv.cols());
-  const auto s = pi.std();
+  using Vec = typename Mlp<S>::Vec;
+  // Vec, not auto: an Eigen expression over the temporaries std() and dstd_dp() return would
+  // outlive them
+  const Vec s = pi.std();
   const Mat weighted = (jv.array().colwise() / s.array().square()).matrix() / batch;
   // keep the caller's gradients: compute J' w in the gradient buffers, then restore them
   std::vector<typename Mlp<S>::Vec> saved;
@@ -50,7 +53,7 @@ PolicyVector<S> fisher_vector_product(Mlp<S>& actor, const DiagGaussian<S>& pi, 
     out.net.emplace_back(grads[k] + damping * v.net[k]);
     grads[k] = saved[k];
   }
-  const auto ratio = (pi.dstd_dp().array() / s.array()).matrix();
+  const Vec ratio = (pi.dstd_dp().array() / s.array()).matrix();
   out.p = (2 * ratio.array().square() * v.p.array()).matrix() + damping * v.p;
   return out;
 }

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages safehands needs (only those missing), configures and builds.
-#   tools/setup.sh [--debug] [--no-native] [--build-dir DIR] [--target T]
+#   tools/setup.sh [--debug] [--sanitize] [--no-native] [--build-dir DIR] [--target T]
+# --sanitize: a separate build-asan/ (RelWithDebInfo, AddressSanitizer + UndefinedBehaviorSanitizer).
 # Idempotent and non-interactive; uses sudo when not root.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -9,9 +10,11 @@ build_type=Release
 native=ON
 build_dir=build
 target=all
+sanitize=OFF
 while [ $# -gt 0 ]; do
   case "$1" in
     --debug) build_type=Debug; build_dir=build-debug ;;
+    --sanitize) build_type=RelWithDebInfo; build_dir=build-asan; sanitize=ON ;;
     --no-native) native=OFF ;;
     --build-dir) build_dir="$2"; shift ;;
     --target) target="$2"; shift ;;
@@ -38,5 +41,6 @@ if [ ${#missing[@]} -gt 0 ]; then
   $sudo_cmd apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
-cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE="$build_type" -DSAFEHANDS_NATIVE="$native" >/dev/null
+cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE="$build_type" -DSAFEHANDS_NATIVE="$native" \
+  -DSAFEHANDS_SANITIZE="$sanitize" >/dev/null
 cmake --build "$build_dir" --target "$target" -j "$(nproc)"
