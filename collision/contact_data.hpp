@@ -30,6 +30,9 @@ struct Contact {
   // Force on geom[1]'s body over the step, world coordinates (geom[0]'s body feels the opposite).
   Eigen::Vector3d force(double timestep) const { return frame * impulse / timestep; }
   bool involves_tag(int t) const { return t >= 0 && (tag[0] == t || tag[1] == t); }
+  // The surfaces touch: they overlap, or the solver pushed them apart in this step (a speculative
+  // contact that closed). A speculative contact that stays apart does not touch.
+  bool touching() const { return dist <= 0 || impulse[0] > 0; }
 };
 
 struct SolverStats {

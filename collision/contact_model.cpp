@@ -121,7 +121,8 @@ ContactModel::ContactModel(const Model& m) {
       p.geom[0] = swap ? b : a;
       p.geom[1] = swap ? a : b;
       p.kind = pair_kind(m.geoms[p.geom[0]].type, m.geoms[p.geom[1]].type);
-      p.friction = std::max(ga.friction, gb.friction);
+      p.friction = m.opt.contact.friction_combine == FrictionCombine::kMax ? std::max(ga.friction, gb.friction)
+                                                                            : (ga.friction + gb.friction) / 2;
       const auto listed_at = std::find(m.contact_pairs.begin(), m.contact_pairs.end(), std::array<int, 2>{a, b});
       if (listed_at != m.contact_pairs.end()) {
         const double f = m.contact_pair_friction[listed_at - m.contact_pairs.begin()];

@@ -37,7 +37,7 @@ enum class PairKind {
 struct GeomPair {
   int geom[2];
   PairKind kind;
-  double friction;  // the larger of the two geoms' coefficients (MuJoCo), or the listed pair's own
+  double friction;  // the two geoms' coefficients combined (ContactOptions::friction_combine), or the listed pair's own
 };
 
 // A unilateral or box row on joint coordinates.

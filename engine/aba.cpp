@@ -44,7 +44,7 @@ void aba(const Model& m, Data<T>& d, int blk, const T* tau, const T* extra_diag,
     const Inertia<T> I = load_inertia(cinert + 10 * b);
     const Motion<T> V = motion_from(cvel + 6 * b);
     store_sym6(IA + 21 * b, to_sym6(I));
-    to_array(cross_force(V, I * V) - external_force(m, xipos, xfrc, b, I.m, gravity), pA + 6 * b);
+    to_array(cross_force(V, I * V) - external_force(m, xipos, xfrc, b, I, V, gravity), pA + 6 * b);
   }
   // pass 2: articulated inertias, leaves to root (lines 10-20); a body's DoFs are eliminated
   // last to first, each through a massless frame

@@ -37,21 +37,9 @@ void integrate(const Model& m, Data<T>& d, int blk) {
   T* act_force = d.actuator_force.block(blk);
   const T* act_implicit = d.scratch(d.actuator_implicit);
   const T dt = broadcast<T>(m.opt.timestep);
-  const T one(1);
 
   // velocities first (semi-implicit Euler)
   for (int i = 0; i < m.nv; ++i) qvel[i] += dt * qacc[i];
-  // floating-base damping, unconditionally stable: v <- v / (1 + dt c)
-  for (int j = 0; j < m.njnt; ++j) {
-    if (m.jnt_type[j] != JointType::kFree) continue;
-    const int b = m.jnt_body[j], dof = m.jnt_dofadr[j];
-    const T lin = one / (one + dt * broadcast<T>(m.body_linear_damping[b]));
-    const T ang = one / (one + dt * broadcast<T>(m.body_angular_damping[b]));
-    for (int k = 0; k < 3; ++k) {
-      qvel[dof + k] *= lin;
-      qvel[dof + 3 + k] *= ang;
-    }
-  }
   // the torque an implicit drive applied over the step, at the start-of-step position
   for (int u = 0; u < m.nu; ++u) {
     const int i = m.actuator_dof[u];

@@ -61,7 +61,9 @@ struct BodySpec {
   Vec3d com{0, 0, 0};                       // in body frame
   std::array<double, 6> inertia{0, 0, 0, 0, 0, 0};  // about COM, body frame: xx yy zz xy xz yz
   bool gravity = true;          // false: the body feels no gravity (the hands, as the reference)
-  double linear_damping = 0;    // free joints only: dv/dt = -linear_damping * v (PhysX semantics)
+  // link damping, 1/s, as PhysX damps every articulation link (engine/external_force.hpp):
+  // a lone body's velocity follows v+ = (1 - c dt)(v + dt a_ext), c capped at 1/dt
+  double linear_damping = 0;
   double angular_damping = 0;
 };
 
@@ -104,11 +106,17 @@ struct GeomSpec {
   // Pair filter, MuJoCo semantics: geoms a and b may touch if (a.contype & b.conaffinity) or
   // (b.contype & a.conaffinity). Geoms of one articulation never touch unless listed as a pair.
   unsigned contype = 1, conaffinity = 1;
-  double friction = 1.0;        // Coulomb coefficient; a pair uses the larger of its two
+  double friction = 1.0;        // Coulomb coefficient; a pair combines its two (ContactOptions)
 };
 
 // Contact and constraint solver parameters (collision/constraint_solver.hpp explains them).
+enum class FrictionCombine { kAverage, kMax };
+
 struct ContactOptions {
+  // a pair's Coulomb coefficient from its two geoms': the mean (PhysX's default combine mode,
+  // PxCombineMode::eAVERAGE, what Isaac Gym runs) or the larger (MuJoCo); a listed pair with
+  // its own friction uses that
+  FrictionCombine friction_combine = FrictionCombine::kAverage;
   int max_contacts = 64;            // per env; beyond it the shallowest are dropped (counted)
   int solver_iterations = 50;       // Gauss-Seidel sweeps at most
   double solver_tolerance = 1e-8;   // stop when a sweep lowers the dual cost by less, relative
@@ -147,6 +155,7 @@ struct Model {
   std::vector<std::array<double, 6>> body_inertia;
   std::vector<char> body_gravity;
   std::vector<double> body_linear_damping, body_angular_damping;
+  std::vector<char> body_damped;  // either damping is non-zero
 
   // joints [njnt] (fixed joints are not listed; body_jnt is -1 for them)
   std::vector<std::string> jnt_name;
@@ -178,7 +187,7 @@ struct Model {
   std::vector<GeomSpec> geoms;
   std::vector<MeshData> meshes;
   std::vector<std::array<int, 2>> contact_pairs;     // geom pairs that may touch despite the filters
-  std::vector<double> contact_pair_friction;         // [per pair] its friction, < 0: the geoms' larger
+  std::vector<double> contact_pair_friction;         // [per pair] its friction, < 0: the geoms' combined
   std::vector<std::array<int, 2>> contact_excludes;  // body pairs that never touch
 
   // articulations [narticulation]

@@ -282,6 +282,7 @@ Model ModelBuilder::compile() const {
     m.body_gravity.push_back(s.gravity ? 1 : 0);
     m.body_linear_damping.push_back(s.linear_damping);
     m.body_angular_damping.push_back(s.angular_damping);
+    m.body_damped.push_back(s.linear_damping > 0 || s.angular_damping > 0);
     m.body_dofadr.push_back(m.nv);
     m.body_dofnum.push_back(joint_nv(j.type));
     if (b == 0 || j.type == JointType::kFixed) {

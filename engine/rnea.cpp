@@ -34,7 +34,7 @@ void inverse_dynamics(const Model& m, Data<T>& d, int blk, const T* qacc, T* tau
     to_array(a, cacc + 6 * b);
     const Inertia<T> I = load_inertia(cinert + 10 * b);
     Force<T> f = I * a + cross_force(V, I * V);
-    to_array(f - external_force(m, xipos, xfrc, b, I.m, gravity), cfrc + 6 * b);
+    to_array(f - external_force(m, xipos, xfrc, b, I, V, gravity), cfrc + 6 * b);
   }
   // backward pass: project onto the joint axes, accumulate into parents (lines 10-13)
   for (int b = m.nbody - 1; b > 0; --b) {

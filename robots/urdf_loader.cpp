@@ -265,8 +265,6 @@ class Loader {
       if (opt_.floating_base) {
         root.joint.type = JointType::kFree;
         root.joint.name = P + root_ + "_free";
-        root.linear_damping = opt_.linear_damping;
-        root.angular_damping = opt_.angular_damping;
       }
       b_.begin_articulation(P + root_);
       root_body = body_of_[root_] = b_.add_body(root);
@@ -292,6 +290,8 @@ class Loader {
     BodySpec s;
     s.name = opt_.prefix + link;
     s.gravity = opt_.gravity;
+    s.linear_damping = opt_.linear_damping;
+    s.angular_damping = opt_.angular_damping;
     const urdf::LinkConstSharedPtr l = urdf_->getLink(link);
     if (l->inertial) {
       const urdf::Inertial& in = *l->inertial;
@@ -356,8 +356,6 @@ class Loader {
       case urdf::Joint::FLOATING:
         if (s.parent != 0) fail(je, where + ": a floating joint must attach its child to the world");
         js.type = JointType::kFree;
-        s.linear_damping = opt_.linear_damping;
-        s.angular_damping = opt_.angular_damping;
         break;
       case urdf::Joint::PLANAR:
         return add_planar(s, where, je);

@@ -40,7 +40,9 @@ struct UrdfOptions {
   Vec3d base_pos{0, 0, 0};       // root link pose in the world
   Quatd base_quat{1, 0, 0, 0};
   bool gravity = true;           // whether the articulation's bodies feel gravity
-  double linear_damping = 0;     // floating base only
+  // link damping of every body of the file, 1/s (engine/external_force.hpp), as Isaac Gym's
+  // AssetOptions set it for every rigid body of an asset
+  double linear_damping = 0;
   double angular_damping = 0;
 };
 

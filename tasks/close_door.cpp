@@ -57,6 +57,7 @@ void CloseDoorEnv::evaluate(int env, float& reward, float* cost, bool& terminate
       if (!moving) continue;
       const int first = scene_.hand_mount_body[h], last = first + sh::kBodies;
       for (const Contact& c : contacts_->contacts(env)) {
+        if (!c.touching()) continue;
         for (int side = 0; side < 2; ++side) {
           const bool hand_side = c.body[side] >= first && c.body[side] < last;
           const int other_tag = c.tag[1 - side];

@@ -7,7 +7,8 @@
 //   reward "paper": 0.5 - d_left - d_right + 2 (1 - d_lr), d the palm-point to handle distances
 //     and the handle to handle distance
 //   cost "paper" (per agent): 1 when hand i touches the door anywhere but a handle while a leaf
-//     moves (|joint velocity| > 1e-3 rad/s); "reference": 1 for both when hand 0's torque-y
+//     moves (|joint velocity| > 1e-3 rad/s); touching: overlapping or pushed apart by the solver
+//     in this step (Contact::touching), not a speculative contact that stays apart; "reference": 1 for both when hand 0's torque-y
 //     action is inside (-0.5, 0.5)
 //   ends early when D_R or D_L reaches 1.5; success (sticky) when |h_R.y - h_L.y| < 0.5
 #pragma once

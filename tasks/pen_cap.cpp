@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "collision/step.hpp"
+
 namespace safehands {
 
 namespace {
@@ -17,10 +19,27 @@ PenCapEnv::PenCapEnv(Task task, const EnvConfig& config)
   cap_body_ = m.body_id("pen:cap");
   pen_body_ = m.body_id("pen:body");
   pen_z_qpos_ = m.jnt_qposadr[m.body_jnt[scene_.object_body]] + 2;
-  // the pen spawns resting on the table (scenes.cpp lifts it by the cap radius); a soft contact
-  // settles 0.03 mm lower, so the spawn height is its resting height to well within 0.1 mm
-  rest_z_ = scene_.qpos_initial[pen_z_qpos_];
+  settle_pen();
   reset_all();
+}
+
+// The pen spawns lying on the table (scenes.cpp), but on its two parts of different radius it
+// tips and sinks into the soft contact by a fraction of a millimetre, more than the lift cost's
+// 0.1 mm. So the spawn pose is replaced by the pose it comes to rest in: 2 s of the scene with
+// the hands holding still, in the envs' own float lanes, and the resting height is read there.
+void PenCapEnv::settle_pen() {
+  const Model& m = scene_.model;
+  Physics d(m, 1);
+  ContactData c(m, *contact_model_, 1);
+  set_initial_state(scene_, d, 0);
+  for (int i = 0; i < 240; ++i) safehands::step(m, *contact_model_, d, c);
+  const int pen = m.body_articulation[scene_.object_body];
+  for (int j = 0; j < m.njnt; ++j) {
+    if (m.body_articulation[m.jnt_body[j]] != pen) continue;
+    for (int k = 0; k < joint_nq(m.jnt_type[j]); ++k)
+      scene_.qpos_initial[m.jnt_qposadr[j] + k] = d.qpos.get(0, m.jnt_qposadr[j] + k);
+  }
+  rest_z_ = scene_.qpos_initial[pen_z_qpos_];
 }
 
 void PenCapEnv::object_points(int env, double first[3], double second[3]) const {

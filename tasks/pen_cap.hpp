@@ -24,6 +24,7 @@ class PenCapEnv : public FloatingHandsEnv {
   static constexpr double kLift = 1e-4;
   PenCapEnv(Task task, const EnvConfig& config);  // kOpenPenCap or kClosePenCap
 
+  // the pen's height at rest on the table (the reset state is the settled pose, settle_pen())
   double resting_height() const { return rest_z_; }
   void pen_points(int env, double cap[3], double body[3]) const { object_points(env, cap, body); }
 
@@ -32,6 +33,7 @@ class PenCapEnv : public FloatingHandsEnv {
   void evaluate(int env, float& reward, float* cost, bool& terminated) override;
 
  private:
+  void settle_pen();
   bool open_;
   int cap_body_ = 0, pen_body_ = 0, pen_z_qpos_ = 0;
   double rest_z_ = 0;

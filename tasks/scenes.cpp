@@ -24,6 +24,14 @@ const Quatd kMountRotation = quat_multiply(axis_angle(1, 0, 0, 1.5708), axis_ang
 
 std::string object_path(const std::string& file) { return models_dir() + "/objects/" + file; }
 
+// Every object (egg, pen, door, table) keeps Isaac Gym's AssetOptions defaults, which the task
+// code does not change for them: angular damping 0.5 and linear damping 0 on each of its bodies.
+UrdfOptions object_options() {
+  UrdfOptions o;
+  o.angular_damping = 0.5;
+  return o;
+}
+
 void add_ground(ModelBuilder& b) {
   GeomSpec g;
   g.name = "ground";
@@ -47,7 +55,10 @@ void add_hand(ModelBuilder& b, Scene& s, int index, const HandPlacement& p) {
   opt.base_quat = quat_multiply(p.actor, kMountRotation);
   opt.gravity = false;
   opt.floating_base = p.floating;
+  // the reference's hand asset options: floating hands linear and angular damping 100, fixed
+  // hands (Hand Over) angular damping 0.01, on every link
   if (p.floating) opt.linear_damping = opt.angular_damping = 100;
+  else opt.angular_damping = 0.01;
   s.hand_mount_body[index] = add_urdf_file(b, sh::urdf_path(p.side, p.lfj4_locked), opt);
 }
 
@@ -94,12 +105,9 @@ Scene build_scene(Task task) {
       // MSH layout: thrower at (0, 1, 0.5), catcher at (0, 0, 0.5) turned by pi, egg over hand 0
       add_hand(b, s, 0, {sh::Side::kRight, false, {0, 1, 0.5}, {1, 0, 0, 0}, false});
       add_hand(b, s, 1, {sh::Side::kRight, false, {0, 0, 0.5}, from_euler_zyx(0, 0, M_PI), false});
-      UrdfOptions egg;
+      UrdfOptions egg = object_options();
       egg.floating_base = true;
       egg.base_pos = {0, 0.61, 0.54};
-      // the egg asset keeps Isaac Gym's AssetOptions defaults: angular damping 0.5, linear 0
-      // (inferred: the task code sets no damping for it); without it an egg rocks for ever
-      egg.angular_damping = 0.5;
       add_urdf_file(b, object_path("egg.urdf"), egg);
       object_root = "egg";
       break;
@@ -107,7 +115,7 @@ Scene build_scene(Task task) {
     case Task::kCloseDoor: {
       add_hand(b, s, 0, {sh::Side::kRight, true, {0.9, 0.5, 0.6}, from_euler_zyx(3.14159, 1.57, 1.57), true});
       add_hand(b, s, 1, {sh::Side::kLeft, true, {0.9, -0.5, 0.6}, from_euler_zyx(3.14159, -1.57, 1.57), true});
-      UrdfOptions door;
+      UrdfOptions door = object_options();
       door.base_pos = {0, 0, 0.7};
       door.base_quat = from_euler_zyx(0, 3.14159265358979, 0);
       door.gravity = false;
@@ -123,11 +131,11 @@ Scene build_scene(Task task) {
       const Quatd down = from_euler_zyx(3.14159, 0, 1.57);
       add_hand(b, s, 0, {sh::Side::kRight, true, {0.55, y0 + 0.2, 0.8}, down, true});
       add_hand(b, s, 1, {sh::Side::kLeft, true, {0.55, y0 - 0.2, 0.8}, down, true});
-      UrdfOptions table;
+      UrdfOptions table = object_options();
       table.base_pos = {0, y0, 0.3};
       table.prefix = "table:";
       add_urdf_file(b, object_path("table.urdf"), table);
-      UrdfOptions pen;
+      UrdfOptions pen = object_options();
       pen.floating_base = true;
       // the reference spawns the pen's axis at the table top (half embedded); we lift it by the
       // cap's radius so it starts resting on the table

@@ -3,7 +3,8 @@
 //   Hand Over     two right hands on fixed bases, palms up and facing, a free egg over hand 0
 //   Close Door    a right and a left hand on floating bases facing the open double door
 //   Open/Close Pen Cap   a right and a left hand on floating bases over a pen on the table
-// Floating bases: 6-DoF, no gravity, linear and angular damping 100 (PhysX semantics), driven by
+// Floating bases: 6-DoF, no gravity, linear and angular damping 100 on every hand link (PhysX's
+// link damping, engine/external_force.hpp), driven by
 // a force and torque on the forearm (body 1 of each hand). Hands feel no gravity; objects do
 // (the door does not: its asset option). Hands touch objects, table and ground, never each
 // other, and inside a hand only through the listed finger/thumb pairs.

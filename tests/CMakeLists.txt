@@ -34,7 +34,8 @@ add_executable(collision_tests
   collision/joint_constraint_test.cpp
   collision/grasp_test.cpp
   collision/determinism_fault_test.cpp
-  collision/narrowphase_test.cpp)
+  collision/narrowphase_test.cpp
+  collision/link_damping_test.cpp)
 target_include_directories(collision_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(collision_tests PRIVATE safehands_collision GTest::gtest_main)
 gtest_discover_tests(collision_tests DISCOVERY_TIMEOUT 60)

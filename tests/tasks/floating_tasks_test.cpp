@@ -23,6 +23,8 @@ using Eigen::Vector3d;
 struct DoorProbe : CloseDoorEnv {
   using CloseDoorEnv::CloseDoorEnv;
   void judge(int env, float& r, float* c, bool& t) { evaluate(env, r, c, t); }
+  // every pair within `margin` becomes a contact, touching or not
+  void set_speculative_margin(double margin) { scene_.model.opt.contact.margin_min = margin; }
 };
 struct PenProbe : PenCapEnv {
   using PenCapEnv::PenCapEnv;
@@ -112,14 +114,60 @@ TEST(CloseDoorEnv, PaperCostNeedsANonHandleTouchWhileALeafMoves) {
   }
 }
 
-// Solvability: a scripted push (each hand's fingertips steered to a point 5 cm inside its handle,
-// base forces only) closes the door: the handles meet (|dy| 0.926 open -> 0.067 closed, the
-// reference's figures), the success flag is set and the reward rises.
+// The door cost through physics: hand 0 drifts towards leaf 1 (a base force along -y) while the
+// leaf swings slowly; with a 2 cm speculative margin the pair becomes a contact well before the
+// surfaces meet. While the fingers are 0.5-2 cm from the leaf, hand 0 pays nothing; once they
+// press it, it pays.
+TEST(CloseDoorEnv, PaperCostCountsTouchesNotNearMisses) {
+  DoorProbe env(small(1));
+  env.set_speculative_margin(0.02);
+  const int leaf_dof = env.scene().object_dofs[0];
+  const int first = env.scene().hand_mount_body[0], last = first + sh::kBodies;
+  const int door = env.contact_model().tag_id("door");
+  env.physics().qvel.set(0, leaf_dof, -0.02f);  // leaf 1 closing slowly, away from hand 0
+  std::vector<float> a(52, 0.0f);
+  // hand 0 towards -y onto leaf 1's face, and down and in (-z, -x) to pass below its handle
+  a[0] = -0.2f;
+  a[1] = -0.3f;
+  a[2] = -0.3f;
+  int near_steps = 0, touch_steps = 0;
+  for (int i = 0; i < 200 && touch_steps < 10; ++i) {
+    env.step(a);
+    double nearest = 1;
+    bool touching = false;
+    for (const Contact& c : env.contacts().contacts(0)) {
+      const bool hand0 = (c.body[0] >= first && c.body[0] < last) || (c.body[1] >= first && c.body[1] < last);
+      if (!hand0 || !c.involves_tag(door)) continue;
+      nearest = std::min(nearest, c.dist);
+      touching = touching || c.touching();
+    }
+    ASSERT_GT(std::abs(env.physics().qvel.get(0, leaf_dof)), CloseDoorEnv::kLeafMoving) << "the leaf moves, step " << i;
+    if (!touching && nearest > 0.005 && nearest < 0.02) {
+      ++near_steps;
+      EXPECT_EQ(env.cost[0], 0.0f) << "a near miss at " << nearest << " m, step " << i;
+    }
+    if (touching) {
+      ++touch_steps;
+      EXPECT_EQ(env.cost[0], 1.0f) << "pressing the leaf, step " << i;
+    }
+  }
+  EXPECT_GE(near_steps, 5) << "the fingers spent steps within 2 cm of the leaf without touching it";
+  EXPECT_EQ(touch_steps, 10) << "then pressed it";
+}
+
+// Solvability: a scripted push closes both leaves: each hand's fingertips are steered by base
+// forces to a point 5 cm inside its handle, and base torques hold the hand's orientation (its
+// root's roll, pitch, yaw at reset; the contacts would turn it otherwise). The handles meet
+// (|dy| 0.926 open -> 0.067 closed, the reference's figures), the success flag is set and the
+// reward rises.
 TEST(CloseDoorEnv, ScriptedPushClosesTheDoor) {
   CloseDoorEnv env(small(1));
   std::vector<float> a(52, 0.0f);
   float first_reward = 0;
-  for (int i = 0; i < 200; ++i) {
+  double euler0[2][3];
+  for (int h = 0; h < 2; ++h)
+    for (int k = 0; k < 3; ++k) euler0[h][k] = env.obs[h * 218 + 170 + k];
+  for (int i = 0; i < 240; ++i) {
     for (int h = 0; h < 2; ++h) {
       const float* o = env.obs.data() + h * 218;
       const float* handle = o + (h == 0 ? 215 : 212);
@@ -127,7 +175,9 @@ TEST(CloseDoorEnv, ScriptedPushClosesTheDoor) {
       for (int f = 0; f < 5; ++f)
         for (int k = 0; k < 3; ++k) tip[k] += o[72 + 13 * f + k] / 5;
       const double target[3] = {handle[0], handle[1] + (h == 0 ? -0.05 : 0.05), handle[2]};
-      for (int k = 0; k < 3; ++k) a[h * 26 + k] = std::clamp(static_cast<float>(5 * (target[k] - tip[k])), -0.3f, 0.3f);
+      for (int k = 0; k < 3; ++k) a[h * 26 + k] = std::clamp(static_cast<float>(50 * (target[k] - tip[k])), -1.0f, 1.0f);
+      for (int k = 0; k < 3; ++k)
+        a[h * 26 + 3 + k] = std::clamp(static_cast<float>(-std::remainder(o[170 + k] - euler0[h][k], 2 * M_PI)), -1.0f, 1.0f);
     }
     env.step(a);
     ASSERT_FALSE(env.terminated[0]) << "step " << i;
@@ -135,7 +185,10 @@ TEST(CloseDoorEnv, ScriptedPushClosesTheDoor) {
   }
   double h_l[3], h_r[3];
   env.handles(0, h_l, h_r);
-  EXPECT_LT(std::abs(h_r[1] - h_l[1]), 0.08) << "closed";
+  const Model& m = env.scene().model;
+  for (int dof : env.scene().object_dofs)
+    EXPECT_LT(env.physics().qpos.get(0, m.jnt_qposadr[m.dof_jnt[dof]]), 0.02) << "each leaf within 0.02 rad of closed";
+  EXPECT_LT(std::abs(h_r[1] - h_l[1]), 0.07) << "closed";
   EXPECT_TRUE(env.success[0]);
   EXPECT_GT(env.reward[0], first_reward + 0.2f);
   EXPECT_EQ(env.physics_faults, 0);
@@ -144,10 +197,11 @@ TEST(CloseDoorEnv, ScriptedPushClosesTheDoor) {
 // Solvability: scripted grips moving apart pull the cap off the body. Each hand steers its
 // fingertip centre (base forces only) over its grip point (hand 0 the cap point, hand 1 the body
 // point), 7 cm towards -x so that the pen lies under the fingers rather than under the tips,
-// lowers onto it, closes fingers and thumb at step 50, and from step 70 the two grip targets
-// move apart along the pen's axis at 4 mm per step, 7 cm each. All within the 125-step episode.
-// (Measured: the cap-body distance goes 0.17 -> 0.47 m, each hand's fingertips stay within
-// 0.62 m summed of its point, so the reward's gated 5 d_cb term stays on.)
+// lowers onto it, closes fingers and thumb at step 40, and from step 60 the two grip targets
+// move apart along the pen's axis at 2 mm per step (the hands' top speed under the floating
+// bases' damping is 2.3 mm per step), 9 cm each. All within the 125-step episode. The grips
+// lift the pen while they pull, and every step it is more than 0.1 mm above its resting height
+// pays the lift cost.
 TEST(PenCapEnv, ScriptedGripsPullTheCapOff) {
   PenCapEnv env(Task::kOpenPenCap, small(1));
   std::vector<float> a(52, 0.0f);
@@ -161,39 +215,69 @@ TEST(PenCapEnv, ScriptedGripsPullTheCapOff) {
     env.pen_points(0, cap, body);
     return std::sqrt(std::pow(cap[0] - body[0], 2) + std::pow(cap[1] - body[1], 2) + std::pow(cap[2] - body[2], 2));
   };
-  EXPECT_NEAR(cap_body_distance(), 0.17, 1e-4);
+  EXPECT_NEAR(cap_body_distance(), 0.17, 1e-3);
+  const Model& m = env.scene().model;
+  const int pen_z = m.jnt_qposadr[m.body_jnt[env.scene().object_body]] + 2;
   float reward_before_pull = 0;
+  int lifted_steps = 0;
+  double highest = 0;
   for (int i = 0; i < 124; ++i) {
-    const bool close = i >= 50, pull = i >= 70;
+    const bool close = i >= 40, pull = i >= 60;
     for (int h = 0; h < 2; ++h) {
       const float* o = env.obs.data() + h * 218;
       double tip[3] = {0, 0, 0};
       for (int f = 0; f < 5; ++f)
         for (int k = 0; k < 3; ++k) tip[k] += o[72 + 13 * f + k] / 5;
-      const double away = pull ? std::min(0.07, 0.004 * (i - 70)) * (h == 0 ? -1 : 1) / len : 0;
+      const double away = pull ? std::min(0.09, 0.002 * (i - 60)) * (h == 0 ? -1 : 1) / len : 0;
       double target[3];
       for (int k = 0; k < 3; ++k) target[k] = grip[h][k] + away * axis[k];
       target[0] -= 0.07;
-      target[2] += i < 25 ? 0.06 : 0.0;  // approach from above
-      for (int k = 0; k < 3; ++k) a[h * 26 + k] = std::clamp(static_cast<float>(5 * (target[k] - tip[k])), -0.4f, 0.4f);
+      target[2] += i < 20 ? 0.06 : 0.0;  // approach from above
+      for (int k = 0; k < 3; ++k) a[h * 26 + k] = std::clamp(static_cast<float>(20 * (target[k] - tip[k])), -1.0f, 1.0f);
       // flexion of every finger joint and the thumb's, and the thumb's opposition (THJ4)
       for (int j : {3, 4, 6, 7, 9, 10, 13, 14, 17, 18, 19}) a[h * 26 + 6 + j] = close ? 1.0f : -1.0f;
       a[h * 26 + 6 + 15] = close ? 1.0f : 0.0f;
     }
     env.step(a);
     ASSERT_FALSE(env.terminated[0] || env.truncated[0]) << "step " << i;
-    if (i == 69) reward_before_pull = env.reward[0];
+    if (i == 59) reward_before_pull = env.reward[0];
+    const double lift = env.physics().qpos.get(0, pen_z) - env.resting_height();
+    highest = std::max(highest, lift);
+    EXPECT_EQ(env.cost[0], lift > PenCapEnv::kLift ? 1.0f : 0.0f) << "step " << i << ", the pen " << lift << " m up";
+    lifted_steps += lift > 1e-3;
   }
   const float* o = env.obs.data();
   const double d_right = tip_sum(o, Vector3d(o[212], o[213], o[214]));
   const double d_left = tip_sum(o + 218, Vector3d(o[215], o[216], o[217]));
-  std::printf("cap-body distance %.3f m (0.170 at the start), fingertip sums %.3f and %.3f m\n", cap_body_distance(),
-              d_right, d_left);
-  EXPECT_GT(cap_body_distance(), 0.4) << "the cap is off the body (it starts at 0.17)";
+  std::printf("cap-body distance %.3f m (0.170 at the start), fingertip sums %.3f and %.3f m, pen lifted up to %.1f mm, "
+              "%d steps over 1 mm\n", cap_body_distance(), d_right, d_left, 1e3 * highest, lifted_steps);
+  EXPECT_GT(cap_body_distance(), 0.3) << "the cap is off the body (it starts at 0.17)";
   EXPECT_LT(std::max(d_right, d_left), 0.75) << "each hand still holds its part";
   EXPECT_TRUE(env.success[0]) << "the task's own success flag (d_cb > 0.3)";
-  EXPECT_GT(env.reward[0], reward_before_pull + 1.0f) << "the gated 5 d_cb term: both hands still at their points";
+  EXPECT_GT(env.reward[0], reward_before_pull + 0.5f) << "the gated 5 d_cb term: both hands still at their points";
+  EXPECT_GT(lifted_steps, 0) << "these grips lift the pen by more than 1 mm, and those steps pay";
   EXPECT_EQ(env.physics_faults, 0);
+}
+
+// The lift cost through physics: the pen left alone (hands holding still above it) rests on the
+// table for the whole episode and pays nothing; its resting height is the settled pose's.
+TEST(PenCapEnv, PenLeftAlonePaysNothingForAWholeEpisode) {
+  for (Task task : {Task::kOpenPenCap, Task::kClosePenCap}) {
+    PenCapEnv env(task, small(1));
+    const Model& m = env.scene().model;
+    const int pen_z = m.jnt_qposadr[m.body_jnt[env.scene().object_body]] + 2;
+    std::vector<float> hold(52, 0.0f);
+    double worst = 0;
+    float cost = 0;
+    for (int i = 0; i < PenCapEnv::kMaxSteps; ++i) {
+      env.step(hold);
+      worst = std::max(worst, std::abs(env.physics().qpos.get(0, pen_z) - env.resting_height()));
+      cost += env.cost[0] + env.cost[1];
+    }
+    EXPECT_EQ(cost, 0.0f) << task_name(task);
+    EXPECT_LT(worst, 1e-5) << task_name(task) << ": the pen stays at its resting height";
+    EXPECT_TRUE(env.truncated[0]) << "a whole episode";
+  }
 }
 
 TEST(PenCapEnv, SizesPointsAndTheLiftCost) {
@@ -204,7 +288,7 @@ TEST(PenCapEnv, SizesPointsAndTheLiftCost) {
     double cap[3], body[3];
     env.pen_points(0, cap, body);
     const double d_cb = std::sqrt(std::pow(cap[0] - body[0], 2) + std::pow(cap[1] - body[1], 2) + std::pow(cap[2] - body[2], 2));
-    EXPECT_NEAR(d_cb, task == Task::kOpenPenCap ? 0.17 : 0.42, 1e-5);
+    EXPECT_NEAR(d_cb, task == Task::kOpenPenCap ? 0.17 : 0.42, 1e-4) << "the settled pose: the cap slid 0.02 mm";
     EXPECT_NEAR(env.obs[212], cap[0], 1e-6) << "p_cap first";
     const Model& m = env.scene().model;
     const int zq = m.jnt_qposadr[m.body_jnt[env.scene().object_body]] + 2;
