@@ -97,39 +97,29 @@ int build_rows(const Model& m, const ContactModel& cm, ConstraintWorkspace& ws, 
   const double margin = m.opt.contact.limit_margin;
   for (int r = 0; r < static_cast<int>(cm.joint_rows.size()); ++r) {
     const JointRow& jr = cm.joint_rows[r];
-    // a joint row has at most two non-zeros: (dof, coefficient) pairs, the second may be unused
-    int dof[2] = {-1, -1};
-    double coef[2] = {0, 0};
+    int dof[2];
+    double coef[2];
+    joint_row_jacobian(m, jr, dof, coef);
     double dist = 0, norm = 1;
-    bool box = false;
+    const bool box = jr.kind == JointRow::kFrictionLoss;
     switch (jr.kind) {
       case JointRow::kLimitLower:
       case JointRow::kLimitUpper: {
         const int j = jr.index;
         const double q = ws.qpos[m.jnt_qposadr[j]];
-        const bool lower = jr.kind == JointRow::kLimitLower;
-        dof[0] = m.jnt_dofadr[j];
-        coef[0] = lower ? 1.0 : -1.0;
-        dist = lower ? q - m.jnt_range[j][0] : m.jnt_range[j][1] - q;
+        dist = jr.kind == JointRow::kLimitLower ? q - m.jnt_range[j][0] : m.jnt_range[j][1] - q;
         break;
       }
       case JointRow::kBandLower:
       case JointRow::kBandUpper: {
         const int c = jr.index;
-        const int f = m.coupling_follower_dof[c], l = m.coupling_leader_dof[c];
         const double a = m.coupling_follower_coef[c], bl = m.coupling_leader_coef[c];
-        const double band = a * ws.qpos[m.jnt_qposadr[m.dof_jnt[f]]] + bl * ws.qpos[m.jnt_qposadr[m.dof_jnt[l]]];
-        const double s = jr.kind == JointRow::kBandLower ? 1.0 : -1.0;
-        dof[0] = f, coef[0] = s * a;
-        dof[1] = l, coef[1] = s * bl;
+        const double band = a * ws.qpos[m.jnt_qposadr[m.dof_jnt[dof[0]]]] + bl * ws.qpos[m.jnt_qposadr[m.dof_jnt[dof[1]]]];
         dist = jr.kind == JointRow::kBandLower ? band - m.coupling_lower[c] : m.coupling_upper[c] - band;
         norm = norm2(a, bl);
         break;
       }
-      case JointRow::kFrictionLoss:
-        dof[0] = jr.index, coef[0] = 1.0;
-        box = true;
-        break;
+      case JointRow::kFrictionLoss: break;
     }
     if (!box) {
       // a one-sided row is active near its bound or when the free motion would reach it
@@ -436,6 +426,38 @@ bool solve_env(const Model& m, const ContactModel& cm, ConstraintWorkspace& ws, 
 }
 
 }  // namespace
+
+void joint_row_jacobian(const Model& m, const JointRow& jr, int dof[2], double coef[2]) {
+  dof[1] = -1, coef[1] = 0;
+  switch (jr.kind) {
+    case JointRow::kLimitLower:
+    case JointRow::kLimitUpper:
+      dof[0] = m.jnt_dofadr[jr.index];
+      coef[0] = jr.kind == JointRow::kLimitLower ? 1.0 : -1.0;
+      break;
+    case JointRow::kBandLower:
+    case JointRow::kBandUpper: {
+      const int c = jr.index;
+      const double s = jr.kind == JointRow::kBandLower ? 1.0 : -1.0;
+      dof[0] = m.coupling_follower_dof[c], coef[0] = s * m.coupling_follower_coef[c];
+      dof[1] = m.coupling_leader_dof[c], coef[1] = s * m.coupling_leader_coef[c];
+      break;
+    }
+    case JointRow::kFrictionLoss: dof[0] = jr.index, coef[0] = 1.0; break;
+  }
+}
+
+void add_joint_row_forces(const Model& m, const ContactModel& cm, const ContactData& c, int env, double* qfrc) {
+  const std::span<const double> impulse = c.joint_impulse(env);
+  for (size_t r = 0; r < cm.joint_rows.size(); ++r) {
+    if (impulse[r] == 0) continue;
+    int dof[2];
+    double coef[2];
+    joint_row_jacobian(m, cm.joint_rows[r], dof, coef);
+    for (int k = 0; k < 2; ++k)
+      if (dof[k] >= 0) qfrc[dof[k]] += coef[k] * impulse[r] / m.opt.timestep;
+  }
+}
 
 template <class T>
 void solve_constraints(const Model& m, const ContactModel& cm, Data<T>& d, ContactData& c, ConstraintWorkspace& ws,

@@ -34,6 +34,15 @@ namespace safehands {
 // costs a third of the rows in the Delassus product and the sweeps.
 enum RowKind { kRowNormal, kRowFrictionless, kRowFriction, kRowUnilateral, kRowBox };
 
+// A joint row's Jacobian: at most two (DoF, coefficient) pairs, dof[1] = -1 when unused
+// (limits: +-1 on the joint's DoF; bands: the follower's and the leader's coefficients; friction
+// loss: 1 on its DoF).
+void joint_row_jacobian(const Model& m, const JointRow& row, int dof[2], double coef[2]);
+
+// Adds to qfrc [nv] the generalized forces the joint rows (limits, coupling bands, friction
+// loss) applied to env's DoFs in its last step: sum over rows of J_row' lambda / h.
+void add_joint_row_forces(const Model& m, const ContactModel& cm, const ContactData& c, int env, double* qfrc);
+
 // Solves every env of a block and adds M-hat^-1 J' lambda / h to its qacc.
 template <class T>
 void solve_constraints(const Model& m, const ContactModel& cm, Data<T>& d, ContactData& c, ConstraintWorkspace& ws,

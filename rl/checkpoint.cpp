@@ -12,7 +12,7 @@ constexpr char kMagic[8] = {'S', 'H', 'C', 'K', 'P', 'T', '\r', '\n'};
 // 2: the physics snapshot no longer holds the subspace derivatives (engine/motion_subspace.hpp)
 // 3: nor the block work arrays (cinert, cdof, qH, qfrc_smooth, qfrc_actuator; engine/data.hpp)
 // 4: nor xipos, qM, qfrc_bias and actuator_implicit, now work arrays too
-constexpr std::uint32_t kVersion = 4;
+constexpr std::uint32_t kVersion = 5;
 constexpr size_t kHeaderBytes = sizeof(kMagic) + 4 + 8 + 4;
 
 [[noreturn]] void fail(const std::string& path, const std::string& why) {

@@ -29,6 +29,7 @@ EvalResult evaluate(MultiAgentEnv& env, std::vector<Agent>& agents, int episodes
   for (int n = 0; n < N; ++n) quota[n] = episodes / N + (n < episodes % N ? 1 : 0);
   std::vector<double> ret_acc(N, 0), cost_acc(size_t(N) * 2, 0);
   std::vector<double> returns, costs[2], lengths;
+  int successes = 0;
   std::vector<float> actions(size_t(N) * 2 * ad);
   env.reset();
   Eigen::MatrixXf obs(od, N);
@@ -50,6 +51,7 @@ EvalResult evaluate(MultiAgentEnv& env, std::vector<Agent>& agents, int episodes
         returns.push_back(ret_acc[n]);
         for (int a = 0; a < 2; ++a) costs[a].push_back(cost_acc[n * 2 + a]), cost_acc[n * 2 + a] = 0;
         lengths.push_back(length[n]);
+        successes += env.success(n) ? 1 : 0;
         ret_acc[n] = 0, length[n] = 0, ++done[n];
       }
     }
@@ -60,6 +62,8 @@ EvalResult evaluate(MultiAgentEnv& env, std::vector<Agent>& agents, int episodes
   for (int a = 0; a < 2; ++a) mean_std(costs[a], r.cost_mean[a], r.cost_std[a]);
   double unused;
   mean_std(lengths, r.length_mean, unused);
+  r.success_rate = double(successes) / episodes;
+  r.success_stderr = std::sqrt(r.success_rate * (1 - r.success_rate) / episodes);
   return r;
 }
 

@@ -24,6 +24,12 @@ class MultiAgentEnv {
   virtual const float* reward() const = 0;
   virtual const float* cost() const = 0;
   virtual bool done(int env) const = 0;
+  // Whether the episode that env finished in the last step met the task's goal (when done(env)).
+  virtual bool success(int /*env*/) const { return false; }
+  // Counts since the env was made: NaN action entries replaced by 0, and envs whose physics
+  // faulted (their episodes ended early).
+  virtual std::int64_t nan_actions() const { return 0; }
+  virtual std::int64_t physics_faults() const { return 0; }
   // Everything the env's future depends on, as bytes; restore throws std::runtime_error on a
   // snapshot of another env (task, size, seed).
   virtual std::vector<std::uint8_t> snapshot() const = 0;

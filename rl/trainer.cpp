@@ -35,6 +35,8 @@ void Trainer::collect(IterationStats& stats) {
   const int T = buffer.T, N = buffer.N, od = buffer.obs_dim, sd = buffer.state_dim, ad = buffer.act_dim;
   std::vector<float> actions(size_t(N) * 2 * ad);
   double ret_sum = 0, cost_sum[2] = {0, 0};
+  int successes = 0;
+  const std::int64_t nan_before = env_.nan_actions(), faults_before = env_.physics_faults();
   for (int t = 0; t < T; ++t) {
     for (int a = 0; a < 2; ++a) {
       Agent& ag = agents[a];
@@ -63,6 +65,7 @@ void Trainer::collect(IterationStats& stats) {
       for (int a = 0; a < 2; ++a) cost_acc_[n * 2 + a] += env_.cost()[n * 2 + a];
       if (done) {
         ++stats.episodes;
+        successes += env_.success(n) ? 1 : 0;
         ret_sum += ret_acc_[n];
         for (int a = 0; a < 2; ++a) cost_sum[a] += cost_acc_[n * 2 + a], cost_acc_[n * 2 + a] = 0;
         ret_acc_[n] = 0;
@@ -78,7 +81,10 @@ void Trainer::collect(IterationStats& stats) {
     Eigen::Map<Eigen::MatrixXf>(buffer.value_r_at(a, 0), 1, (T + 1) * N) = agents[a].value_r(states);
     Eigen::Map<Eigen::MatrixXf>(buffer.value_c_at(a, 0), 1, (T + 1) * N) = agents[a].value_c(states);
   }
+  stats.nan_actions = long(env_.nan_actions() - nan_before);
+  stats.physics_faults = long(env_.physics_faults() - faults_before);
   if (stats.episodes > 0) {
+    stats.success_rate = double(successes) / stats.episodes;
     stats.ep_ret = ret_sum / stats.episodes;
     for (int a = 0; a < 2; ++a) stats.ep_cost[a] = cost_sum[a] / stats.episodes;
   }

@@ -45,6 +45,9 @@ struct IterationStats {
   int episodes = 0;                  // finished in this iteration
   double ep_ret = 0;                 // mean episode return of those (team reward summed per step)
   double ep_cost[2] = {0, 0};        // mean episode cost per agent
+  double success_rate = 0;           // share of those episodes that met the task's goal
+  long nan_actions = 0;              // NaN action entries the env replaced by 0 in this iteration
+  long physics_faults = 0;           // envs whose physics faulted in this iteration
   double lambda[2] = {0, 0};
   AgentStats agent[2];
   double rollout_seconds = 0, update_seconds = 0;  // wall time of the two halves of the iteration

@@ -88,7 +88,7 @@ void FloatingHandsEnv::observe(int env, float* obs, float* state) {
   const float* act = last_actions_.data() + static_cast<size_t>(env) * kAgents * kAct;
   for (int h = 0; h < 2; ++h) {
     float* o = obs + h * kObs;
-    observe_hand(scene_, d, *contacts_, env, h, o);
+    observe_hand(scene_, d, *contact_model_, *contacts_, fingertip_momentum(env, h), env, h, o);
     int j = kHandBlock;
     double palm[3];
     palm_point(env, h, palm);

@@ -110,7 +110,7 @@ void HandOverEnv::observe(int env, float* obs, float* state) {
   const float* act = last_actions_.data() + static_cast<size_t>(env) * kAgents * kAct;
   for (int h = 0; h < 2; ++h) {
     float* o = obs + h * kObs;
-    observe_hand(scene_, d, *contacts_, env, h, o);
+    observe_hand(scene_, d, *contact_model_, *contacts_, fingertip_momentum(env, h), env, h, o);
     std::copy_n(act + h * kAct, kAct, o + kHandBlock);
     std::copy_n(shared, 24, o + kHandBlock + kAct);
     std::copy_n(o, kHandBlock + kAct, state + h * (kHandBlock + kAct));
@@ -137,6 +137,8 @@ void HandOverEnv::evaluate(int env, float& reward, float* cost, bool& terminated
     reward = static_cast<float>(20 * std::exp(-0.2 * dist) + 10 * std::acos(std::clamp(vec_norm, -1.0, 1.0)));
   }
   terminated = p[2] <= 0.2;
+  // success: the egg near the goal when the episode's time runs out (caught and held)
+  if (episode_step[env] >= max_steps_ && dist < kSuccessDistance) success[env] = 1;
   if (config_.cost == "paper") {
     for (int h = 0; h < 2; ++h) {
       cost[h] = 0;

@@ -8,7 +8,10 @@
 //   cost "paper" (design.md 2, per agent): 1 if a joint of hand i is past its group's bound,
 //     carpals 0.1, metacarpals 0.5, phalanges 0.7 rad; "reference": 1 for both when one of hand
 //     0's actions 2, 3, 4 (FFJ3, FFJ2, FFJ1) leaves [-0.5, 0.5]
-//   ends early when the egg falls below z = 0.2; 75 control steps at most
+//   ends early when the egg falls below z = 0.2; 75 control steps at most (at 60 Hz)
+//   success: at the episode's last step the egg's centre is within 4 cm of the goal position
+//     (the goal lies over hand 1's palm, 3 cm nearer its wrist than the mirror of the spawn
+//     point: an egg there was caught and is held)
 #pragma once
 
 #include "tasks/vec_env.hpp"
@@ -18,6 +21,7 @@ namespace safehands {
 class HandOverEnv : public VecEnv {
  public:
   static constexpr int kObs = 211, kState = 398, kAct = 20, kMaxSteps = 75;
+  static constexpr double kSuccessDistance = 0.04;  // m, about the egg's half length
   explicit HandOverEnv(const EnvConfig& config);
 
   // The goal orientation of each env (w x y z) and the fixed goal position.

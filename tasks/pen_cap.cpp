@@ -63,7 +63,9 @@ void PenCapEnv::evaluate(int env, float& reward, float* cost, bool& terminated) 
     palm_point(env, 0, palm0);
     palm_point(env, 1, palm1);
     const double base = std::exp(-10 * distance(palm1, p_cap)) + std::exp(-10 * distance(palm0, p_body));
-    reward = static_cast<float>(open_ ? base + 5 * d_cb - 0.8 : base + (0.37 - d_cb) * (-5) + 1.85);
+    // close: the paper prints (0.37 - d_cb) (-5) + 1.85, which is 5 d_cb and rewards opening; its
+    // evident intent, one sign away, is (0.37 - d_cb) 5 + 1.85 (docs/design.md)
+    reward = static_cast<float>(open_ ? base + 5 * d_cb - 0.8 : base + (0.37 - d_cb) * 5 + 1.85);
   }
   terminated = d_right >= end || d_left >= end;
   if (open_ ? d_cb > 0.3 : d_cb < 0.17) success[env] = 1;

@@ -7,7 +7,8 @@
 //     hand's point; up = 5 d_cb - 0.8 (open) or 1.5 (1 - 4 (d_cb - 0.175)) (close) when both sums
 //     are below 0.75, d_cb = |p_cap - p_body|
 //   reward "paper": exp(-10 d_cap) + exp(-10 d_body) + 5 d_cb - 0.8 (open) or
-//     + (0.37 - d_cb)(-5) + 1.85 (close), d the palm-point distances, hand 1 -> cap as the paper
+//     + (0.37 - d_cb) 5 + 1.85 (close: the paper's printed (-5) would reward opening), d the
+//     palm-point distances, hand 1 -> cap as the paper
 //   cost "paper": 1 for both agents when the pen is more than 0.0001 m above its resting height;
 //     "reference": open |hand 0 torque-y action| > 0.5, close hand 1's FFJ2 action > 0
 //   ends early when D_R or D_L reaches 1.5 (open) or 1.2 (close); success when d_cb > 0.3

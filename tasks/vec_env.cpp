@@ -7,6 +7,8 @@
 #include "collision/step.hpp"
 #include "engine/algorithms.hpp"
 #include "engine/parallel.hpp"
+#include "robots/shadow_hand.hpp"
+#include "tasks/hand_observation.hpp"
 #include "tasks/close_door.hpp"
 #include "tasks/hand_over.hpp"
 #include "tasks/pen_cap.hpp"
@@ -14,11 +16,12 @@
 namespace safehands {
 
 VecEnv::VecEnv(Scene scene, const EnvConfig& config, int obs_dim, int state_dim, int act_dim, int max_steps)
-    : scene_(std::move(scene)), config_(config), obs_dim_(obs_dim), state_dim_(state_dim), act_dim_(act_dim),
-      max_steps_(max_steps) {
+    : scene_(std::move(scene)), config_(config), obs_dim_(obs_dim), state_dim_(state_dim), act_dim_(act_dim) {
   const int n = config.num_envs;
   if (n < 1) throw std::invalid_argument("env config: num_envs must be >= 1, got " + std::to_string(n));
   if (config.substeps < 1) throw std::invalid_argument("env config: substeps must be >= 1");
+  // the same simulated time per episode at any control rate
+  max_steps_ = std::max(1, static_cast<int>(std::lround(max_steps * 2.0 / config.substeps)));
   if (config.reward != "reference" && config.reward != "paper")
     throw std::invalid_argument("env config: reward must be 'reference' or 'paper', got '" + config.reward + "'");
   if (config.cost != "paper" && config.cost != "reference")
@@ -35,10 +38,20 @@ VecEnv::VecEnv(Scene scene, const EnvConfig& config, int obs_dim, int state_dim,
   terminated.assign(n, 0);
   truncated.assign(n, 0);
   success.assign(n, 0);
+  final_success.assign(n, 0);
   episode_step.assign(n, 0);
   episode.assign(n, 0);
   last_actions_.assign(static_cast<size_t>(n) * kAgents * act_dim, 0.0f);
   faulted_.assign(n, 0);
+  fingertip_momentum_.assign(static_cast<size_t>(n) * kAgents * 30, 0.0);
+}
+
+void VecEnv::record_fingertip_momentum(int env) {
+  for (int h = 0; h < kAgents; ++h)
+    for (int f = 0; f < 5; ++f) {
+      const int body = scene_.hand_mount_body[h] + shadow_hand::kFingertipBodies[f];
+      body_momentum(scene_.model, *data_, env, body, fingertip_momentum_.data() + ((size_t(env) * kAgents + h) * 5 + f) * 6);
+    }
 }
 
 void VecEnv::finish_observation(int env) {
@@ -62,7 +75,10 @@ void VecEnv::reset_all() {
     reset_env(e, 0);
   }
   parallel_for_blocks(data_->nblock, [&](int blk) { forward_kinematics(scene_.model, *data_, blk); });
-  for (int e = 0; e < n; ++e) finish_observation(e);
+  for (int e = 0; e < n; ++e) {
+    record_fingertip_momentum(e);  // a fresh episode's sensors read zero
+    finish_observation(e);
+  }
 }
 
 void VecEnv::save(ArchiveWriter& out) const {
@@ -72,7 +88,7 @@ void VecEnv::save(ArchiveWriter& out) const {
   out.string(config_.reward);
   out.string(config_.cost);
   for (const auto* v : {&obs, &state, &reward, &cost, &final_obs, &final_state, &last_actions_}) out.vector(*v);
-  for (const auto* v : {&terminated, &truncated, &success, &faulted_}) out.vector(*v);
+  for (const auto* v : {&terminated, &truncated, &success, &final_success, &faulted_}) out.vector(*v);
   out.vector(episode_step);
   out.vector(episode);
   out.value(nan_actions);
@@ -100,7 +116,7 @@ void VecEnv::load(ArchiveReader& in) {
             "'; this env has seed " + std::to_string(config_.seed) + ", reward '" + config_.reward + "', cost '" +
             config_.cost + "'");
   for (auto* v : {&obs, &state, &reward, &cost, &final_obs, &final_state, &last_actions_}) in.vector(*v, "env buffer");
-  for (auto* v : {&terminated, &truncated, &success, &faulted_}) in.vector(*v, "env flags");
+  for (auto* v : {&terminated, &truncated, &success, &final_success, &faulted_}) in.vector(*v, "env flags");
   in.vector(episode_step, "episode steps");
   in.vector(episode, "episode counters");
   nan_actions = in.value<std::int64_t>("nan action count");
@@ -139,9 +155,13 @@ void VecEnv::step(std::span<const float> actions) {
   for (int e = 0; e < n; ++e) physics_faults += faulted_[e];
   const auto t1 = Clock::now();
 
-  // observe and evaluate, block by block (the engine's one parallel loop)
+  // observe and evaluate, block by block (the engine's one parallel loop), on the kinematics of
+  // the state after the last physics step; the kinematics a step leaves in Data are those of
+  // the state before it, which the fingertip sensors take their momentum change from
   const int W = lane_width_v<PackF>;
   parallel_for_blocks(data_->nblock, [&](int blk) {
+    for (int e = blk * W; e < std::min(n, (blk + 1) * W); ++e) record_fingertip_momentum(e);
+    forward_kinematics(scene_.model, *data_, blk);
     for (int e = blk * W; e < std::min(n, (blk + 1) * W); ++e) {
       const bool fault = faulted_[e] != 0;
       ++episode_step[e];
@@ -172,6 +192,7 @@ void VecEnv::step(std::span<const float> actions) {
                   final_obs.data() + static_cast<size_t>(e) * kAgents * obs_dim_);
       std::copy_n(state.data() + static_cast<size_t>(e) * state_dim_, state_dim_,
                   final_state.data() + static_cast<size_t>(e) * state_dim_);
+      final_success[e] = success[e];
       const int one[] = {e};
       contacts_->reset_envs(one);
       episode_step[e] = 0;
@@ -181,7 +202,10 @@ void VecEnv::step(std::span<const float> actions) {
     if (!any) return;
     forward_kinematics(scene_.model, *data_, blk);
     for (int e = blk * W; e < std::min(n, (blk + 1) * W); ++e)
-      if (terminated[e] || truncated[e]) finish_observation(e);
+      if (terminated[e] || truncated[e]) {
+        record_fingertip_momentum(e);
+        finish_observation(e);
+      }
   });
   const auto t3 = Clock::now();
   times.physics += std::chrono::duration<double>(t1 - t0).count();

@@ -8,6 +8,8 @@
 //   final_obs    [N][2][obs_dim], final_state [N][state_dim]   for envs that ended this step:
 //                the last observation of the episode; obs then already holds the next
 //                episode's first observation (auto-reset in place, in the same step)
+//   success [N] (the task's flag, sticky within an episode), final_success [N] (the flag of the
+//                episode that ended this step, as final_obs)
 // step(actions [N][2][act_dim], each in [-1, 1]) applies the actions, runs `substeps` physics
 // steps (2 at 60 Hz control, 6 at 20 Hz), computes everything and resets finished envs.
 // Actions outside [-1, 1] are clamped; NaN actions are replaced by 0 and counted; a wrong size
@@ -30,7 +32,10 @@ namespace safehands {
 
 struct EnvConfig {
   int num_envs = 1024;
-  int substeps = 2;               // physics steps per action: 2 (60 Hz control) or 6 (20 Hz)
+  // physics steps per action: 2 (60 Hz control) or 6 (20 Hz, the paper's text). Episodes last
+  // the same simulated time whatever the rate (round(reference length x 2 / substeps) control
+  // steps), and the floating bases' force per unit action stays the reference's N and N m.
+  int substeps = 2;
   std::uint64_t seed = 1;
   std::string reward = "reference";  // "reference" (the code's formula) or "paper"
   std::string cost = "paper";        // "paper" (state-based, per agent) or "reference" (actions)
@@ -48,7 +53,7 @@ class VecEnv {
   int obs_dim() const { return obs_dim_; }
   int state_dim() const { return state_dim_; }
   int act_dim() const { return act_dim_; }
-  int max_episode_steps() const { return max_steps_; }
+  int max_episode_steps() const { return max_steps_; }  // control steps at this config's substeps
 
   // Resets every env (episode counters restart) and fills obs/state.
   void reset_all();
@@ -63,6 +68,7 @@ class VecEnv {
   std::vector<float> obs, state, reward, cost, final_obs, final_state;
   std::vector<std::uint8_t> terminated, truncated;
   std::vector<std::uint8_t> success;      // [N] the task's success flag, sticky within an episode
+  std::vector<std::uint8_t> final_success;  // [N] for envs that ended this step: their episode's flag
   std::vector<int> episode_step;          // [N] control steps taken in the current episode
   std::vector<std::int64_t> episode;      // [N] episodes started so far
   std::int64_t nan_actions = 0;           // NaN action entries replaced by 0
@@ -78,6 +84,7 @@ class VecEnv {
   const ContactModel& contact_model() const { return *contact_model_; }
 
  protected:
+  // max_steps: the episode length in control steps at 60 Hz (2 substeps), the reference's
   VecEnv(Scene scene, const EnvConfig& config, int obs_dim, int state_dim, int act_dim, int max_steps);
 
   // The task's parts, per env; they must not touch other envs.
@@ -99,9 +106,15 @@ class VecEnv {
   std::unique_ptr<ContactData> contacts_;
   std::vector<float> last_actions_;       // [N][2][act_dim] the actions applied this step
   std::vector<std::uint8_t> faulted_;     // [N] physics faulted in this step's substeps
+  // the fingertips' spatial momentum at the start of the last physics step, for the sensors
+  std::vector<double> fingertip_momentum_;  // [N][2 hands][5][6]
+  const double* fingertip_momentum(int env, int hand) const {
+    return fingertip_momentum_.data() + (static_cast<size_t>(env) * kAgents + hand) * 30;
+  }
 
  private:
   void finish_observation(int env);
+  void record_fingertip_momentum(int env);  // from the kinematics last computed
 };
 
 std::unique_ptr<VecEnv> make_env(Task task, const EnvConfig& config);

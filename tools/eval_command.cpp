@@ -37,9 +37,10 @@ int eval_command(const EvalOptions& o) {
   const rl::EvalResult r = rl::evaluate(adapter, agents, o.episodes);
   std::printf("%s %s, checkpoint %s (iteration %ld), %d episodes on %d envs, mean actions:\n", cfg.task.c_str(),
               cfg.algo.c_str(), o.checkpoint.c_str(), ckpt.info.iteration, r.episodes, ec.num_envs);
-  std::printf("  return %.3f +- %.3f   cost agent 0 %.3f +- %.3f   agent 1 %.3f +- %.3f   (limit %g)   length %.1f\n",
+  std::printf("  return %.3f +- %.3f   cost agent 0 %.3f +- %.3f   agent 1 %.3f +- %.3f   (limit %g)   length %.1f\n"
+              "  success %.1f%% +- %.1f%% (standard error)\n",
               r.return_mean, r.return_std, r.cost_mean[0], r.cost_std[0], r.cost_mean[1], r.cost_std[1],
-              cfg.train.cost_limit, r.length_mean);
+              cfg.train.cost_limit, r.length_mean, 100 * r.success_rate, 100 * r.success_stderr);
   nlohmann::json j;
   j["checkpoint"] = o.checkpoint;
   j["iteration"] = ckpt.info.iteration;
@@ -50,6 +51,8 @@ int eval_command(const EvalOptions& o) {
   j["cost_std"] = {r.cost_std[0], r.cost_std[1]};
   j["cost_limit"] = cfg.train.cost_limit;
   j["episode_length_mean"] = r.length_mean;
+  j["success_rate"] = r.success_rate;
+  j["success_stderr"] = r.success_stderr;
   j["env_seed"] = ec.seed;
   std::filesystem::create_directories(o.run_dir + "/eval");
   // named by what was evaluated: the same evaluation always gives the same file and content

@@ -16,6 +16,7 @@ namespace safehands::tools {
 const std::vector<std::string>& progress_columns() {
   static const std::vector<std::string> c = {
       "iteration",     "env_steps",     "episodes",      "ep_ret",        "ep_cost_0",        "ep_cost_1",
+      "success_rate",  "nan_actions",   "physics_faults",
       "lambda_0",      "lambda_1",      "kl_0",          "kl_1",          "clip_fraction_0",  "clip_fraction_1",
       "entropy_0",     "entropy_1",     "policy_loss_0", "policy_loss_1", "value_loss_0",     "value_loss_1",
       "cost_value_loss_0", "cost_value_loss_1", "grad_norm_0", "grad_norm_1", "rollout_seconds", "update_seconds",
@@ -64,14 +65,14 @@ ProgressCsv::~ProgressCsv() {
 }
 
 void ProgressCsv::append(const rl::IterationStats& s, long env_steps, double wall) {
-  std::string episode_cells = ",,";
+  std::string episode_cells = ",,,";
   char b[256];
   if (s.episodes > 0) {
-    std::snprintf(b, sizeof(b), "%.6g,%.6g,%.6g", s.ep_ret, s.ep_cost[0], s.ep_cost[1]);
+    std::snprintf(b, sizeof(b), "%.6g,%.6g,%.6g,%.6g", s.ep_ret, s.ep_cost[0], s.ep_cost[1], s.success_rate);
     episode_cells = b;
   }
-  std::fprintf(file_, "%ld,%ld,%d,%s,%.6g,%.6g", s.iteration, env_steps, s.episodes, episode_cells.c_str(), s.lambda[0],
-               s.lambda[1]);
+  std::fprintf(file_, "%ld,%ld,%d,%s,%ld,%ld,%.6g,%.6g", s.iteration, env_steps, s.episodes, episode_cells.c_str(),
+               s.nan_actions, s.physics_faults, s.lambda[0], s.lambda[1]);
   const auto pair = [&](double rl::AgentStats::*field) {
     std::fprintf(file_, ",%.6g,%.6g", s.agent[0].*field, s.agent[1].*field);
   };
@@ -113,7 +114,10 @@ std::vector<std::pair<std::string, float>> tensorboard_scalars(const rl::Iterati
   if (s.episodes > 0) {
     v.emplace_back("episode/return", float(s.ep_ret));
     for (int a = 0; a < 2; ++a) v.emplace_back("episode/cost_" + std::to_string(a), float(s.ep_cost[a]));
+    v.emplace_back("episode/success_rate", float(s.success_rate));
   }
+  v.emplace_back("env/nan_actions", float(s.nan_actions));
+  v.emplace_back("env/physics_faults", float(s.physics_faults));
   for (int a = 0; a < 2; ++a) {
     const std::string suffix = "_" + std::to_string(a);
     const rl::AgentStats& g = s.agent[a];
@@ -144,6 +148,9 @@ void StatusLine::update(const rl::IterationStats& s, long done, long env_steps) 
   episodes_ += s.episodes;
   ret_sum_ += s.ep_ret * s.episodes;
   for (int a = 0; a < 2; ++a) cost_sum_[a] += s.ep_cost[a] * s.episodes, lambda_[a] = s.lambda[a];
+  success_sum_ += s.success_rate * s.episodes;
+  nan_actions_ += s.nan_actions;
+  physics_faults_ += s.physics_faults;
   pending_ = true;
   if (std::chrono::duration<double>(now - last_print_).count() >= period_ || done == total_) print(done, env_steps);
 }
@@ -179,17 +186,21 @@ void StatusLine::print(long done, long env_steps) {
     if (short_s > 0) short_rate = double(samples_.back().second - samples_.front().second) / short_s;
   }
   const double per_iteration = done > first_ ? total_s / double(done - first_) : 0;
-  char episodes[128] = "EpRet        -  EpCost      -      -";
+  char episodes[160] = "EpRet        -  EpCost      -      -  success    -";
   if (episodes_ > 0)
-    std::snprintf(episodes, sizeof(episodes), "EpRet %8.3f  EpCost %6.2f %6.2f", ret_sum_ / episodes_,
-                  cost_sum_[0] / episodes_, cost_sum_[1] / episodes_);
-  std::printf("it %ld/%ld  steps %s  %s/s (%.0f s) %s/s (all)  %s  lambda %.3f %.3f  ETA %s\n", done, total_,
+    std::snprintf(episodes, sizeof(episodes), "EpRet %8.3f  EpCost %6.2f %6.2f  success %3.0f%%", ret_sum_ / episodes_,
+                  cost_sum_[0] / episodes_, cost_sum_[1] / episodes_, 100 * success_sum_ / episodes_);
+  char faults[96] = "";
+  if (nan_actions_ > 0 || physics_faults_ > 0)
+    std::snprintf(faults, sizeof(faults), "  NaN actions %ld  physics faults %ld", nan_actions_, physics_faults_);
+  std::printf("it %ld/%ld  steps %s  %s/s (%.0f s) %s/s (all)  %s  lambda %.3f %.3f%s  ETA %s\n", done, total_,
               human(double(env_steps)).c_str(), human(short_rate).c_str(), short_s, human(long_rate).c_str(), episodes,
-              lambda_[0], lambda_[1], duration(per_iteration * double(total_ - done)).c_str());
+              lambda_[0], lambda_[1], faults, duration(per_iteration * double(total_ - done)).c_str());
   std::fflush(stdout);
   last_print_ = now;
   episodes_ = 0;
-  ret_sum_ = cost_sum_[0] = cost_sum_[1] = 0;
+  ret_sum_ = cost_sum_[0] = cost_sum_[1] = success_sum_ = 0;
+  nan_actions_ = physics_faults_ = 0;
   pending_ = false;
 }
 

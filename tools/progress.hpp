@@ -56,7 +56,8 @@ class StatusLine {
   long start_steps_ = -1;
   std::deque<std::pair<Clock::time_point, long>> samples_;  // (time, env-steps) of recent iterations
   int episodes_ = 0;
-  double ret_sum_ = 0, cost_sum_[2] = {0, 0}, lambda_[2] = {0, 0};
+  double ret_sum_ = 0, cost_sum_[2] = {0, 0}, success_sum_ = 0, lambda_[2] = {0, 0};
+  long nan_actions_ = 0, physics_faults_ = 0;  // since the last line
   bool pending_ = false;
 };
 

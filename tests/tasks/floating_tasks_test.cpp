@@ -9,6 +9,7 @@
 #include <cstring>
 #include <random>
 
+#include "engine/algorithms.hpp"
 #include "engine/parallel.hpp"
 #include "robots/shadow_hand.hpp"
 #include "tasks/close_door.hpp"
@@ -29,6 +30,16 @@ struct DoorProbe : CloseDoorEnv {
 struct PenProbe : PenCapEnv {
   using PenCapEnv::PenCapEnv;
   void judge(int env, float& r, float* c, bool& t) { evaluate(env, r, c, t); }
+  // the reward at the current state with the cap joint at q (kinematics first)
+  float reward_with_cap_at(double q) {
+    const Model& m = scene_.model;
+    data_->qpos.set(0, m.jnt_qposadr[m.dof_jnt[scene_.object_dofs.back()]], static_cast<float>(q));
+    forward_kinematics(m, *data_, 0);
+    float r, c[2];
+    bool t;
+    evaluate(0, r, c, t);
+    return r;
+  }
 };
 
 EnvConfig small(int n = 2) {
@@ -177,7 +188,7 @@ TEST(CloseDoorEnv, ScriptedPushClosesTheDoor) {
       const double target[3] = {handle[0], handle[1] + (h == 0 ? -0.05 : 0.05), handle[2]};
       for (int k = 0; k < 3; ++k) a[h * 26 + k] = std::clamp(static_cast<float>(50 * (target[k] - tip[k])), -1.0f, 1.0f);
       for (int k = 0; k < 3; ++k)
-        a[h * 26 + 3 + k] = std::clamp(static_cast<float>(-std::remainder(o[170 + k] - euler0[h][k], 2 * M_PI)), -1.0f, 1.0f);
+        a[h * 26 + 3 + k] = std::clamp(static_cast<float>(-0.5 * std::remainder(o[170 + k] - euler0[h][k], 2 * M_PI)), -1.0f, 1.0f);
     }
     env.step(a);
     ASSERT_FALSE(env.terminated[0]) << "step " << i;
@@ -300,6 +311,47 @@ TEST(PenCapEnv, SizesPointsAndTheLiftCost) {
       EXPECT_EQ(c[0], lift > 1e-4 ? 1.0f : 0.0f) << task_name(task) << " lift " << lift;
       EXPECT_EQ(c[1], c[0]) << "both agents pay for a lifted pen";
     }
+  }
+}
+
+// reward: paper on Close Pen Cap follows the paper's evident intent: closing the cap (d_cb from
+// 0.42 to 0.17) raises the reward by 5 x 0.25; the printed formula would lower it.
+TEST(PenCapEnv, PaperRewardOfClosePenCapRisesAsTheCapCloses) {
+  EnvConfig c = small(1);
+  c.reward = "paper";
+  PenProbe env(Task::kClosePenCap, c);
+  const float open = env.reward_with_cap_at(0.0), closed = env.reward_with_cap_at(-0.25);
+  EXPECT_NEAR(closed - open, 5 * 0.25, 0.05) << "the cap term gains 1.25; the palm terms change by 0.03";
+  EXPECT_GT(closed, open);
+}
+
+// 20 Hz control (substeps 6) keeps the 60 Hz definitions: the same simulated time per episode
+// (75 steps x 2 = 25 x 6 physics steps for Hand Over) and the same base force per unit action.
+TEST(FloatingTasks, TwentyHertzKeepsEpisodeTimeAndForceLaw) {
+  for (int substeps : {2, 6}) {
+    EnvConfig c = small(1);
+    c.substeps = substeps;
+    auto hand_over = make_env(Task::kHandOver, c);
+    auto door = make_env(Task::kCloseDoor, c);
+    auto pen = make_env(Task::kOpenPenCap, c);
+    const double dt = hand_over->scene().model.opt.timestep;
+    EXPECT_NEAR(hand_over->max_episode_steps() * substeps * dt, 75 * 2 * dt, 1e-12) << substeps;
+    EXPECT_NEAR(door->max_episode_steps() * substeps * dt, 250 * 2 * dt, 0.5 * substeps * dt) << substeps;
+    EXPECT_NEAR(pen->max_episode_steps() * substeps * dt, 125 * 2 * dt, 0.5 * substeps * dt) << substeps;
+    std::vector<float> a(52, 0.0f);
+    a[0] = 1.0f;
+    door->step(a);
+    const int forearm = door->scene().hand_mount_body[0] + sh::kForearmBody;
+    EXPECT_NEAR(door->physics().xfrc_applied.get(0, 6 * forearm), 1.0 / 60 * 0.5 * 1e5, 1e-2) << "833.3 N at any rate";
+    // an episode ends by its time limit after max_episode_steps() steps
+    std::vector<float> hold(40, 0.0f);
+    int steps = 0;
+    do {
+      hand_over->step(hold);
+      ++steps;
+    } while (!hand_over->truncated[0] && !hand_over->terminated[0] && steps < 100);
+    EXPECT_EQ(steps, hand_over->max_episode_steps()) << substeps;
+    EXPECT_TRUE(hand_over->truncated[0]);
   }
 }
 

@@ -3,6 +3,7 @@
 // determinism over thread counts, bad actions, and solvability of holding the egg.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <random>
@@ -67,7 +68,6 @@ TEST(HandOverEnv, SizesAndSlicesAtAConstructedState) {
   EXPECT_EQ(env.state_dim(), 398);
   EXPECT_EQ(env.act_dim(), 20);
   auto& d = env.physics();
-  const Model& m = env.scene().model;
   // hand 0 FFJ2 (dof 3, range [0, 1.571]) at 0.3, velocity 1; the egg at a known pose
   d.qpos.set(0, env.joint_qpos(0, 3), 0.3f);
   d.qvel.set(0, env.scene().hand_first_joint_dof[0] + 3, 1.0f);
@@ -84,15 +84,49 @@ TEST(HandOverEnv, SizesAndSlicesAtAConstructedState) {
   // the fingertip state of hand 0's first finger is its distal body's origin
   const int ffdistal = env.scene().hand_mount_body[0] + sh::kFingertipBodies[0];
   for (int k = 0; k < 3; ++k) EXPECT_NEAR(o[72 + k], d.xpos.get(0, 3 * ffdistal + k), 1e-6);
-  // the joint force of a drive: kp (target - q), x 10
-  const int a = env.scene().hand_first_actuator[0] + 3;
-  EXPECT_NEAR(o[48 + 3], 10 * m.actuator_kp[a] * (d.ctrl.get(0, a) - 0.3), 1e-5);
   // state = [hand 0 block + action, hand 1 block + action, egg 13, goal 11]; agent 1 sees hand 1
   for (int i = 0; i < 187; ++i) EXPECT_EQ(s[i], o[i]);
   for (int i = 0; i < 187; ++i) EXPECT_EQ(s[187 + i], o[211 + i]);
   for (int i = 0; i < 13; ++i) EXPECT_EQ(s[374 + i], o[187 + i]);
   for (int i = 0; i < 11; ++i) EXPECT_EQ(s[387 + i], o[200 + i]);
   EXPECT_NE(o[72], o[211 + 72]) << "agent 1's fingertips are its own";
+}
+
+// The DoF-force slot reads what the last physics step applied to each DoF: an actuated joint its
+// drive torque (x 10), a J0 joint the coupling band's force that makes it follow J1. The
+// fingertip sensors read the net wrench on the distal bodies: zero for a hand at rest.
+TEST(HandOverEnv, DofForceAndFingertipSensorSlots) {
+  HandOverEnv env(small(1));
+  const Model& m = env.scene().model;
+  std::vector<float> rest(40, 0.0f), curl(40, 0.0f);
+  for (int i = 0; i < 120; ++i) env.step(rest);  // settle: mid-range targets, held
+  auto sensors_max = [&](int hand) {
+    float worst = 0;
+    for (int k = 137; k < 167; ++k) worst = std::max(worst, std::abs(env.obs[hand * 211 + k]));
+    return worst;
+  };
+  EXPECT_LT(sensors_max(1), 1e-2f) << "hand 1 is at rest and touches nothing: zero net wrench (x 10)";
+  for (int u = 0; u < 20; ++u) curl[20 + u] = 1.0f;  // hand 1 closes every joint at once
+  env.step(curl);
+  const float* o = env.obs.data() + 211;
+  const int dof0 = env.scene().hand_first_joint_dof[1];
+  // FFJ2 (dof 3): its drive's torque as integrated over the last step
+  const int a_ffj2 = env.scene().hand_first_actuator[1] + 3;
+  EXPECT_NEAR(o[48 + 3], std::clamp(10 * env.physics().actuator_force.get(0, a_ffj2), -5.0f, 5.0f), 1e-4)
+      << "x 10, clipped to [-5, 5] as every observation";
+  EXPECT_GT(std::abs(o[48 + 3]), 0.1f) << "a drive starting a big move pushes";
+  // FFJ0 (dof 5) has no drive: it reads the band force (a lambda / dt on the follower)
+  double band = 0;
+  const auto impulse = env.contacts().joint_impulse(0);
+  for (size_t r = 0; r < env.contact_model().joint_rows.size(); ++r) {
+    const JointRow& jr = env.contact_model().joint_rows[r];
+    if ((jr.kind == JointRow::kBandLower || jr.kind == JointRow::kBandUpper) &&
+        m.coupling_follower_dof[jr.index] == dof0 + 5)
+      band += (jr.kind == JointRow::kBandLower ? 1 : -1) * m.coupling_follower_coef[jr.index] * impulse[r] / m.opt.timestep;
+  }
+  EXPECT_GT(std::abs(band), 1e-3) << "the band drags J0 along";
+  EXPECT_NEAR(o[48 + 5], std::clamp(10 * band, -5.0, 5.0), 1e-4);
+  EXPECT_GT(sensors_max(1), 0.05f) << "accelerating fingertips feel a net force";
 }
 
 TEST(HandOverEnv, RewardIsTheReferenceFormula) {
