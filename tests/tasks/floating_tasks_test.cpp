@@ -270,6 +270,56 @@ TEST(PenCapEnv, ScriptedGripsPullTheCapOff) {
   EXPECT_EQ(env.physics_faults, 0);
 }
 
+// Solvability: a scripted push closes the pen. Hand 0 goes behind the cap's outer end and hand
+// 1 behind the body's far end (3 cm out along the pen's axis, fingertip centres 3 cm towards -x,
+// fingers at mid range, base torques holding each hand's orientation), and from step 32 both
+// targets move towards each other along the axis at 7 mm per step (faster than the hands' top
+// speed of 2.3 mm per step, so they push as hard as the action allows): the cap goes on (d_cb
+// from 0.42 to below 0.17, the success flag) within the episode. (Pushing a free pen from both
+// ends is sensitive to the script's numbers: neighbouring rates and offsets close it too, some
+// stop a few mm short.)
+TEST(PenCapEnv, ScriptedPushClosesThePen) {
+  PenCapEnv env(Task::kClosePenCap, small(1));
+  std::vector<float> a(52, 0.0f);
+  const float* o0 = env.obs.data();
+  Vector3d u(o0[212] - o0[215], o0[213] - o0[216], o0[214] - o0[217]);  // body point -> cap point
+  u.normalize();
+  // the outer ends: the cap 8.4 cm beyond its point, the body 14.1 cm behind its point
+  const Vector3d end[2] = {Vector3d(o0[212], o0[213], o0[214]) + 0.084 * u,
+                           Vector3d(o0[215], o0[216], o0[217]) - 0.141 * u};
+  double euler0[2][3];
+  for (int h = 0; h < 2; ++h)
+    for (int k = 0; k < 3; ++k) euler0[h][k] = env.obs[h * 218 + 170 + k];
+  auto cap_body_distance = [&] {
+    double cap[3], body[3];
+    env.pen_points(0, cap, body);
+    return std::sqrt(std::pow(cap[0] - body[0], 2) + std::pow(cap[1] - body[1], 2) + std::pow(cap[2] - body[2], 2));
+  };
+  EXPECT_NEAR(cap_body_distance(), 0.42, 1e-3);
+  bool closed = false;
+  for (int i = 0; i < 124 && !closed; ++i) {
+    for (int h = 0; h < 2; ++h) {
+      const float* o = env.obs.data() + h * 218;
+      Vector3d tip = Vector3d::Zero();
+      for (int f = 0; f < 5; ++f) tip += Vector3d(o[72 + 13 * f], o[73 + 13 * f], o[74 + 13 * f]) / 5;
+      const double outward = 0.03 - (i >= 32 ? std::min(0.3, 0.007 * (i - 32)) : 0.0);
+      Vector3d target = end[h] + (h == 0 ? 1 : -1) * outward * u;
+      target.x() -= 0.03;
+      target.z() += i < 15 ? 0.06 : 0.0;  // approach from above
+      for (int k = 0; k < 3; ++k) a[h * 26 + k] = std::clamp(static_cast<float>(20 * (target[k] - tip[k])), -1.0f, 1.0f);
+      for (int k = 0; k < 3; ++k)
+        a[h * 26 + 3 + k] = std::clamp(static_cast<float>(-0.5 * std::remainder(o[170 + k] - euler0[h][k], 2 * M_PI)), -1.0f, 1.0f);
+    }
+    env.step(a);
+    ASSERT_FALSE(env.terminated[0] || env.truncated[0]) << "step " << i;
+    closed = env.success[0] != 0;
+  }
+  std::printf("cap-body distance %.4f m (0.42 at the start, 0.17 closed)\n", cap_body_distance());
+  EXPECT_TRUE(closed) << "the task's own success flag (d_cb < 0.17)";
+  EXPECT_LT(cap_body_distance(), 0.17);
+  EXPECT_EQ(env.physics_faults, 0);
+}
+
 // The lift cost through physics: the pen left alone (hands holding still above it) rests on the
 // table for the whole episode and pays nothing; its resting height is the settled pose's.
 TEST(PenCapEnv, PenLeftAlonePaysNothingForAWholeEpisode) {
