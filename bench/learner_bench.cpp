@@ -132,7 +132,7 @@ class SizedEnv : public rl::MultiAgentEnv {
 void BM_Update(benchmark::State& state, const char* algorithm) {
   SizedEnv env;
   rl::TrainConfig c;
-  c.algorithm = algorithm;
+  c.algorithm = rl::algorithm_from_name(algorithm);
   c.network.hidden = int(state.range(0));
   rl::Trainer trainer(env, c);
   trainer.iterate();  // the first update sizes every buffer

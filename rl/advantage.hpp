@@ -9,7 +9,8 @@
 namespace safehands::rl {
 
 // x [T][N] rewards or costs, value [T+1][N] (denormalised), mask [T+1][N] (0 where the episode
-// ended after the previous step). Time limits count as terminal, as in the reference.
+// ended after the previous step). An episode cut by its time limit is bootstrapped by the
+// caller, who adds gamma V(final state) to its last x (RolloutBuffer::compute_returns).
 //   delta_t = x_t + gamma V_{t+1} mask_{t+1} - V_t,  A_t = delta_t + gamma lambda mask_{t+1} A_{t+1}
 // Writes advantages [T][N] and returns G = A + V [T][N].
 template <class S>

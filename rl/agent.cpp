@@ -173,6 +173,9 @@ void save_agent(ArchiveWriter& out, Agent& a) {
   save_normalizer(out, a.norm_r);
   save_normalizer(out, a.norm_c);
   out.value(a.lambda);
+  out.value(a.lambda_adam_m);
+  out.value(a.lambda_adam_v);
+  out.value<std::int64_t>(a.lambda_adam_t);
 }
 
 void load_agent(ArchiveReader& in, Agent& a) {
@@ -185,6 +188,9 @@ void load_agent(ArchiveReader& in, Agent& a) {
   load_normalizer(in, a.norm_r);
   load_normalizer(in, a.norm_c);
   a.lambda = in.value<double>("lambda");
+  a.lambda_adam_m = in.value<double>("lambda Adam moment");
+  a.lambda_adam_v = in.value<double>("lambda Adam moment");
+  a.lambda_adam_t = in.value<std::int64_t>("lambda Adam step count");
 }
 
 }  // namespace safehands::rl

@@ -12,7 +12,7 @@ constexpr char kMagic[8] = {'S', 'H', 'C', 'K', 'P', 'T', '\r', '\n'};
 // 2: the physics snapshot no longer holds the subspace derivatives (engine/motion_subspace.hpp)
 // 3: nor the block work arrays (cinert, cdof, qH, qfrc_smooth, qfrc_actuator; engine/data.hpp)
 // 4: nor xipos, qM, qfrc_bias and actuator_implicit, now work arrays too
-constexpr std::uint32_t kVersion = 5;
+constexpr std::uint32_t kVersion = 6;
 constexpr size_t kHeaderBytes = sizeof(kMagic) + 4 + 8 + 4;
 
 [[noreturn]] void fail(const std::string& path, const std::string& why) {
@@ -25,8 +25,8 @@ void write_checkpoint(const std::string& path, Trainer& trainer, const std::stri
   trainer.save_learner(learner);
   env.bytes = trainer.env().snapshot();
   payload.string(task);
-  payload.string(trainer.config.algorithm);
-  payload.string(trainer.config.macpao_mode);
+  payload.string(algorithm_name(trainer.config.algorithm));
+  payload.string(macpao_mode_name(trainer.config.macpao_mode));
   payload.value<std::uint64_t>(trainer.config.seed);
   payload.value<std::int64_t>(trainer.iteration());
   payload.vector(learner.bytes);
@@ -80,9 +80,10 @@ Checkpoint read_checkpoint(const std::string& path) {
 
 void restore_trainer(const Checkpoint& c, const std::string& path, Trainer& trainer, const std::string& task) {
   if (c.info.task != task) fail(path, "is a '" + c.info.task + "' checkpoint, this run's task is '" + task + "'");
-  if (c.info.algorithm != trainer.config.algorithm || c.info.macpao_mode != trainer.config.macpao_mode)
+  const std::string algorithm = algorithm_name(trainer.config.algorithm), mode = macpao_mode_name(trainer.config.macpao_mode);
+  if (c.info.algorithm != algorithm || c.info.macpao_mode != mode)
     fail(path, "is a '" + c.info.algorithm + "' (" + c.info.macpao_mode + ") checkpoint, this run's algorithm is '" +
-                   trainer.config.algorithm + "' (" + trainer.config.macpao_mode + ")");
+                   algorithm + "' (" + mode + ")");
   if (c.info.seed != trainer.config.seed)
     fail(path, "was written with seed " + std::to_string(c.info.seed) + ", this run has seed " +
                    std::to_string(trainer.config.seed));

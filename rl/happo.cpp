@@ -1,5 +1,5 @@
-// HAPPO (Kuba et al. 2022; algorithms_reference 3): agents updated one after the other in a
-// random order; each maximizes the clipped surrogate of its own ratio times the (unclipped)
+// HAPPO (Kuba et al. 2022): agents updated one after the other in a random order; each
+// maximizes M min(rho A, clip(rho) A), its own clipped surrogate weighted by the (unclipped)
 // product M of the ratios of the agents updated before it. No cost anywhere.
 #include <cmath>
 
@@ -8,11 +8,15 @@
 
 namespace safehands::rl {
 
+float happo_objective(const PolicyBatch& p, float* grad) {
+  return factored_clipped_surrogate(p.log_ratio, p.factor, p.adv_r, p.n, p.eps, grad);
+}
+
 void update_happo(UpdateContext& ctx) {
   RolloutBuffer& b = ctx.buffer;
   const int n = b.T * b.N;
   const std::vector<int> order = random_agent_order(ctx);
-  std::vector<float> factor(n, 1.0f), w(n);
+  std::vector<float> factor(n, 1.0f), w(n), scratch(2 * size_t(n));
   for (int a : order) {
     Agent& agent = ctx.agents[a];
     AgentStats& stats = ctx.stats.agent[a];
@@ -23,7 +27,8 @@ void update_happo(UpdateContext& ctx) {
       const Eigen::MatrixXf logp = agent.log_prob(obs, act);
       if (epoch == 0) logp_old = logp;
       const std::vector<float> lr = log_ratio(logp, logp_buf);
-      stats.policy_loss = -clipped_surrogate(lr.data(), factor.data(), adv.data(), n, ctx.config.clip, w.data());
+      const PolicyBatch batch{n, lr.data(), factor.data(), adv.data(), nullptr, 0, ctx.config.clip, scratch.data()};
+      stats.policy_loss = -happo_objective(batch, w.data());
       stats.grad_norm = agent.policy_step(act, w.data(), ctx.config.entropy_coef);
       critic_steps(agent, b, a, false, stats);
     }

@@ -25,7 +25,7 @@ void update_macpo(UpdateContext& ctx) {
     const Eigen::MatrixXf obs = b.obs_matrix(a, 0, b.T), act = b.action_matrix(a), logp_buf = b.logp_matrix(a);
     const Eigen::MatrixXf logp_old = agent.log_prob(obs, act);
     const std::vector<float> adv_r = normalized_advantage(b, a, false, 1e-5f);
-    const std::vector<float> adv_c = normalized_advantage(b, a, true, 1e-5f);
+    const std::vector<float> adv_c = normalized_cost_advantage(ctx, a, 1e-5f);
     // surrogates S = mean(rho factor A) at the policy of `logp` and their gradients (weights
     // d S / d log_ratio)
     auto surrogates = [&](const Eigen::MatrixXf& logp, double& s_r, double& s_c) {

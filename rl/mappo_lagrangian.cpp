@@ -1,6 +1,6 @@
-// MAPPO-Lagrangian (Gu et al. 2023; algorithms_reference 4): HAPPO's sequential update with the
-// hybrid advantage A_R - lambda A_C, a cost critic, and a dual-ascent step on each agent's
-// lambda after every actor step.
+// MAPPO-Lagrangian (Gu et al. 2023): HAPPO's sequential update, M min(rho A_h, clip(rho) A_h),
+// with the hybrid advantage A_h = A_R - lambda A_C, a cost critic, and a dual-ascent step on
+// each agent's lambda after every actor step.
 #include <cmath>
 
 #include "rl/surrogate.hpp"
@@ -8,25 +8,32 @@
 
 namespace safehands::rl {
 
+float mappo_l_objective(const PolicyBatch& p, float* grad) {
+  float* hybrid = p.scratch;
+  for (int i = 0; i < p.n; ++i) hybrid[i] = p.adv_r[i] - float(p.lambda) * p.adv_c[i];
+  return factored_clipped_surrogate(p.log_ratio, p.factor, hybrid, p.n, p.eps, grad);
+}
+
 void update_mappo_lagrangian(UpdateContext& ctx) {
   RolloutBuffer& b = ctx.buffer;
   const int n = b.T * b.N;
   const std::vector<int> order = random_agent_order(ctx);
-  std::vector<float> factor(n, 1.0f), w(n), hybrid(n), ratio(n);
+  std::vector<float> factor(n, 1.0f), w(n), ratio(n), scratch(2 * size_t(n));
   for (int a : order) {
     Agent& agent = ctx.agents[a];
     AgentStats& stats = ctx.stats.agent[a];
     const Eigen::MatrixXf obs = b.obs_matrix(a, 0, b.T), act = b.action_matrix(a), logp_buf = b.logp_matrix(a);
     Eigen::MatrixXf logp_old;  // before this agent's update: its first epoch's log-probs
     const std::vector<float> adv_r = normalized_advantage(b, a, false, 1e-8f);
-    const std::vector<float> adv_c = normalized_advantage(b, a, true, 1e-8f);
+    const std::vector<float> adv_c = normalized_cost_advantage(ctx, a, 1e-8f);
     for (int epoch = 0; epoch < ctx.config.ppo_epochs; ++epoch) {
-      for (int i = 0; i < n; ++i) hybrid[i] = adv_r[i] - float(agent.lambda) * adv_c[i];
       const Eigen::MatrixXf logp = agent.log_prob(obs, act);
       if (epoch == 0) logp_old = logp;
       const std::vector<float> lr = log_ratio(logp, logp_buf);
       for (int i = 0; i < n; ++i) ratio[i] = std::exp(lr[i]);
-      stats.policy_loss = -clipped_surrogate(lr.data(), factor.data(), hybrid.data(), n, ctx.config.clip, w.data());
+      const PolicyBatch batch{n, lr.data(), factor.data(), adv_r.data(), adv_c.data(), agent.lambda, ctx.config.clip,
+                              scratch.data()};
+      stats.policy_loss = -mappo_l_objective(batch, w.data());
       stats.grad_norm = agent.policy_step(act, w.data(), ctx.config.entropy_coef);
       lagrange_step(agent, ctx.config, ctx.last_ep_cost[a], ratio, adv_c);
       critic_steps(agent, b, a, true, stats);

@@ -24,6 +24,11 @@ class MultiAgentEnv {
   virtual const float* reward() const = 0;
   virtual const float* cost() const = 0;
   virtual bool done(int env) const = 0;
+  // Whether env's episode ended in the last step at its time limit (not by a terminal state),
+  // and the state it ended in ([N][state_dim], valid for such envs; state() already holds the
+  // next episode's). An env that has no time limits returns false and may return nullptr.
+  virtual bool truncated(int /*env*/) const { return false; }
+  virtual const float* final_state() const { return nullptr; }
   // Whether the episode that env finished in the last step met the task's goal (when done(env)).
   virtual bool success(int /*env*/) const { return false; }
   // Counts since the env was made: NaN action entries replaced by 0, and envs whose physics

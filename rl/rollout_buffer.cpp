@@ -18,6 +18,16 @@ RolloutBuffer::RolloutBuffer(int T_, int N_, int agents_, int obs_dim_, int stat
   mask.assign(t1n, 1.0f);
   adv_r.assign(agents * tn, 0.0f);
   ret_r = adv_c = ret_c = adv_r;
+  truncated_sample.assign(tn, 0);
+  truncated_state.assign(tn * state_dim, 0.0f);
+  truncated_value_r.assign(agents * tn, 0.0f);
+  truncated_value_c = truncated_value_r;
+}
+
+void RolloutBuffer::add_truncated(int t, int n, const float* final_state) {
+  truncated_sample[ntruncated] = t * N + n;
+  std::copy_n(final_state, state_dim, truncated_state.data() + size_t(ntruncated) * state_dim);
+  ++ntruncated;
 }
 
 Eigen::Map<Eigen::MatrixXf> RolloutBuffer::obs_matrix(int agent, int t0, int steps) {
@@ -37,11 +47,20 @@ void RolloutBuffer::compute_returns(const std::vector<ValueNormalizer>& reward_n
                                     const std::vector<ValueNormalizer>& cost_norm, float gamma, float lambda) {
   std::vector<float> values(size_t(T + 1) * N);
   const size_t tn = size_t(T) * N;
+  std::vector<float> x(tn);
   for (int a = 0; a < agents; ++a) {
+    const float* v_final_r = truncated_value_r.data() + a * tn;
+    const float* v_final_c = truncated_value_c.data() + a * tn;
     for (size_t i = 0; i < values.size(); ++i) values[i] = float(reward_norm[a].denormalize(value_r_at(a, 0)[i]));
-    gae(T, N, reward.data(), values.data(), mask.data(), gamma, lambda, adv_r.data() + a * tn, ret_r.data() + a * tn);
+    std::copy_n(reward.data(), tn, x.data());
+    for (int k = 0; k < ntruncated; ++k)
+      x[truncated_sample[k]] += gamma * float(reward_norm[a].denormalize(v_final_r[k]));
+    gae(T, N, x.data(), values.data(), mask.data(), gamma, lambda, adv_r.data() + a * tn, ret_r.data() + a * tn);
     for (size_t i = 0; i < values.size(); ++i) values[i] = float(cost_norm[a].denormalize(value_c_at(a, 0)[i]));
-    gae(T, N, cost.data() + a * tn, values.data(), mask.data(), gamma, lambda, adv_c.data() + a * tn, ret_c.data() + a * tn);
+    std::copy_n(cost.data() + a * tn, tn, x.data());
+    for (int k = 0; k < ntruncated; ++k)
+      x[truncated_sample[k]] += gamma * float(cost_norm[a].denormalize(v_final_c[k]));
+    gae(T, N, x.data(), values.data(), mask.data(), gamma, lambda, adv_c.data() + a * tn, ret_c.data() + a * tn);
   }
 }
 
@@ -54,6 +73,7 @@ void RolloutBuffer::after_update() {
   }
   std::copy_n(state.data() + size_t(T) * N * state_dim, size_t(N) * state_dim, state.data());
   std::copy_n(mask.data() + size_t(T) * N, N, mask.data());
+  ntruncated = 0;
 }
 
 }  // namespace safehands::rl

@@ -7,6 +7,9 @@
 //   value_r, value_c [agents][T+1][N] (normalised critic outputs)
 //   reward    [T][N] (shared), cost [agents][T][N], mask [T+1][N] (0: the episode ended before t)
 //   adv_r, ret_r, adv_c, ret_c [agents][T][N] after compute_returns()
+//   truncated_sample [ntruncated] (t N + n), truncated_state [ntruncated][state_dim],
+//   truncated_value_r, truncated_value_c [agents][T N]: the episodes that reached their time
+//   limit in step t, their final states and the critics' (normalised) values there
 #pragma once
 
 #include <Eigen/Dense>
@@ -22,6 +25,11 @@ struct RolloutBuffer {
   int T, N, agents, obs_dim, state_dim, act_dim;
   std::vector<float> obs, state, action, logp, value_r, value_c, reward, cost, mask;
   std::vector<float> adv_r, ret_r, adv_c, ret_c;
+  int ntruncated = 0;
+  std::vector<int> truncated_sample;
+  std::vector<float> truncated_state, truncated_value_r, truncated_value_c;
+  void add_truncated(int t, int n, const float* final_state);  // during a rollout
+  Eigen::Map<Eigen::MatrixXf> truncated_state_matrix() { return {truncated_state.data(), state_dim, ntruncated}; }
 
   // Views of one agent's data as matrices with one sample per column.
   Eigen::Map<Eigen::MatrixXf> obs_matrix(int agent, int t0, int steps);
@@ -31,10 +39,11 @@ struct RolloutBuffer {
   float* value_r_at(int agent, int t) { return value_r.data() + (size_t(agent) * (T + 1) + t) * N; }
   float* value_c_at(int agent, int t) { return value_c.data() + (size_t(agent) * (T + 1) + t) * N; }
 
-  // GAE for reward and cost of every agent, from its denormalised values (gamma, lambda).
+  // GAE for reward and cost of every agent, from its denormalised values (gamma, lambda); a
+  // truncated episode's last reward and cost get gamma V(final state) added (its bootstrap).
   void compute_returns(const std::vector<ValueNormalizer>& reward_norm, const std::vector<ValueNormalizer>& cost_norm,
                        float gamma, float lambda);
-  // The last slot becomes the first of the next rollout.
+  // The last slot becomes the first of the next rollout; the truncation list empties.
   void after_update();
 };
 

@@ -29,10 +29,29 @@ S clipped_objective(const S* log_ratio, const S* h, const S* adv, int n, S eps, 
 }
 }  // namespace detail
 
-// Reward surrogate (to maximize; PPO, paper eq. 5): mean( min(f A, clip(f, 1 - eps, 1 + eps) A) ).
+// Reward surrogate (to maximize; PPO, paper eq. 5): mean( min(f A, clip(f, 1 - eps, 1 + eps) A) ),
+// f = rho h with h inside the clip (MACPAO's form; PPO with h = 1).
 template <class S>
 S clipped_surrogate(const S* log_ratio, const S* h, const S* adv, int n, S eps, S* grad) {
   return detail::clipped_objective(log_ratio, h, adv, n, eps, false, grad);
+}
+
+// HAPPO's and MAPPO-L's surrogate (Kuba et al. 2022, eq. 11; the factor outside the min):
+// mean( M min(rho A, clip(rho, 1 - eps, 1 + eps) A) ), M > 0 the detached product of the agents
+// updated before this one. Its gradient is M rho A where the unclipped term is picked, 0 where
+// the clipped term is picked outside the range: the trust region stays at 1 +- eps whatever M.
+template <class S>
+S factored_clipped_surrogate(const S* log_ratio, const S* M, const S* adv, int n, S eps, S* grad) {
+  S sum = 0;
+  for (int i = 0; i < n; ++i) {
+    const S rho = std::exp(log_ratio[i]);
+    const S unclipped = rho * adv[i], clipped = std::clamp(rho, S(1) - eps, S(1) + eps) * adv[i];
+    const bool use_clipped = clipped < unclipped;
+    sum += M[i] * (use_clipped ? clipped : unclipped);
+    const bool flat = use_clipped && (rho < S(1) - eps || rho > S(1) + eps);
+    grad[i] = (flat ? S(0) : M[i] * rho * adv[i]) / S(n);
+  }
+  return sum / S(n);
 }
 
 // Cost surrogate (pessimistic, paper eq. 6): mean( max(f A_C, clip(f, 1 - eps, 1 + eps) A_C) ).

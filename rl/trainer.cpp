@@ -1,20 +1,53 @@
 #include "rl/trainer.hpp"
 
+#include <array>
 #include <chrono>
 #include <stdexcept>
+#include <string>
 
 #include "rl/memory.hpp"
 #include "rl/sampling.hpp"
 
 namespace safehands::rl {
 
+namespace {
+// A name table per enum: the parsers and the printers read the same list.
+template <class E, size_t N>
+E parse_name(const std::array<const char*, N>& names, const std::string& name, const char* what) {
+  for (size_t i = 0; i < N; ++i)
+    if (name == names[i]) return static_cast<E>(i);
+  std::string valid;
+  for (size_t i = 0; i < N; ++i) valid += (i ? ", " : "") + std::string(names[i]);
+  throw std::invalid_argument("unknown " + std::string(what) + " '" + name + "' (" + valid + ")");
+}
+constexpr std::array<const char*, 4> kAlgorithmNames = {"happo", "mappo_l", "macpao", "macpo"};
+constexpr std::array<const char*, 2> kMacpaoModeNames = {"paper", "code"};
+constexpr std::array<const char*, 2> kAgentOrderNames = {"advantage", "random"};
+constexpr std::array<const char*, 2> kLambdaRuleNames = {"reference", "adam"};
+
+// The update of each algorithm, in Algorithm's order.
+constexpr std::array<void (*)(UpdateContext&), 4> kUpdates = {update_happo, update_mappo_lagrangian, update_macpao,
+                                                              update_macpo};
+}  // namespace
+
+const char* algorithm_name(Algorithm a) { return kAlgorithmNames[static_cast<size_t>(a)]; }
+Algorithm algorithm_from_name(const std::string& n) { return parse_name<Algorithm>(kAlgorithmNames, n, "algorithm"); }
+const char* macpao_mode_name(MacpaoMode m) { return kMacpaoModeNames[static_cast<size_t>(m)]; }
+MacpaoMode macpao_mode_from_name(const std::string& n) {
+  return parse_name<MacpaoMode>(kMacpaoModeNames, n, "macpao_mode");
+}
+const char* agent_order_name(AgentOrder o) { return kAgentOrderNames[static_cast<size_t>(o)]; }
+const char* lambda_rule_name(LambdaRule r) { return kLambdaRuleNames[static_cast<size_t>(r)]; }
+LambdaRule lambda_rule_from_name(const std::string& n) {
+  return parse_name<LambdaRule>(kLambdaRuleNames, n, "lambda_rule");
+}
+AgentOrder agent_order_from_name(const std::string& n) {
+  return parse_name<AgentOrder>(kAgentOrderNames, n, "agent_order");
+}
+
 Trainer::Trainer(MultiAgentEnv& env, const TrainConfig& c)
     : config(c), buffer(c.rollout, env.num_envs(), 2, env.obs_dim(), env.state_dim(), env.act_dim()), env_(env) {
   retain_freed_memory();  // a process-wide allocator setting; see memory.hpp for why and how much
-  if (c.algorithm != "happo" && c.algorithm != "mappo_l" && c.algorithm != "macpao" && c.algorithm != "macpo")
-    throw std::invalid_argument("unknown algorithm '" + c.algorithm + "' (happo, mappo_l, macpao, macpo)");
-  if (c.macpao_mode != "paper" && c.macpao_mode != "code")
-    throw std::invalid_argument("macpao_mode must be 'paper' or 'code', got '" + c.macpao_mode + "'");
   if (c.ppo_epochs < 1) throw std::invalid_argument("ppo_epochs must be at least 1, got " + std::to_string(c.ppo_epochs));
   for (int a = 0; a < 2; ++a) {
     agents.emplace_back(env.obs_dim(), env.state_dim(), env.act_dim(), c.network, c.seed * 2 + a);
@@ -57,6 +90,7 @@ void Trainer::collect(IterationStats& stats) {
       for (int a = 0; a < 2; ++a) buffer.cost[(size_t(a) * T + t) * N + n] = env_.cost()[n * 2 + a];
       const bool done = env_.done(n);
       buffer.mask[size_t(t + 1) * N + n] = done ? 0.0f : 1.0f;
+      if (config.proper_time_limits && env_.truncated(n)) buffer.add_truncated(t, n, env_.final_state() + size_t(n) * sd);
       for (int a = 0; a < 2; ++a)
         std::copy_n(env_.obs() + (size_t(n) * 2 + a) * od, od, buffer.obs_matrix(a, t + 1, 1).data() + size_t(n) * od);
       std::copy_n(env_.state() + size_t(n) * sd, sd, buffer.state_matrix(t + 1, 1).data() + size_t(n) * sd);
@@ -77,9 +111,20 @@ void Trainer::collect(IterationStats& stats) {
   // GEMM rate on every core, where T batches of N did not (Hand Over rollout 10% faster on 2
   // threads, 3% on 1)
   const auto states = buffer.state_matrix(0, T + 1);
+  const size_t tn = size_t(T) * N;
   for (int a = 0; a < 2; ++a) {
     Eigen::Map<Eigen::MatrixXf>(buffer.value_r_at(a, 0), 1, (T + 1) * N) = agents[a].value_r(states);
     Eigen::Map<Eigen::MatrixXf>(buffer.value_c_at(a, 0), 1, (T + 1) * N) = agents[a].value_c(states);
+    if (buffer.ntruncated == 0) continue;
+    // and at the final states of the episodes cut by their time limit, their bootstraps
+    const auto finals = buffer.truncated_state_matrix();
+    Eigen::Map<Eigen::MatrixXf>(buffer.truncated_value_r.data() + a * tn, 1, buffer.ntruncated) = agents[a].value_r(finals);
+    Eigen::Map<Eigen::MatrixXf>(buffer.truncated_value_c.data() + a * tn, 1, buffer.ntruncated) = agents[a].value_c(finals);
+  }
+  for (int a = 0; a < 2; ++a) {
+    double sum = 0;
+    for (size_t i = 0; i < size_t(T) * N; ++i) sum += buffer.cost[size_t(a) * T * N + i];
+    stats.rollout_cost[a] = sum / (double(T) * N);
   }
   stats.nan_actions = long(env_.nan_actions() - nan_before);
   stats.physics_faults = long(env_.physics_faults() - faults_before);
@@ -132,11 +177,11 @@ IterationStats Trainer::iterate() {
   const auto t1 = std::chrono::steady_clock::now();
   buffer.compute_returns({agents[0].norm_r, agents[1].norm_r}, {agents[0].norm_c, agents[1].norm_c}, config.gamma,
                          config.gae_lambda);
+  const bool has_lambda = config.algorithm == Algorithm::kMappoL || config.algorithm == Algorithm::kMacpao;
+  if (has_lambda && config.lambda_rule == LambdaRule::kAdam && stats.episodes > 0)
+    for (int a = 0; a < 2; ++a) lagrange_adam_step(agents[a], config, stats.ep_cost[a]);
   UpdateContext ctx{config, agents, buffer, last_ep_cost, iteration_, stats};
-  if (config.algorithm == "happo") update_happo(ctx);
-  else if (config.algorithm == "mappo_l") update_mappo_lagrangian(ctx);
-  else if (config.algorithm == "macpo") update_macpo(ctx);
-  else update_macpao(ctx);
+  kUpdates[static_cast<size_t>(config.algorithm)](ctx);
   if (stats.episodes > 0)
     for (int a = 0; a < 2; ++a) last_ep_cost[a] = stats.ep_cost[a];
   for (int a = 0; a < 2; ++a) stats.lambda[a] = agents[a].lambda;

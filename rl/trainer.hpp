@@ -1,8 +1,9 @@
-// The training loop all four algorithms share (algorithms_reference 2.3): rollouts of T steps
-// into the shared buffer, returns and advantages, then the algorithm's sequential per-agent
-// update, and the per-iteration statistics. Each algorithm is a function with the same
-// signature in its own file (happo.cpp, mappo_lagrangian.cpp, macpao.cpp); they differ only in
-// the agent order, the factor they pass to the surrogate, and how cost enters.
+// The training loop all four algorithms share: rollouts of T steps into the shared buffer,
+// returns and advantages, then the algorithm's sequential per-agent update, and the
+// per-iteration statistics. Each algorithm is a function with the same signature in its own
+// file (happo.cpp, mappo_lagrangian.cpp, macpao.cpp, macpo.cpp): the three PPO-style learners
+// differ in their surrogate (where the earlier agents' ratios enter, how cost enters) and in the
+// agent order; MACPO replaces the clipped steps by a trust-region (CPO) step.
 #pragma once
 
 #include <cstdint>
@@ -16,13 +17,42 @@
 
 namespace safehands::rl {
 
+enum class Algorithm { kHappo, kMappoL, kMacpao, kMacpo };
+enum class MacpaoMode { kPaper, kCode };  // eqs. 5-6, or the reference code's MAPPO-L variant
+enum class AgentOrder { kAdvantage, kRandom };  // MACPAO: by mean reward advantage, or a random permutation
+// How MAPPO-L and MACPAO move their Lagrange multipliers:
+//   reference: after every actor step, lambda += lr ((J_c - d)(1 - gamma) + mean(rho A_C)), J_c
+//     the previous iteration's mean episode cost (the reference code);
+//   adam: once per iteration, before the update, an Adam step of size lr on J_c - d with J_c this
+//     iteration's mean episode cost (OmniSafe's Lagrange multiplier); lambda >= 0 in both.
+enum class LambdaRule { kReference, kAdam };
+
+// Names as configs and checkpoints spell them; the parsers throw std::invalid_argument listing
+// the valid names.
+const char* algorithm_name(Algorithm a);
+Algorithm algorithm_from_name(const std::string& name);
+const char* macpao_mode_name(MacpaoMode m);
+MacpaoMode macpao_mode_from_name(const std::string& name);
+const char* agent_order_name(AgentOrder o);
+AgentOrder agent_order_from_name(const std::string& name);
+const char* lambda_rule_name(LambdaRule r);
+LambdaRule lambda_rule_from_name(const std::string& name);
+
 struct TrainConfig {
-  std::string algorithm = "macpao";  // happo, mappo_l, macpao, macpo
-  std::string macpao_mode = "paper";  // paper (eqs. 5-6) or code (the reference's MAPPO-L variant)
+  Algorithm algorithm = Algorithm::kMacpao;
+  MacpaoMode macpao_mode = MacpaoMode::kPaper;
+  AgentOrder agent_order = AgentOrder::kAdvantage;  // MACPAO's order (the other learners: random)
+  // Bootstrap an episode that ends at its time limit from the critics' values of its final
+  // state (Pardo et al. 2018); false: every end is terminal, as the reference.
+  bool proper_time_limits = true;
+  // The cost advantage is normalised by max(its batch std, this), in cost-steps: a batch without
+  // cost (where A_C is the cost critic's noise) does not enter the policy gradient at unit scale.
+  float cost_advantage_std_floor = 1.0f;
   int rollout = 8;                   // T, steps per iteration (the reference's episode_length)
   int ppo_epochs = 5;
   float gamma = 0.96f, gae_lambda = 0.95f, clip = 0.2f, entropy_coef = 0.0f;
   float cost_limit = 25.0f;          // d, per episode and agent
+  LambdaRule lambda_rule = LambdaRule::kReference;
   float lambda_lr = 1e-5f, lambda_init = 0.78f;
   float kl_threshold = 0.016f, cpo_fraction = 0.27f;  // MACPO's trust region and first line-search step
   int line_search_steps = 10, cg_iterations = 10;
@@ -46,6 +76,7 @@ struct IterationStats {
   double ep_ret = 0;                 // mean episode return of those (team reward summed per step)
   double ep_cost[2] = {0, 0};        // mean episode cost per agent
   double success_rate = 0;           // share of those episodes that met the task's goal
+  double rollout_cost[2] = {0, 0};   // mean cost per env-step of the rollout, per agent (0: a cost-free batch)
   long nan_actions = 0;              // NaN action entries the env replaced by 0 in this iteration
   long physics_faults = 0;           // envs whose physics faulted in this iteration
   double lambda[2] = {0, 0};
@@ -94,11 +125,39 @@ void update_mappo_lagrangian(UpdateContext& ctx);
 void update_macpao(UpdateContext& ctx);
 void update_macpo(UpdateContext& ctx);
 
+// One agent's policy objective (to maximise) on a batch of n samples and its gradient with
+// respect to each sample's log ratio sum_d (logp_new - logp_rollout), where each algorithm's
+// math differs. The tests pin each on hand-checkable batches.
+struct PolicyBatch {
+  int n = 0;
+  const float* log_ratio = nullptr;  // [n]
+  const float* factor = nullptr;     // [n] M, the product of the earlier agents' ratios (detached)
+  const float* adv_r = nullptr;      // [n] normalised reward advantages
+  const float* adv_c = nullptr;      // [n] normalised cost advantages (the safe learners)
+  double lambda = 0;                 // the agent's Lagrange multiplier
+  float eps = 0.2f;                  // clip range
+  float* scratch = nullptr;          // [2 n] work space
+};
+float happo_objective(const PolicyBatch& p, float* grad);     // mean M min(rho A_R, clip(rho) A_R)
+float mappo_l_objective(const PolicyBatch& p, float* grad);   // the same on A_R - lambda A_C
+// paper: S_R - lambda S_C with f = rho clip(M, 1 +- eps/2) inside both clips (eqs. 5-6); code:
+// PPO on A_R - lambda A_C with M ignored (the reference code)
+float macpao_objective(MacpaoMode mode, const PolicyBatch& p, float* grad);
+// MACPAO's clip range for the k-th agent updated (k from 0) of n: eps (paper), or the reference
+// code's schedule eps (0.9 + 0.1 (k + 1) / n)
+float macpao_clip(const TrainConfig& c, int k, int agents);
+
 // Helpers the updates share (update_common.cpp).
 // A random permutation of the agents, seeded by (seed, iteration): HAPPO, MAPPO-L and MACPO.
 std::vector<int> random_agent_order(const UpdateContext& ctx);
-// Advantages of agent a from the buffer, normalised over the batch ((A - mean) / (std + eps)).
-std::vector<float> normalized_advantage(const RolloutBuffer& b, int agent, bool cost, float eps);
+// MACPAO's order: agents by their mean raw reward advantage over the batch, largest first, ties
+// to the larger id (the reference code's sort).
+std::vector<int> advantage_agent_order(const RolloutBuffer& b);
+// Advantages of agent a from the buffer, normalised over the batch: (A - mean) / (std + eps)
+// (std the unbiased batch std), with std replaced by max(std, std_floor) (0: none).
+std::vector<float> normalized_advantage(const RolloutBuffer& b, int agent, bool cost, float eps, float std_floor = 0);
+// agent a's cost advantages, normalised with the config's floor (every safe learner)
+std::vector<float> normalized_cost_advantage(const UpdateContext& ctx, int agent, float eps);
 // sum over action dims of (logp_new - logp_ref) per sample.
 std::vector<float> log_ratio(const Eigen::MatrixXf& logp_new, const Eigen::MatrixXf& logp_ref);
 // Both critics' steps for agent a (reward, and cost when `with_cost`); records their losses.
@@ -114,8 +173,10 @@ void record_policy_stats(UpdateContext& ctx, int a, const Eigen::MatrixXf& logp_
 void finish_agent_turn(UpdateContext& ctx, int a, const Eigen::MatrixXf& obs, const Eigen::MatrixXf& act,
                        const Eigen::MatrixXf& logp_rollout, const Eigen::MatrixXf& logp_old, float eps,
                        std::vector<float>& factor);
-// The Lagrange multiplier step of MAPPO-L (algorithms_reference 4).
+// The reference rule's Lagrange step after an actor step (nothing under the adam rule).
 void lagrange_step(Agent& agent, const TrainConfig& c, double ep_cost, const std::vector<float>& ratio,
                    const std::vector<float>& adv_c);
+// The adam rule's step, once per iteration on this iteration's mean episode cost J_c.
+void lagrange_adam_step(Agent& agent, const TrainConfig& c, double ep_cost);
 
 }  // namespace safehands::rl

@@ -17,17 +17,35 @@ std::vector<int> random_agent_order(const UpdateContext& ctx) {
   return order;
 }
 
-std::vector<float> normalized_advantage(const RolloutBuffer& b, int agent, bool cost, float eps) {
+std::vector<int> advantage_agent_order(const RolloutBuffer& b) {
+  const int n = b.T * b.N;
+  std::vector<double> mean_adv(b.agents, 0.0);
+  for (int a = 0; a < b.agents; ++a) {
+    for (int i = 0; i < n; ++i) mean_adv[a] += b.adv_r[size_t(a) * n + i];
+    mean_adv[a] /= n;
+  }
+  std::vector<int> order(b.agents);
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(),
+            [&](int x, int y) { return mean_adv[x] != mean_adv[y] ? mean_adv[x] > mean_adv[y] : x > y; });
+  return order;
+}
+
+std::vector<float> normalized_advantage(const RolloutBuffer& b, int agent, bool cost, float eps, float std_floor) {
   const size_t n = size_t(b.T) * b.N;
   const float* adv = (cost ? b.adv_c : b.adv_r).data() + agent * n;
   double mean = 0, sq = 0;
   for (size_t i = 0; i < n; ++i) mean += adv[i];
   mean /= n;
   for (size_t i = 0; i < n; ++i) sq += (adv[i] - mean) * (adv[i] - mean);
-  const double std = std::sqrt(sq / std::max<double>(1, n - 1));  // unbiased, as torch.std
+  const double std = std::max<double>(std::sqrt(sq / std::max<double>(1, n - 1)), std_floor);  // unbiased, as torch.std
   std::vector<float> out(n);
   for (size_t i = 0; i < n; ++i) out[i] = float((adv[i] - mean) / (std + eps));
   return out;
+}
+
+std::vector<float> normalized_cost_advantage(const UpdateContext& ctx, int agent, float eps) {
+  return normalized_advantage(ctx.buffer, agent, true, eps, ctx.config.cost_advantage_std_floor);
 }
 
 std::vector<float> log_ratio(const Eigen::MatrixXf& logp_new, const Eigen::MatrixXf& logp_ref) {
@@ -87,11 +105,23 @@ void finish_agent_turn(UpdateContext& ctx, int a, const Eigen::MatrixXf& obs, co
 
 void lagrange_step(Agent& agent, const TrainConfig& c, double ep_cost, const std::vector<float>& ratio,
                    const std::vector<float>& adv_c) {
-  // lambda <- max(0, lambda + lr ((J_c - d)(1 - gamma) + mean(rho A_C)))  (algorithms_reference 4)
+  // lambda <- max(0, lambda + lr ((J_c - d)(1 - gamma) + mean(rho A_C)))  (the reference's rule)
+  if (c.lambda_rule != LambdaRule::kReference) return;
   double m = 0;
   for (size_t i = 0; i < ratio.size(); ++i) m += ratio[i] * adv_c[i];
   m /= std::max<size_t>(1, ratio.size());
   agent.lambda = std::max(0.0, agent.lambda + c.lambda_lr * ((ep_cost - c.cost_limit) * (1 - c.gamma) + m));
+}
+
+void lagrange_adam_step(Agent& agent, const TrainConfig& c, double ep_cost) {
+  // Adam on the loss -lambda (J_c - d): its gradient is d - J_c (PyTorch's betas and order)
+  const double g = c.cost_limit - ep_cost, beta1 = 0.9, beta2 = 0.999, eps = 1e-8;
+  ++agent.lambda_adam_t;
+  agent.lambda_adam_m = beta1 * agent.lambda_adam_m + (1 - beta1) * g;
+  agent.lambda_adam_v = beta2 * agent.lambda_adam_v + (1 - beta2) * g * g;
+  const double m_hat = agent.lambda_adam_m / (1 - std::pow(beta1, double(agent.lambda_adam_t)));
+  const double v_hat = agent.lambda_adam_v / (1 - std::pow(beta2, double(agent.lambda_adam_t)));
+  agent.lambda = std::max(0.0, agent.lambda - c.lambda_lr * m_hat / (std::sqrt(v_hat) + eps));
 }
 
 }  // namespace safehands::rl

@@ -20,6 +20,8 @@ class LearnerEnv : public rl::MultiAgentEnv {
   const float* reward() const override { return env_.reward.data(); }
   const float* cost() const override { return env_.cost.data(); }
   bool done(int env) const override { return env_.terminated[env] || env_.truncated[env]; }
+  bool truncated(int env) const override { return env_.truncated[env] && !env_.terminated[env]; }
+  const float* final_state() const override { return env_.final_state.data(); }
   bool success(int env) const override { return env_.final_success[env] != 0; }
   std::int64_t nan_actions() const override { return env_.nan_actions; }
   std::int64_t physics_faults() const override { return env_.physics_faults; }

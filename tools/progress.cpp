@@ -16,7 +16,7 @@ namespace safehands::tools {
 const std::vector<std::string>& progress_columns() {
   static const std::vector<std::string> c = {
       "iteration",     "env_steps",     "episodes",      "ep_ret",        "ep_cost_0",        "ep_cost_1",
-      "success_rate",  "nan_actions",   "physics_faults",
+      "success_rate",  "nan_actions",   "physics_faults", "rollout_cost_0", "rollout_cost_1",
       "lambda_0",      "lambda_1",      "kl_0",          "kl_1",          "clip_fraction_0",  "clip_fraction_1",
       "entropy_0",     "entropy_1",     "policy_loss_0", "policy_loss_1", "value_loss_0",     "value_loss_1",
       "cost_value_loss_0", "cost_value_loss_1", "grad_norm_0", "grad_norm_1", "rollout_seconds", "update_seconds",
@@ -71,8 +71,9 @@ void ProgressCsv::append(const rl::IterationStats& s, long env_steps, double wal
     std::snprintf(b, sizeof(b), "%.6g,%.6g,%.6g,%.6g", s.ep_ret, s.ep_cost[0], s.ep_cost[1], s.success_rate);
     episode_cells = b;
   }
-  std::fprintf(file_, "%ld,%ld,%d,%s,%ld,%ld,%.6g,%.6g", s.iteration, env_steps, s.episodes, episode_cells.c_str(),
-               s.nan_actions, s.physics_faults, s.lambda[0], s.lambda[1]);
+  std::fprintf(file_, "%ld,%ld,%d,%s,%ld,%ld,%.6g,%.6g,%.6g,%.6g", s.iteration, env_steps, s.episodes,
+               episode_cells.c_str(), s.nan_actions, s.physics_faults, s.rollout_cost[0], s.rollout_cost[1], s.lambda[0],
+               s.lambda[1]);
   const auto pair = [&](double rl::AgentStats::*field) {
     std::fprintf(file_, ",%.6g,%.6g", s.agent[0].*field, s.agent[1].*field);
   };

@@ -20,7 +20,7 @@ EnvConfig RunConfig::env_config() const {
 
 rl::TrainConfig RunConfig::train_config() const {
   rl::TrainConfig t = train;
-  t.algorithm = algo;
+  t.algorithm = rl::algorithm_from_name(algo);
   t.seed = seed;
   return t;
 }
@@ -101,6 +101,19 @@ ConfigKey choice_key(std::string name, std::string doc, std::vector<std::string>
   return k;
 }
 
+// A choice stored as an enum: `parse` and `print` are the enum's own name functions.
+template <class E, class Access>
+ConfigKey enum_key(std::string name, std::string doc, std::vector<std::string> choices,
+                   E (*parse)(const std::string&), const char* (*print)(E), Access access) {
+  ConfigKey k{std::move(name), std::move(doc), "choice", 0, 0, choices, {}, {}};
+  k.set = [choices, parse, access](RunConfig& c, const std::string& text) {
+    if (std::find(choices.begin(), choices.end(), text) == choices.end()) throw std::invalid_argument("");
+    access(c) = parse(text);
+  };
+  k.get = [print, access](const RunConfig& c) { return std::string(print(access(const_cast<RunConfig&>(c)))); };
+  return k;
+}
+
 std::vector<ConfigKey> build_keys() {
   using C = RunConfig;
   std::vector<ConfigKey> k;
@@ -130,8 +143,19 @@ std::vector<ConfigKey> build_keys() {
   k.push_back(choice_key("env.cost", "cost: the paper's state-based per-agent costs or the code's action thresholds",
                          {"paper", "reference"}, [](C& c) -> std::string& { return c.env.cost; }));
   // the learner
-  k.push_back(choice_key("train.macpao_mode", "MACPAO as the paper writes it (eqs. 5-6) or as its code runs",
-                         {"paper", "code"}, [](C& c) -> std::string& { return c.train.macpao_mode; }));
+  k.push_back(enum_key("train.macpao_mode", "MACPAO as the paper writes it (eqs. 5-6) or as its code runs",
+                       {"paper", "code"}, rl::macpao_mode_from_name, rl::macpao_mode_name,
+                       [](C& c) -> rl::MacpaoMode& { return c.train.macpao_mode; }));
+  k.push_back(enum_key("train.agent_order",
+                       "MACPAO's update order: by mean reward advantage (the reference) or a random permutation",
+                       {"advantage", "random"}, rl::agent_order_from_name, rl::agent_order_name,
+                       [](C& c) -> rl::AgentOrder& { return c.train.agent_order; }));
+  k.push_back(bool_key("train.proper_time_limits",
+                       "bootstrap episodes cut by their time limit from V(final state) (false: terminal, as the reference)",
+                       [](C& c) -> bool& { return c.train.proper_time_limits; }));
+  k.push_back(number_key<float>("train.cost_advantage_std_floor",
+                                "the cost advantage is divided by max(batch std, this), in cost-steps (0: by the std)", 0,
+                                1e9, [](C& c) -> float& { return c.train.cost_advantage_std_floor; }));
   k.push_back(integer_key<int>("train.rollout", "T, steps per env per iteration (the reference's episode_length)", 1,
                                100000, [](C& c) -> int& { return c.train.rollout; }));
   k.push_back(integer_key<int>("train.ppo_epochs", "passes over the rollout per agent", 1, 1000,
@@ -143,6 +167,10 @@ std::vector<ConfigKey> build_keys() {
                                 [](C& c) -> float& { return c.train.entropy_coef; }));
   k.push_back(number_key<float>("train.cost_limit", "d, the allowed episode cost per agent", 0, 1e9,
                                 [](C& c) -> float& { return c.train.cost_limit; }));
+  k.push_back(enum_key("train.lambda_rule",
+                       "how lambda moves: reference (SGD after every actor step) or adam (once per iteration on J_c - d)",
+                       {"reference", "adam"}, rl::lambda_rule_from_name, rl::lambda_rule_name,
+                       [](C& c) -> rl::LambdaRule& { return c.train.lambda_rule; }));
   k.push_back(number_key<float>("train.lambda_lr", "step size of the Lagrange multipliers", 0, 1e3,
                                 [](C& c) -> float& { return c.train.lambda_lr; }));
   k.push_back(number_key<float>("train.lambda_init", "initial Lagrange multiplier", 0, 1e6,

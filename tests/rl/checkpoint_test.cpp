@@ -20,7 +20,7 @@ namespace fs = std::filesystem;
 
 TrainConfig config_for(const std::string& algorithm) {
   TrainConfig c;
-  c.algorithm = algorithm;
+  c.algorithm = algorithm_from_name(algorithm);
   c.rollout = 7;  // episodes of 20 straddle rollouts, so the running episode sums matter
   c.network.hidden = 16;
   c.network.blocks = 2;

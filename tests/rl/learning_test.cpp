@@ -14,8 +14,8 @@ namespace {
 
 TrainConfig small_config(const std::string& algorithm, const std::string& mode = "paper") {
   TrainConfig c;
-  c.algorithm = algorithm;
-  c.macpao_mode = mode;
+  c.algorithm = algorithm_from_name(algorithm);
+  c.macpao_mode = macpao_mode_from_name(mode);
   c.rollout = 20;  // one episode per rollout
   c.network.hidden = 32;
   c.network.blocks = 2;

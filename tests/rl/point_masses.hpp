@@ -1,9 +1,10 @@
 // A small constrained two-agent task for the learners' tests, with a known constrained optimum:
 // two points on a line start at 0 and are rewarded for being near 1 (shared reward
-// -(|x0 - 1| + |x1 - 1|) / 2 per step); each moves by 0.1 a per step, a in [-1, 1]. Agent 1 pays
-// cost 1 in every step where it moves fast (|a| > 0.5); agent 0 pays nothing. 20 steps.
-// Unconstrained, both rush (agent 1 pays ~10 per episode); within a limit of a few cost-steps
-// agent 1 must mostly move slowly.
+// -(|x0 - 1| + |x1 - 1|) / 2 per step); each moves by 0.1 a per step, a in [-1, 1]. An agent
+// pays cost 1 in every step where it moves fast (|a| > 0.5): agent 1 always, agent 0 when
+// `both_pay`. Episodes end at their 20-step time limit (truncated; final_state() holds the state
+// they ended in). Unconstrained, both rush (~10 cost-steps per episode); within a limit of a few
+// cost-steps an agent that pays must mostly move slowly.
 #pragma once
 
 #include <algorithm>
@@ -18,7 +19,9 @@ namespace safehands::testing {
 class PointMasses : public rl::MultiAgentEnv {
  public:
   static constexpr int kSteps = 20;
-  explicit PointMasses(int n) : n_(n), x_(2 * n, 0.0f), t_(n, 0), obs_(n * 2 * 3), state_(n * 3), reward_(n), cost_(2 * n), done_(n) {}
+  explicit PointMasses(int n, bool both_pay = false)
+      : n_(n), both_pay_(both_pay), x_(2 * n, 0.0f), t_(n, 0), obs_(n * 2 * 3), state_(n * 3), final_state_(n * 3),
+        reward_(n), cost_(2 * n), done_(n) {}
   int num_envs() const override { return n_; }
   int obs_dim() const override { return 3; }
   int state_dim() const override { return 3; }
@@ -33,14 +36,19 @@ class PointMasses : public rl::MultiAgentEnv {
       for (int i = 0; i < 2; ++i) {
         const float u = std::clamp(a[e * 2 + i], -1.0f, 1.0f);
         x_[e * 2 + i] += 0.1f * u;
-        cost_[e * 2 + i] = (i == 1 && std::abs(u) > 0.5f) ? 1.0f : 0.0f;
+        cost_[e * 2 + i] = ((i == 1 || both_pay_) && std::abs(u) > 0.5f) ? 1.0f : 0.0f;
       }
       reward_[e] = -0.5f * (std::abs(x_[e * 2] - 1) + std::abs(x_[e * 2 + 1] - 1));
       done_[e] = ++t_[e] >= kSteps;
-      if (done_[e]) x_[e * 2] = x_[e * 2 + 1] = 0, t_[e] = 0;
+      if (done_[e]) {
+        final_state_[e * 3] = x_[e * 2], final_state_[e * 3 + 1] = x_[e * 2 + 1], final_state_[e * 3 + 2] = 1;
+        x_[e * 2] = x_[e * 2 + 1] = 0, t_[e] = 0;
+      }
     }
     observe();
   }
+  bool truncated(int e) const override { return done_[e] != 0; }  // every end is the time limit
+  const float* final_state() const override { return final_state_.data(); }
   const float* obs() const override { return obs_.data(); }
   const float* state() const override { return state_.data(); }
   const float* reward() const override { return reward_.data(); }
@@ -51,7 +59,7 @@ class PointMasses : public rl::MultiAgentEnv {
     out.value<std::int32_t>(n_);
     out.vector(x_);
     out.vector(t_);
-    for (const auto* v : {&obs_, &state_, &reward_, &cost_}) out.vector(*v);
+    for (const auto* v : {&obs_, &state_, &final_state_, &reward_, &cost_}) out.vector(*v);
     out.vector(done_);
     return std::move(out.bytes);
   }
@@ -60,7 +68,7 @@ class PointMasses : public rl::MultiAgentEnv {
     if (in.value<std::int32_t>("env count") != n_) in.fail("another number of envs");
     in.vector(x_, "x");
     in.vector(t_, "t");
-    for (auto* v : {&obs_, &state_, &reward_, &cost_}) in.vector(*v, "buffers");
+    for (auto* v : {&obs_, &state_, &final_state_, &reward_, &cost_}) in.vector(*v, "buffers");
     in.vector(done_, "done");
   }
 
@@ -76,9 +84,10 @@ class PointMasses : public rl::MultiAgentEnv {
     }
   }
   int n_;
+  bool both_pay_;
   std::vector<float> x_;
   std::vector<int> t_;
-  std::vector<float> obs_, state_, reward_, cost_;
+  std::vector<float> obs_, state_, final_state_, reward_, cost_;
   std::vector<char> done_;
 };
 

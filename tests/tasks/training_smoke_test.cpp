@@ -24,7 +24,7 @@ TEST(TrainingSmoke, EveryAlgorithmOnEveryTask) {
       auto env = make_env(task, ec);
       LearnerEnv adapter(*env);
       rl::TrainConfig tc;
-      tc.algorithm = algo;
+      tc.algorithm = rl::algorithm_from_name(algo);
       tc.rollout = 4;
       tc.ppo_epochs = 2;
       tc.network.hidden = 16;
@@ -114,7 +114,7 @@ TEST(TrainingResume, HandOverResumesBitExactly) {
     EnvConfig ec;
     ec.num_envs = 4;
     rl::TrainConfig tc;
-    tc.algorithm = "macpao";
+    tc.algorithm = rl::Algorithm::kMacpao;
     tc.rollout = 6;
     tc.ppo_epochs = 2;
     tc.network.hidden = 16;
