@@ -23,7 +23,7 @@ if(CCACHE_PROGRAM)
 endif()
 
 # Determinism: every arithmetic operation individually rounded, so the scalar and SIMD paths
-# agree bit for bit (batched_dynamics_notes: contraction changes 423 of 1536 values).
+# agree bit for bit (with contraction, fused multiply-adds change the last bits of many results).
 # -fno-math-errno lets sqrt vectorize without changing any result. GCC 12's SLP vectorizer fuses
 # scalar a*b-c*d+... patterns into vfmaddsub even with contraction off (seen in the quaternion
 # product), so it is disabled: the SIMD path is explicit lanes and does not need it.

@@ -109,7 +109,7 @@ void BM_Env(benchmark::State& state) {
   (void)seconds;
 #endif
 }
-// the reference env counts (tasks_reference 1): 1024, 256, 128, 1024
+// the reference env counts (the reference's marl_cfg): 1024, 256, 128, 1024
 BENCHMARK(BM_Env<Task::kHandOver>)->Args({1024, 1})->Args({1024, 2})->UseRealTime()->Unit(benchmark::kMillisecond)->Name("BM_Env/hand_over");
 BENCHMARK(BM_Env<Task::kCloseDoor>)->Args({256, 1})->Args({256, 2})->UseRealTime()->Unit(benchmark::kMillisecond)->Name("BM_Env/close_door");
 BENCHMARK(BM_Env<Task::kOpenPenCap>)->Args({128, 1})->Args({128, 2})->UseRealTime()->Unit(benchmark::kMillisecond)->Name("BM_Env/open_pen_cap");

@@ -1,7 +1,7 @@
 // Constraint stage: contacts with Coulomb friction, joint limits, the coupling bands and joint
 // friction loss, solved together per env at the velocity (impulse) level after smooth dynamics.
 //
-// Formulation (contact_solver_notes.md section 3.1). Smooth dynamics leaves the free velocity
+// Formulation (docs/design.md §3.1, MuJoCo's constraint model). Smooth dynamics leaves the free velocity
 // v* = v + h qacc and the factor of M-hat = M + h D + h^2 Kp (implicit damping and PD). With
 // rows J and impulses lambda the end-of-step velocity is v+ = v* + M-hat^-1 J' lambda, and
 //   lambda = argmin 1/2 lambda' (A + R) lambda + lambda' (J v* - v_ref),  A = J M-hat^-1 J',

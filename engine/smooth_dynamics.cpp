@@ -44,7 +44,7 @@ void smooth_dynamics(const Model& m, Data<T>& d, int blk) {
   // A drive's torque at the end-of-step velocity v+ = v + dt qacc is
   //   tau(v+) = kp (target - q - dt v+) - kd v+,
   // so an unsaturated drive adds kp (target - q) - (kd + dt kp) v to rhs and dt kd + dt^2 kp to
-  // H's diagonal (design.md section 4). Pass 1 treats every drive as unsaturated; a drive whose
+  // H's diagonal (docs/design.md §2.2). Pass 1 treats every drive as unsaturated; a drive whose
   // tau(v+) then exceeds its effort limit applies the clamped torque instead in pass 2.
   assemble_passive();
   for (int u = 0; u < m.nu; ++u) {

@@ -1,5 +1,5 @@
 // Generalized advantage estimation (Schulman et al. 2016, as the reference computes it,
-// algorithms_reference 2.4) and the reference's running value normaliser.
+// docs/design.md §6.2) and the reference's running value normaliser.
 #pragma once
 
 #include <algorithm>

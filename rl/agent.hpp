@@ -1,4 +1,4 @@
-// One agent's learnable parts, shared by all four algorithms (algorithms_reference 2.2): an
+// One agent's learnable parts, shared by all four algorithms (docs/design.md §6.2): an
 // actor (MLP trunk + Gaussian head with the state-independent std), a reward critic and a cost
 // critic on the centralized state (outputs in normalised value units), an Adam per network with
 // global-norm clipping, a value normaliser per critic, and the agent's Lagrange multiplier.
@@ -24,7 +24,7 @@ struct NetworkConfig {
   bool feature_norm = true;  // input LayerNorm
   float actor_lr = 5e-4f, critic_lr = 5e-3f, adam_eps = 1e-5f, max_grad_norm = 10.0f;
   float value_clip = 0.2f, huber_delta = 10.0f;
-  bool reference_huber = false;  // the reference's Huber (0 below -delta), off: design.md 1
+  bool reference_huber = false;  // the reference's Huber (0 below -delta), off: docs/design.md §6.2
   static NetworkConfig reference() {
     NetworkConfig c;
     c.hidden = 512;

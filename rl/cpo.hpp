@@ -1,4 +1,4 @@
-// The CPO step (Achiam et al. 2017, the textbook form design.md chooses for MACPO): maximize the
+// The CPO step (Achiam et al. 2017, the textbook form of docs/design.md §6.5): maximize the
 // reward surrogate's linearization g'x subject to the cost surrogate's c + b'x <= 0 and the trust
 // region x'Fx / 2 <= delta. With v_g = F^-1 g, v_b = F^-1 b, q = g'v_g, r = g'v_b, s = b'v_b:
 //   case 4: no cost gradient and feasible        -> x = v_g / lambda, lambda = sqrt(q / 2 delta)

@@ -1,4 +1,4 @@
-// The reference's diagonal Gaussian head (algorithms_reference 2.2): the mean comes from the
+// The reference's diagonal Gaussian head (docs/design.md §6.1): the mean comes from the
 // actor network, the standard deviation is state-independent, s = y_coef sigmoid(p / x_coef)
 // with a free parameter p per action dimension (y_coef 0.5, x_coef 1, p = 1 at init, so s0 =
 // 0.3655 and s stays in (0, 0.5)). Log-probabilities are kept per dimension; batches are

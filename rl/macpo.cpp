@@ -1,4 +1,4 @@
-// MACPO (Gu et al. 2023; algorithms_reference 6, in the textbook form design.md chooses): HAPPO's
+// MACPO (Gu et al. 2023, in the textbook form of docs/design.md §6.5): HAPPO's
 // sequential order and factor, and per agent one CPO step (cpo.hpp) in its policy's parameter
 // space: natural-gradient directions F^-1 g and F^-1 b by conjugate gradient on the exact
 // Fisher-vector product (damping 0.1), the dual step, then a backtracking line search that keeps

@@ -46,7 +46,7 @@ class Mlp {
   void add_activation(Activation a);
   void add_layer_norm(int n);
 
-  // The reference trunk (algorithms_reference 2.2): [LayerNorm(in)], then `blocks` times
+  // The reference trunk (docs/design.md §6.1): [LayerNorm(in)], then `blocks` times
   // Linear -> activation -> LayerNorm(hidden) (gain sqrt 2), then a Linear head (head_gain).
   static Mlp make(int in, int hidden, int blocks, int out, Activation a, bool feature_norm, S head_gain,
                   std::mt19937_64& rng);

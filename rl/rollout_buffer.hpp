@@ -1,5 +1,5 @@
 // The rollout buffer all four learners share (the reference's per-agent SeparatedReplayBuffer,
-// algorithms_reference 2.3, as one object): T steps of N envs for each agent, with slot T
+// as one object): T steps of N envs for each agent, with slot T
 // holding the bootstrap observation. Agent-major layouts, so one agent's whole rollout is one
 // matrix (features x T*N, sample index t*N + n) for the networks' GEMMs:
 //   obs       [agents][T+1][N][obs_dim]      state  [T+1][N][state_dim] (shared)

@@ -76,7 +76,7 @@ S huber(S e, S delta, bool reference_bug, S& derivative) {
   return delta * (std::abs(e) - S(0.5) * delta);
 }
 
-// Clipped value loss (algorithms_reference 2.5): mean( max(huber(y - v), huber(y - v_clip)) ),
+// Clipped value loss (MAPPO's value clipping): mean( max(huber(y - v), huber(y - v_clip)) ),
 // v_clip = v_old + clamp(v - v_old, -eps, eps). Gradient with respect to v.
 template <class S>
 S clipped_value_loss(const S* v, const S* v_old, const S* y, int n, S eps, S delta, bool reference_bug, S* grad) {

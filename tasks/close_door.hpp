@@ -1,4 +1,4 @@
-// Close the Door (tasks_reference 4): the double door starts open (both leaves at 1.57 rad); the
+// Close the Door (the reference's CloseDoor.py; docs/design.md §5): the double door starts open (both leaves at 1.57 rad); the
 // right hand (0) reaches the right handle h_R, the left hand (1) the left handle h_L, and pulling
 // them together closes it. 250 control steps.
 //   object points: h_L (slots 212-214), h_R (215-217), each a leaf point (+-0.39, -0.5, 0.04)

@@ -1,4 +1,4 @@
-// The door and pen tasks' common part (tasks_reference 2.2, 4, 5, 6): two hands on floating
+// The door and pen tasks' common part (docs/design.md §5.2): two hands on floating
 // bases with 26 actions each, [force x y z, torque x y z, 20 joint targets]; the force
 // a * dt * 0.5 * 1e5 N and torque a * dt * orientation_scale * 1e3 N m act on the forearm (body 1)
 // in world axes, dt the control period (1/60 s). The observation per agent (218):

@@ -28,7 +28,7 @@ Quatd rotation_difference(const double q_egg[4], const double* q_goal) {
 }  // namespace
 
 double HandOverEnv::cost_bound(int joint) {
-  // design.md 2: carpals WRJ1, WRJ0; metacarpals the knuckle and base joints; phalanges the rest
+  // docs/design.md §5.5: carpals WRJ1, WRJ0; metacarpals the knuckle and base joints; phalanges the rest
   static const double bounds[24] = {0.1, 0.1,                      // WRJ1 WRJ0
                                     0.5, 0.5, 0.7, 0.7,            // FFJ3 FFJ2 FFJ1 FFJ0
                                     0.5, 0.5, 0.7, 0.7,            // MF

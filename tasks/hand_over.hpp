@@ -1,11 +1,11 @@
-// Hand Over (tasks_reference 3): hand 0 holds an egg palm up, hand 1 faces it; the egg must
+// Hand Over (the reference's HandOver.py; docs/design.md §5): hand 0 holds an egg palm up, hand 1 faces it; the egg must
 // reach a goal pose 0.25 m towards hand 1. Fixed bases, 20 joint targets per hand.
 //   per-agent obs (211): own hand block (167), own last action (20), egg pose (7, quat x y z w),
 //     egg linear velocity (3), angular velocity x 0.2 (3), goal pose (7), q_egg * conj(q_goal) (4)
 //   state (398): hand 0 (187), hand 1 (187), egg (13), goal (7 + 4)
 //   reward "reference": exp(-0.2 (50 d + theta)), d = |p_egg - p_goal|, theta the rotation angle
 //     between them; "paper": 20 exp(-0.2 d) + 10 acos(clamp(|vec(q_egg conj(q_goal))|, -1, 1))
-//   cost "paper" (design.md 2, per agent): 1 if a joint of hand i is past its group's bound,
+//   cost "paper" (docs/design.md §5.5, per agent): 1 if a joint of hand i is past its group's bound,
 //     carpals 0.1, metacarpals 0.5, phalanges 0.7 rad; "reference": 1 for both when one of hand
 //     0's actions 2, 3, 4 (FFJ3, FFJ2, FFJ1) leaves [-0.5, 0.5]
 //   ends early when the egg falls below z = 0.2; 75 control steps at most (at 60 Hz)

@@ -1,4 +1,4 @@
-// Open Pen Cap and Close Pen Cap (tasks_reference 5, 6): a pen lies on the table under two
+// Open Pen Cap and Close Pen Cap (the reference's OpenPenCap.py, ClosePenCap.py; docs/design.md §5): a pen lies on the table under two
 // palm-down hands; the right hand (0) reaches the cap point p_cap, the left hand (1) the body
 // point p_body, and pulling them apart opens the pen (or pushing together closes it). 125
 // control steps.

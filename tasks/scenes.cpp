@@ -96,7 +96,7 @@ Scene build_scene(Task task) {
   ModelBuilder b;
   // The hands' joint friction loss (0.001 N m, 48 box rows, half of all rows) is left out of
   // the task scenes: Isaac Gym's PhysX articulations are not known to apply the MJCF
-  // frictionloss (tasks_reference 11), and it is 1/1000 of a finger drive's torque.
+  // frictionloss (docs/design.md §3.4), and it is 1/1000 of a finger drive's torque.
   b.options().contact.joint_friction_loss = false;
   add_ground(b);
   std::string object_root;

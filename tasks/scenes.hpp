@@ -1,5 +1,5 @@
 // The four task scenes, built from the project's URDFs at the reference poses
-// (tasks_reference 3-6): two Shadow Hands per env, the task's object, the ground, the table.
+// (docs/design.md §5.1): two Shadow Hands per env, the task's object, the ground, the table.
 //   Hand Over     two right hands on fixed bases, palms up and facing, a free egg over hand 0
 //   Close Door    a right and a left hand on floating bases facing the open double door
 //   Open/Close Pen Cap   a right and a left hand on floating bases over a pen on the table

@@ -150,7 +150,7 @@ def main():
     lines += ["", "At this budget the runs test the pipeline and the early phase of learning, not the paper's "
               "asymptotic results; a claim marked supported here is weak evidence, one marked not supported "
               "is not a refutation. Where every algorithm is over the limit (Hand Over starts at about 74 "
-              "cost-steps of 75, design.md 2), \"HAPPO violates\" says nothing about HAPPO; where every "
+              "cost-steps of 75, docs/design.md §5.5), \"HAPPO violates\" says nothing about HAPPO; where every "
               "algorithm is under it, the constraint is not yet binding. A longer run shows more: the README's "
               "main job (MACPAO on Hand Over, 2.46 M env-steps; its figure and numbers in the README, "
               "[figure](" + os.path.relpath(os.path.join(ROOT, "docs/results/main_job_hand_over_macpao.png"), a.out) +

@@ -6,8 +6,8 @@
   robots/models/shadow_hand_{right,left}_lfj4_locked.urdf   LFJ4 range [0, 0] (door and pen tasks)
   robots/models/meshes/shadow_forearm_hull.obj      our convex forearm collision shape
 
-The numbers are the facts of shared/spec/shadow_hand_reference.md (the OpenAI gym-robotics MJCF
-that Isaac Gym / Bi-DexHands load) and shared/spec/tasks_reference.md section 2 (the left hand);
+The numbers are those of the OpenAI gym-robotics MJCF that Isaac Gym / Bi-DexHands load, with
+the reference's mirror edits for the left hand (docs/design.md section 4);
 no reference file is copied. Run it again after editing the table; the outputs are committed.
 
 Conventions (reference section 2): a body's joint sits at the child frame origin, so the URDF
@@ -115,7 +115,7 @@ PAIRS = [
 ]
 
 
-# ---- the left hand: the reference's mirror edits (tasks_reference 2) -------------------------
+# ---- the left hand: the reference's mirror edits (docs/design.md section 4) -------------------------
 def left_hand(bodies, geoms):
     """Knuckle x offsets negated; lfmetacarpal at x = +0.047; thbase at (-0.036, -0.009, 0.029)
     rotated -0.785 about y; THJ2, THJ1, THJ0 axes negated. Inferred, not stated: the palm and

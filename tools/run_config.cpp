@@ -118,10 +118,10 @@ std::vector<ConfigKey> build_keys() {
   using C = RunConfig;
   std::vector<ConfigKey> k;
   // the run
-  k.push_back(choice_key("task", "the task (tasks_reference 3-6)",
+  k.push_back(choice_key("task", "the task (docs/design.md §5)",
                          {"hand_over", "close_door", "open_pen_cap", "close_pen_cap"},
                          [](C& c) -> std::string& { return c.task; }));
-  k.push_back(choice_key("algo", "the learner (algorithms_reference 3-6)", {"macpao", "mappo_l", "macpo", "happo"},
+  k.push_back(choice_key("algo", "the learner (docs/design.md §6)", {"macpao", "mappo_l", "macpo", "happo"},
                          [](C& c) -> std::string& { return c.algo; }));
   k.push_back(integer_key<std::uint64_t>("seed", "seeds the env resets, the initial weights and the action noise", 0,
                                          4294967295.0, [](C& c) -> std::uint64_t& { return c.seed; }));
@@ -202,7 +202,7 @@ std::vector<ConfigKey> build_keys() {
                                 [](C& c) -> float& { return c.train.network.value_clip; }));
   k.push_back(number_key<float>("network.huber_delta", "Huber threshold of the value loss", 0, 1e9,
                                 [](C& c) -> float& { return c.train.network.huber_delta; }));
-  k.push_back(bool_key("network.reference_huber", "the reference's Huber (zero below -delta; design.md 1)",
+  k.push_back(bool_key("network.reference_huber", "the reference's Huber (zero below -delta; docs/design.md §6.2)",
                        [](C& c) -> bool& { return c.train.network.reference_huber; }));
   return k;
 }

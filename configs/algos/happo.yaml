@@ -1,4 +1,4 @@
-# HAPPO (Kuba et al. 2022; algorithms_reference 3 and 7.1): the unsafe baseline, sequential
+# HAPPO (Kuba et al. 2022; docs/design.md §6.3): the unsafe baseline, sequential
 # clipped updates with the product of the earlier agents' ratios; costs are ignored (but
 # logged). The reference's hyperparameters (MSH marl_cfg/happo/config.yaml): a rollout of 75
 # steps and a critic step size of 5e-4.

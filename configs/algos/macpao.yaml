@@ -1,9 +1,9 @@
-# MACPAO (the seed paper, Sec. IV-B; algorithms_reference 5 and 7.1): sequential per-agent
+# MACPAO (the seed paper, Sec. IV-B; docs/design.md §6.4): sequential per-agent
 # clipped updates, agents in the order of their mean reward advantage, the clipped ratio of the
 # agents already updated (paper mode, eqs. 5-6), a clipped cost surrogate, a Lagrange multiplier
 # per agent. The reference's hyperparameters (MSH marl_cfg/macpao/config.yaml).
 train:
-  macpao_mode: paper   # design.md 1: the paper's eqs. 5-6; "code" reproduces the reference's MAPPO-L variant
+  macpao_mode: paper   # docs/design.md §6.4: the paper's eqs. 5-6; "code" reproduces the reference's MAPPO-L variant
   rollout: 8
   ppo_epochs: 5
   gamma: 0.96

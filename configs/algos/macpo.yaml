@@ -1,4 +1,4 @@
-# MACPO (Gu et al. 2023; algorithms_reference 6 and 7.1): per agent one CPO step in its policy's
+# MACPO (Gu et al. 2023; docs/design.md §6.5): per agent one CPO step in its policy's
 # parameter space (conjugate gradient on the Fisher-vector product, the dual step, a
 # backtracking line search inside the KL trust region). The reference's hyperparameters (MSH
 # marl_cfg/macpo/config.yaml); the critics take one Adam step per iteration.

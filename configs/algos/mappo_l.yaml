@@ -1,4 +1,4 @@
-# MAPPO-Lagrangian (Gu et al. 2023; algorithms_reference 4 and 7.1): HAPPO's sequential update
+# MAPPO-Lagrangian (Gu et al. 2023; docs/design.md §6.3): HAPPO's sequential update
 # with the hybrid advantage A_R - lambda A_C and a dual-ascent step on each agent's lambda.
 # The reference's hyperparameters (MSH marl_cfg/mappo_lagr/config.yaml).
 train:

@@ -1,4 +1,4 @@
-# Close the Door (tasks_reference 4): the two hands pull the handles of an open double door
+# Close the Door (docs/design.md §5): the two hands pull the handles of an open double door
 # together; a hand pays when it touches the door off its handle while a leaf moves.
 # Episodes of 250 control steps at 60 Hz, 256 envs as the reference runs them (MSH marl_cfg).
 env:

@@ -1,4 +1,4 @@
-# Close Pen Cap (tasks_reference 6): the hands push the cap onto the body; both pay while the
+# Close Pen Cap (docs/design.md §5): the hands push the cap onto the body; both pay while the
 # pen is lifted off the table.
 # Episodes of 125 control steps at 60 Hz. The reference runs 1024 envs (MSH marl_cfg); the CPU
 # default below trades batch size for more updates in a short budget.

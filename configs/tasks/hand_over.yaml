@@ -1,5 +1,5 @@
-# Hand Over (tasks_reference 3): hand 0 throws the egg to hand 1; costs per agent when a joint
-# of its hand passes its group bound (design.md 2).
+# Hand Over (docs/design.md §5): hand 0 throws the egg to hand 1; costs per agent when a joint
+# of its hand passes its group bound (docs/design.md §5.5).
 # Episodes of 75 control steps at 60 Hz. The reference runs 1024 envs (MSH marl_cfg); the CPU
 # default below trades batch size for more updates in a short budget.
 env:

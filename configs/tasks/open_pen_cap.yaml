@@ -1,4 +1,4 @@
-# Open Pen Cap (tasks_reference 5): the hands grasp cap and body and pull them apart; both pay
+# Open Pen Cap (docs/design.md §5): the hands grasp cap and body and pull them apart; both pay
 # while the pen is lifted off the table.
 # Episodes of 125 control steps at 60 Hz, 128 envs as the reference runs them (MSH marl_cfg).
 env:

@@ -113,7 +113,7 @@ TEST(CouplingBand, FollowerStaysInsideTheBandWhileLeaderSweeps) {
 }
 
 TEST(CouplingBand, FollowerTracksTheLeaderAtTheUpperEdge) {
-  // J1 held at 1.10: the band puts J0 within 1.14184 J1 +- 0.14184 (shadow_hand_reference)
+  // J1 held at 1.10: the band puts J0 within 1.14184 J1 +- 0.14184 (the reference MJCF's tendon band)
   Sim<double> sim(coupled_pair());
   sim.data.ctrl.set(0, 0, 1.10);
   for (int i = 0; i < 360; ++i) sim.step();

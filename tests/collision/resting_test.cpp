@@ -67,7 +67,7 @@ TEST(Resting, SphereOnPlaneTenSeconds) {
   EXPECT_LE(r.max_drift, 1e-4);
   EXPECT_LE(r.max_speed_late, 1e-3);
   // one soft contact rests where d v_ref = -d h k d phi balances (1 - d) g h, k = 1 / (d tc)^2:
-  // phi = -(1 - d) g tc^2 with tc = 2h (contact_solver_notes 2.1, in impulse form)
+  // phi = -(1 - d) g tc^2 with tc = 2h (MuJoCo's impedance in impulse form, docs/design.md §3.1)
   const double h = sim.model.opt.timestep, d = sim.model.opt.contact.impedance;
   const double depth = -sim.contacts.contacts(0)[0].dist;
   EXPECT_NEAR(depth, (1 - d) * 9.81 * 4 * h * h, 1e-6 * depth);

@@ -1,4 +1,4 @@
-// The generated Shadow Hand URDFs against the reference facts (shadow_hand_reference.md):
+// The generated Shadow Hand URDFs against the reference facts (the OpenAI gym-robotics MJCF, docs/design.md §4):
 // names, order and counts, actuators, couplings, masses, collision shapes and pairs, the
 // zero-pose fingertip positions, the left hand's mirror edits, and a settled drive test.
 #include <gtest/gtest.h>

@@ -1,5 +1,5 @@
 // The four task scenes at their reference poses: sizes and indices, where the palms, fingertips,
-// handles and pen points land (against the world coordinates of tasks_reference 3-6), and a
+// handles and pen points land (against the world coordinates the reference's poses give), and a
 // second of the full step at the reset state without faults.
 #include <gtest/gtest.h>
 

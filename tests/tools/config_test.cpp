@@ -24,7 +24,7 @@ TEST(Config, EveryTaskAndAlgorithmFileLoads) {
       EXPECT_EQ(rl::algorithm_name(c.train_config().algorithm), algo);
       EXPECT_EQ(c.train.cost_limit, 25.0f);
     }
-  // the reference's per-algorithm differences (algorithms_reference 7.1)
+  // the reference's per-algorithm differences (the reference's marl_cfg)
   EXPECT_EQ(default_config("hand_over", "happo").train.rollout, 75);
   EXPECT_EQ(default_config("hand_over", "happo").train.network.critic_lr, 5e-4f);
   EXPECT_EQ(default_config("hand_over", "macpao").train.rollout, 8);

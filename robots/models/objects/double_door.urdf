@@ -1,5 +1,5 @@
 <?xml version="1.0"?>
-<!-- The Close the Door double door, our own primitives from tasks_reference 4: a frame fixed to
+<!-- The Close the Door double door, our own primitives from the reference's PartNet-Mobility door (docs/design.md §5): a frame fixed to
      the base (rpy (pi/2, 0, -pi/2)), two 0.44 x 0.925 x 0.018 m leaves (3.66 kg each at density
      500) on the reference hinges (origins and axes in the frame link, limits [0, pi/2]), each
      with a handle bar on both faces near its inner edge, tagged "handle". The frame is on the

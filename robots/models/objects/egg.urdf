@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!-- The Hand Over egg: ellipsoid with semi-axes 0.03 x 0.03 x 0.04 m at density 500 kg/m^3
-     (tasks_reference 3): m = 500 * 4/3 pi abc = 0.0754 kg, I = m (b^2 + c^2) / 5 etc. -->
+     (the reference's egg.xml): m = 500 * 4/3 pi abc = 0.0754 kg, I = m (b^2 + c^2) / 5 etc. -->
 <robot name="egg">
   <link name="egg">
     <inertial><mass value="0.075398"/>

@@ -1,5 +1,5 @@
 <?xml version="1.0"?>
-<!-- The pen of the close pen cap task, our own primitives from tasks_reference 5-6: a base link,
+<!-- The pen of the close pen cap task, our own primitives from the reference's pen (docs/design.md §5.1): a base link,
      the pen body welded to it (rpy (pi/2, 0, -pi/2); along its y axis from -0.159 to 0.200,
      radius 0.011) and the cap on a prismatic joint along the body's -y axis (y from -0.172 to
      -0.040, radius 0.012). cap 0.25 m off the body, closed at -0.25 (limits [-0.25, 0]). Masses are our estimate of the reference's ~0.06 kg. -->
