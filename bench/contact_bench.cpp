@@ -14,8 +14,8 @@
 
 #include "bench/stage_timer.hpp"
 #include "collision/collide.hpp"
-#include "collision/constraint_solver.hpp"
-#include "collision/step.hpp"
+#include "constraint/constraint_solver.hpp"
+#include "constraint/step.hpp"
 #include "engine/algorithms.hpp"
 #include "engine/parallel.hpp"
 #include "robots/capsule_grasp_scene.hpp"

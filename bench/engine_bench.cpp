@@ -14,7 +14,7 @@
 #include "bench/stage_timer.hpp"
 #include "engine/algorithms.hpp"
 #include "engine/parallel.hpp"
-#include "engine/step.hpp"
+#include "constraint/step.hpp"
 #include "robots/two_hand_scene.hpp"
 #ifdef SAFEHANDS_WITH_MUJOCO
 #include <mujoco/mujoco.h>

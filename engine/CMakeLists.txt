@@ -11,6 +11,6 @@ add_library(safehands_engine
   integrate.cpp
   energy.cpp
   env_queries.cpp
-  step.cpp)
+  parallel.cpp)
 target_include_directories(safehands_engine PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(safehands_engine PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX)

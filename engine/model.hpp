@@ -109,7 +109,7 @@ struct GeomSpec {
   double friction = 1.0;        // Coulomb coefficient; a pair combines its two (ContactOptions)
 };
 
-// Contact and constraint solver parameters (collision/constraint_solver.hpp explains them).
+// Contact and constraint solver parameters (constraint/constraint_solver.hpp explains them).
 enum class FrictionCombine { kAverage, kMax };
 
 struct ContactOptions {

@@ -5,7 +5,7 @@
 
 #include <Eigen/Geometry>
 
-#include "collision/constraint_solver.hpp"
+#include "constraint/constraint_solver.hpp"
 #include "engine/body_inertia.hpp"
 #include "robots/shadow_hand.hpp"
 

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "collision/step.hpp"
+#include "constraint/step.hpp"
 
 namespace safehands {
 

@@ -4,7 +4,7 @@
 #include <chrono>
 #include <cmath>
 
-#include "collision/step.hpp"
+#include "constraint/step.hpp"
 #include "engine/algorithms.hpp"
 #include "engine/parallel.hpp"
 #include "robots/shadow_hand.hpp"

@@ -8,12 +8,12 @@ add_executable(engine_tests
   engine/batch_test.cpp
   engine/pd_drive_test.cpp)
 target_include_directories(engine_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(engine_tests PRIVATE safehands_engine GTest::gtest_main)
+target_link_libraries(engine_tests PRIVATE safehands_constraint GTest::gtest_main)
 gtest_discover_tests(engine_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(robots_tests robots/urdf_loader_test.cpp robots/shadow_hand_test.cpp)
 target_include_directories(robots_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(robots_tests PRIVATE safehands_robots safehands_collision GTest::gtest_main)
+target_link_libraries(robots_tests PRIVATE safehands_robots safehands_constraint GTest::gtest_main)
 gtest_discover_tests(robots_tests DISCOVERY_TIMEOUT 60)
 
 if(SAFEHANDS_WITH_MUJOCO)
@@ -23,7 +23,7 @@ if(SAFEHANDS_WITH_MUJOCO)
   add_executable(mujoco_crosscheck_tests engine/mujoco_crosscheck_test.cpp collision/mujoco_contact_crosscheck_test.cpp)
   target_include_directories(mujoco_crosscheck_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_include_directories(mujoco_crosscheck_tests SYSTEM PRIVATE ${MUJOCO_INCLUDE_DIR})
-  target_link_libraries(mujoco_crosscheck_tests PRIVATE safehands_robots safehands_collision ${MUJOCO_LIBRARY} GTest::gtest_main)
+  target_link_libraries(mujoco_crosscheck_tests PRIVATE safehands_robots safehands_constraint ${MUJOCO_LIBRARY} GTest::gtest_main)
   gtest_discover_tests(mujoco_crosscheck_tests DISCOVERY_TIMEOUT 60)
 endif()
 
@@ -37,7 +37,7 @@ add_executable(collision_tests
   collision/narrowphase_test.cpp
   collision/link_damping_test.cpp)
 target_include_directories(collision_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(collision_tests PRIVATE safehands_collision GTest::gtest_main)
+target_link_libraries(collision_tests PRIVATE safehands_constraint GTest::gtest_main)
 gtest_discover_tests(collision_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(tasks_tests tasks/scenes_test.cpp tasks/hand_over_test.cpp tasks/floating_tasks_test.cpp)

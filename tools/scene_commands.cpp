@@ -7,7 +7,7 @@
 #include <random>
 #include <stdexcept>
 
-#include "collision/step.hpp"
+#include "constraint/step.hpp"
 #include "engine/algorithms.hpp"
 #include "engine/parallel.hpp"
 #include "robots/two_hand_scene.hpp"

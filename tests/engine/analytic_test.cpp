@@ -8,7 +8,7 @@
 #include "engine/algorithms.hpp"
 #include "engine/body_inertia.hpp"
 #include "engine/spatial.hpp"
-#include "engine/step.hpp"
+#include "constraint/step.hpp"
 #include "support/test_models.hpp"
 
 namespace safehands {

@@ -5,7 +5,7 @@
 #include <cstring>
 
 #include "engine/parallel.hpp"
-#include "engine/step.hpp"
+#include "constraint/step.hpp"
 #include "support/test_helpers.hpp"
 #include "support/test_models.hpp"
 

@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "engine/step.hpp"
+#include "constraint/step.hpp"
 
 namespace safehands {
 namespace {

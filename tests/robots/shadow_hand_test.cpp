@@ -5,7 +5,7 @@
 
 #include <cmath>
 
-#include "collision/step.hpp"
+#include "constraint/step.hpp"
 #include "engine/algorithms.hpp"
 #include "robots/shadow_hand.hpp"
 #include "robots/urdf_loader.hpp"

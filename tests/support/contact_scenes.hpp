@@ -6,7 +6,7 @@
 #include <string>
 
 #include "collision/contact_data.hpp"
-#include "collision/step.hpp"
+#include "constraint/step.hpp"
 #include "engine/data.hpp"
 #include "engine/model.hpp"
 

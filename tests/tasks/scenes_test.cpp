@@ -6,7 +6,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
-#include "collision/step.hpp"
+#include "constraint/step.hpp"
 #include "engine/algorithms.hpp"
 #include "robots/shadow_hand.hpp"
 #include "tasks/scenes.hpp"

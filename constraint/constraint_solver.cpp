@@ -1,4 +1,4 @@
-#include "collision/constraint_solver.hpp"
+#include "constraint/constraint_solver.hpp"
 
 #include <algorithm>
 #include <cmath>
