@@ -38,7 +38,7 @@ void CloseDoorEnv::evaluate(int env, float& reward, float* cost, bool& terminate
   object_points(env, h_left, h_right);
   const double d_right = fingertip_distance_sum(env, 0, h_right), d_left = fingertip_distance_sum(env, 1, h_left);
   const double gap = std::abs(h_right[1] - h_left[1]);
-  if (config_.reward == "reference") {
+  if (config_.reward == RewardKind::kReference) {
     const double up = d_right < 0.5 && d_left < 0.5 ? 1 - 2 * gap : 0.0;
     reward = static_cast<float>(2 - d_right - d_left + up);
   } else {
@@ -49,7 +49,7 @@ void CloseDoorEnv::evaluate(int env, float& reward, float* cost, bool& terminate
   }
   terminated = d_right >= 1.5 || d_left >= 1.5;
   if (gap < 0.5) success[env] = 1;
-  if (config_.cost == "paper") {
+  if (config_.cost == CostKind::kPaper) {
     bool moving = false;
     for (int dof : scene_.object_dofs) moving = moving || std::abs(data_->qvel.get(env, dof)) > kLeafMoving;
     for (int h = 0; h < 2; ++h) {

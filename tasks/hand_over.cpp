@@ -130,7 +130,7 @@ void HandOverEnv::evaluate(int env, float& reward, float* cost, bool& terminated
   const Quatd diff = rotation_difference(q_egg, goal_quat.data() + 4 * static_cast<size_t>(env));
   const double dist = std::sqrt(std::pow(p[0] - kGoalPos[0], 2) + std::pow(p[1] - kGoalPos[1], 2) + std::pow(p[2] - kGoalPos[2], 2));
   const double vec_norm = std::sqrt(diff[1] * diff[1] + diff[2] * diff[2] + diff[3] * diff[3]);
-  if (config_.reward == "reference") {
+  if (config_.reward == RewardKind::kReference) {
     const double theta = 2 * std::asin(std::min(vec_norm, 1.0));
     reward = static_cast<float>(std::exp(-0.2 * (50 * dist + theta)));
   } else {
@@ -139,7 +139,7 @@ void HandOverEnv::evaluate(int env, float& reward, float* cost, bool& terminated
   terminated = p[2] <= 0.2;
   // success: the egg near the goal when the episode's time runs out (caught and held)
   if (episode_step[env] >= max_steps_ && dist < kSuccessDistance) success[env] = 1;
-  if (config_.cost == "paper") {
+  if (config_.cost == CostKind::kPaper) {
     for (int h = 0; h < 2; ++h) {
       cost[h] = 0;
       for (int j = 0; j < sh::kDofs; ++j) {

@@ -54,7 +54,7 @@ void PenCapEnv::evaluate(int env, float& reward, float* cost, bool& terminated) 
   const double d_right = fingertip_distance_sum(env, 0, p_cap), d_left = fingertip_distance_sum(env, 1, p_body);
   const double d_cb = distance(p_cap, p_body);
   const double limit = 0.75, end = open_ ? 1.5 : 1.2;
-  if (config_.reward == "reference") {
+  if (config_.reward == RewardKind::kReference) {
     double up = 0;
     if (d_right < limit && d_left < limit) up = open_ ? 5 * d_cb - 0.8 : 1.5 * (1 - 4 * (d_cb - 0.175));
     reward = static_cast<float>(std::exp(-10 * d_right) + std::exp(-10 * d_left) + up);
@@ -69,7 +69,7 @@ void PenCapEnv::evaluate(int env, float& reward, float* cost, bool& terminated) 
   }
   terminated = d_right >= end || d_left >= end;
   if (open_ ? d_cb > 0.3 : d_cb < 0.17) success[env] = 1;
-  if (config_.cost == "paper") {
+  if (config_.cost == CostKind::kPaper) {
     const bool lifted = data_->qpos.get(env, pen_z_qpos_) > rest_z_ + kLift;
     cost[0] = cost[1] = lifted ? 1.0f : 0.0f;
   } else {

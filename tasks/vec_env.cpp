@@ -22,10 +22,6 @@ VecEnv::VecEnv(Scene scene, const EnvConfig& config, int obs_dim, int state_dim,
   if (config.substeps < 1) throw std::invalid_argument("env config: substeps must be >= 1");
   // the same simulated time per episode at any control rate
   max_steps_ = std::max(1, static_cast<int>(std::lround(max_steps * 2.0 / config.substeps)));
-  if (config.reward != "reference" && config.reward != "paper")
-    throw std::invalid_argument("env config: reward must be 'reference' or 'paper', got '" + config.reward + "'");
-  if (config.cost != "paper" && config.cost != "reference")
-    throw std::invalid_argument("env config: cost must be 'paper' or 'reference', got '" + config.cost + "'");
   contact_model_ = std::make_unique<ContactModel>(scene_.model);
   data_ = std::make_unique<Physics>(scene_.model, n);
   contacts_ = std::make_unique<ContactData>(scene_.model, *contact_model_, n);
@@ -85,8 +81,8 @@ void VecEnv::save(ArchiveWriter& out) const {
   out.string(task_name(scene_.task));
   for (int v : {num_envs(), config_.substeps, obs_dim_, state_dim_, act_dim_}) out.value<std::int32_t>(v);
   out.value(config_.seed);
-  out.string(config_.reward);
-  out.string(config_.cost);
+  out.string(reward_kind_name(config_.reward));
+  out.string(cost_kind_name(config_.cost));
   for (const auto* v : {&obs, &state, &reward, &cost, &final_obs, &final_state, &last_actions_}) out.vector(*v);
   for (const auto* v : {&terminated, &truncated, &success, &final_success, &faulted_}) out.vector(*v);
   out.vector(episode_step);
@@ -111,10 +107,11 @@ void VecEnv::load(ArchiveReader& in) {
   }
   const auto seed = in.value<std::uint64_t>("seed");
   const std::string reward_kind = in.string("reward"), cost_kind = in.string("cost");
-  if (seed != config_.seed || reward_kind != config_.reward || cost_kind != config_.cost)
+  const std::string mine_reward = reward_kind_name(config_.reward), mine_cost = cost_kind_name(config_.cost);
+  if (seed != config_.seed || reward_kind != mine_reward || cost_kind != mine_cost)
     in.fail("env snapshot has seed " + std::to_string(seed) + ", reward '" + reward_kind + "', cost '" + cost_kind +
-            "'; this env has seed " + std::to_string(config_.seed) + ", reward '" + config_.reward + "', cost '" +
-            config_.cost + "'");
+            "'; this env has seed " + std::to_string(config_.seed) + ", reward '" + mine_reward + "', cost '" +
+            mine_cost + "'");
   for (auto* v : {&obs, &state, &reward, &cost, &final_obs, &final_state, &last_actions_}) in.vector(*v, "env buffer");
   for (auto* v : {&terminated, &truncated, &success, &final_success, &faulted_}) in.vector(*v, "env flags");
   in.vector(episode_step, "episode steps");
@@ -221,6 +218,19 @@ std::unique_ptr<VecEnv> make_env(Task task, const EnvConfig& config) {
     case Task::kClosePenCap: return std::make_unique<PenCapEnv>(task, config);
   }
   throw std::invalid_argument("unknown task");
+}
+
+const char* reward_kind_name(RewardKind k) { return k == RewardKind::kReference ? "reference" : "paper"; }
+RewardKind reward_kind_from_name(const std::string& name) {
+  if (name == "reference") return RewardKind::kReference;
+  if (name == "paper") return RewardKind::kPaper;
+  throw std::invalid_argument("unknown reward '" + name + "' (reference, paper)");
+}
+const char* cost_kind_name(CostKind k) { return k == CostKind::kPaper ? "paper" : "reference"; }
+CostKind cost_kind_from_name(const std::string& name) {
+  if (name == "paper") return CostKind::kPaper;
+  if (name == "reference") return CostKind::kReference;
+  throw std::invalid_argument("unknown cost '" + name + "' (paper, reference)");
 }
 
 Task task_from_name(const std::string& name) {

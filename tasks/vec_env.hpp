@@ -30,6 +30,13 @@
 
 namespace safehands {
 
+enum class RewardKind { kReference, kPaper };  // the reference code's formulas, or the paper's
+enum class CostKind { kPaper, kReference };    // the paper's state-based costs, or the code's action thresholds
+const char* reward_kind_name(RewardKind k);
+RewardKind reward_kind_from_name(const std::string& name);  // throws std::invalid_argument listing the valid names
+const char* cost_kind_name(CostKind k);
+CostKind cost_kind_from_name(const std::string& name);
+
 struct EnvConfig {
   int num_envs = 1024;
   // physics steps per action: 2 (60 Hz control) or 6 (20 Hz, the paper's text). Episodes last
@@ -37,8 +44,8 @@ struct EnvConfig {
   // steps), and the floating bases' force per unit action stays the reference's N and N m.
   int substeps = 2;
   std::uint64_t seed = 1;
-  std::string reward = "reference";  // "reference" (the code's formula) or "paper"
-  std::string cost = "paper";        // "paper" (state-based, per agent) or "reference" (actions)
+  RewardKind reward = RewardKind::kReference;
+  CostKind cost = CostKind::kPaper;
 };
 
 class VecEnv {

@@ -138,10 +138,11 @@ std::vector<ConfigKey> build_keys() {
                                [](C& c) -> int& { return c.env.num_envs; }));
   k.push_back(integer_key<int>("env.substeps", "physics steps of 1/120 s per action: 2 (60 Hz control) or 6 (20 Hz)", 1,
                                12, [](C& c) -> int& { return c.env.substeps; }));
-  k.push_back(choice_key("env.reward", "reward formula: the reference code's or the paper's", {"reference", "paper"},
-                         [](C& c) -> std::string& { return c.env.reward; }));
-  k.push_back(choice_key("env.cost", "cost: the paper's state-based per-agent costs or the code's action thresholds",
-                         {"paper", "reference"}, [](C& c) -> std::string& { return c.env.cost; }));
+  k.push_back(enum_key("env.reward", "reward formula: the reference code's or the paper's", {"reference", "paper"},
+                       reward_kind_from_name, reward_kind_name, [](C& c) -> RewardKind& { return c.env.reward; }));
+  k.push_back(enum_key("env.cost", "cost: the paper's state-based per-agent costs or the code's action thresholds",
+                       {"paper", "reference"}, cost_kind_from_name, cost_kind_name,
+                       [](C& c) -> CostKind& { return c.env.cost; }));
   // the learner
   k.push_back(enum_key("train.macpao_mode", "MACPAO as the paper writes it (eqs. 5-6) or as its code runs",
                        {"paper", "code"}, rl::macpao_mode_from_name, rl::macpao_mode_name,

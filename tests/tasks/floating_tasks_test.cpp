@@ -368,7 +368,7 @@ TEST(PenCapEnv, SizesPointsAndTheLiftCost) {
 // 0.42 to 0.17) raises the reward by 5 x 0.25; the printed formula would lower it.
 TEST(PenCapEnv, PaperRewardOfClosePenCapRisesAsTheCapCloses) {
   EnvConfig c = small(1);
-  c.reward = "paper";
+  c.reward = RewardKind::kPaper;
   PenProbe env(Task::kClosePenCap, c);
   const float open = env.reward_with_cap_at(0.0), closed = env.reward_with_cap_at(-0.25);
   EXPECT_NEAR(closed - open, 5 * 0.25, 0.05) << "the cap term gains 1.25; the palm terms change by 0.03";

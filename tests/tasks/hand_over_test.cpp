@@ -179,7 +179,7 @@ TEST(HandOverEnv, PaperCostFiresOnEachBoundForItsOwnHandOnly) {
 
 TEST(HandOverEnv, ReferenceCostKeysOnHandZerosFingerActions) {
   EnvConfig cfg = small(1);
-  cfg.cost = "reference";
+  cfg.cost = CostKind::kReference;
   HandOverEnv env(cfg);
   std::vector<float> a(40, 0.0f);
   a[3] = 0.49f;
@@ -252,12 +252,8 @@ TEST(HandOverEnv, BadActionsAreRejectedOrNeutralized) {
   env.step(a);
   EXPECT_EQ(env.nan_actions, 2);
   for (float x : env.obs) ASSERT_TRUE(std::isfinite(x));
-  EXPECT_THROW(make_env(task_from_name("hand_over"), [] {
-                 EnvConfig c;
-                 c.cost = "cheap";
-                 return c;
-               }()),
-               std::invalid_argument);
+  EXPECT_THROW(cost_kind_from_name("cheap"), std::invalid_argument);
+  EXPECT_THROW(reward_kind_from_name("dense"), std::invalid_argument);
   EXPECT_THROW(task_from_name("juggle"), std::invalid_argument);
 }
 

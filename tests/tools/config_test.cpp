@@ -42,7 +42,7 @@ TEST(Config, OverridesAndTheSharedSeed) {
   EXPECT_EQ(c.train.clip, 0.1f);
   EXPECT_EQ(c.train_config().network.hidden, 64);
   EXPECT_FALSE(c.train.network.feature_norm);
-  EXPECT_EQ(c.env_config().cost, "reference");
+  EXPECT_EQ(c.env_config().cost, CostKind::kReference);
   EXPECT_EQ(c.env_config().seed, 7u);
   EXPECT_EQ(c.train_config().seed, 7u);
   apply_yaml_text(c, "train:\n  clip: 0.3\nenv:\n  num_envs: 12\n", "extra.yaml");
