@@ -60,3 +60,13 @@ endif()
 if(SAFEHANDS_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+
+# cmake --install: the command and the benchmarks in bin/, the models and configs in
+# share/safehands/ (robots/paths.hpp finds them there from bin/)
+include(GNUInstallDirs)
+install(TARGETS safehands RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+if(SAFEHANDS_BUILD_BENCH)
+  install(TARGETS engine_bench contact_bench env_bench learner_bench RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
+install(DIRECTORY robots/models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/safehands/models)
+install(DIRECTORY configs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/safehands/configs)

@@ -1,4 +1,4 @@
-// Contact-rich throughput: the capsule hand grasping a ball (robots/capsule_grasp_scene.hpp,
+// Contact-rich throughput: the capsule hand grasping a ball (bench/fixtures/capsule_grasp_scene.hpp,
 // 3 to 10 active contacts), full steps for env and thread counts given as arguments, the
 // collision and constraint stages alone, and MuJoCo 2.2.2's mj_step on the same scene exported
 // with its contacts, timed just before and after each of our runs: ratio_vs_mujoco = ours per core / MuJoCo per
@@ -18,7 +18,7 @@
 #include "constraint/step.hpp"
 #include "engine/algorithms.hpp"
 #include "engine/parallel.hpp"
-#include "robots/capsule_grasp_scene.hpp"
+#include "bench/fixtures/capsule_grasp_scene.hpp"
 #ifdef SAFEHANDS_WITH_MUJOCO
 #include <mujoco/mujoco.h>
 

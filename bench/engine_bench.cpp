@@ -15,7 +15,7 @@
 #include "engine/algorithms.hpp"
 #include "engine/parallel.hpp"
 #include "constraint/step.hpp"
-#include "robots/two_hand_scene.hpp"
+#include "bench/fixtures/two_hand_scene.hpp"
 #ifdef SAFEHANDS_WITH_MUJOCO
 #include <mujoco/mujoco.h>
 
@@ -29,7 +29,7 @@ namespace {
 
 const Model& scene() {
   // gravity on everywhere so MuJoCo simulates exactly the same system
-  static const Model m = two_hand_scene(models_dir() + "/rough_hand.urdf", true);
+  static const Model m = two_hand_scene(bench_fixtures_dir() + "/rough_hand.urdf", true);
   return m;
 }
 

@@ -16,7 +16,7 @@
 
 #include "engine/parallel.hpp"
 #include "rl/trainer.hpp"
-#include "tasks/learner_env.hpp"
+#include "rl/task_env.hpp"
 
 namespace safehands {
 namespace {
@@ -155,7 +155,7 @@ void BM_HandOverIteration(benchmark::State& state) {
   EnvConfig ec;
   ec.num_envs = kEnvs;
   auto env = make_env(Task::kHandOver, ec);
-  LearnerEnv adapter(*env);
+  TaskEnv adapter(*env);
   rl::TrainConfig c;
   rl::Trainer trainer(adapter, c);
   trainer.iterate();  // the first iteration sizes every buffer

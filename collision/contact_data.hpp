@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "collision/contact_model.hpp"
-#include "engine/archive.hpp"
+#include "common/archive.hpp"
 #include "collision/narrowphase.hpp"
 
 namespace safehands {

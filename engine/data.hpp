@@ -10,7 +10,7 @@
 #include <span>
 #include <vector>
 
-#include "engine/archive.hpp"
+#include "common/archive.hpp"
 #include "engine/lanes.hpp"
 #include "engine/model.hpp"
 

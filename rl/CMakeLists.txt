@@ -1,6 +1,6 @@
 # rl: the safe multi-agent learners, written with Eigen (networks, Adam, Gaussian policy, GAE,
 # value normaliser), the four algorithms, checkpoints and evaluation. Depends on Eigen and the
-# engine's header-only archive (engine/archive.hpp), the one binary format of the project; and OpenMP.
+# engine's header-only archive (common/archive.hpp), the one binary format of the project; and OpenMP.
 add_library(safehands_rl mlp.cpp rollout_buffer.cpp agent.cpp trainer.cpp update_common.cpp
   happo.cpp mappo_lagrangian.cpp macpao.cpp macpo.cpp checkpoint.cpp evaluate.cpp)
 target_include_directories(safehands_rl PUBLIC ${PROJECT_SOURCE_DIR})

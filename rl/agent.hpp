@@ -9,7 +9,7 @@
 #include <cstdint>
 #include <random>
 
-#include "engine/archive.hpp"
+#include "common/archive.hpp"
 #include "rl/adam.hpp"
 #include "rl/advantage.hpp"
 #include "rl/fisher.hpp"

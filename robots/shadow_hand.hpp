@@ -6,7 +6,7 @@
 #include <array>
 #include <string>
 
-#include "robots/two_hand_scene.hpp"
+#include "robots/paths.hpp"
 
 namespace safehands::shadow_hand {
 

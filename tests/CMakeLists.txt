@@ -63,3 +63,10 @@ add_executable(training_smoke_tests tasks/training_smoke_test.cpp)
 target_include_directories(training_smoke_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(training_smoke_tests PRIVATE safehands_tasks safehands_rl GTest::gtest_main)
 gtest_discover_tests(training_smoke_tests DISCOVERY_TIMEOUT 60)
+
+# the installed binary finds its models and configs
+add_test(NAME Install.InstalledBinaryFindsItsModelsAndConfigs
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/install_test.sh ${PROJECT_BINARY_DIR})
+add_test(NAME Models.EveryUrdfParsesInANamespaceAwareParser
+         COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/robots/namespace_test.py ${PROJECT_SOURCE_DIR}/robots/models
+                 ${PROJECT_SOURCE_DIR}/bench/fixtures)

@@ -10,7 +10,7 @@ target_include_directories(safehands_renderer PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(safehands_renderer PUBLIC safehands_engine PRIVATE safehands_collision PNG::PNG)
 
 add_library(safehands_cli cli.cpp run_config.cpp run_dir.cpp progress.cpp tensorboard.cpp train_command.cpp
-  eval_command.cpp bench_command.cpp info_command.cpp scene_commands.cpp)
+  eval_command.cpp bench_command.cpp info_command.cpp scene_commands.cpp build_info.cpp)
 target_include_directories(safehands_cli PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(safehands_cli PUBLIC safehands_tasks safehands_rl safehands_renderer
   PRIVATE yaml-cpp nlohmann_json::nlohmann_json)
@@ -18,12 +18,31 @@ if(TARGET CLI11::CLI11)
   target_link_libraries(safehands_cli PRIVATE CLI11::CLI11)
 endif()
 string(TOUPPER "${CMAKE_BUILD_TYPE}" _build_upper)
+# the versions of the libraries the binary is built against, for --version and meta.json
+set(_library_versions "")
+foreach(_pkg fcl ccd urdfdom)
+  execute_process(COMMAND pkg-config --modversion ${_pkg} OUTPUT_VARIABLE _v OUTPUT_STRIP_TRAILING_WHITESPACE
+                  ERROR_QUIET)
+  if(NOT _v)
+    set(_v "unknown")
+  endif()
+  if(_pkg STREQUAL "ccd")
+    set(_pkg "libccd")
+  elseif(_pkg STREQUAL "fcl")
+    set(_pkg "FCL")
+  endif()
+  list(APPEND _library_versions "${_pkg} ${_v}")
+endforeach()
+list(JOIN _library_versions ", " _library_versions)
+get_directory_property(_compile_options DIRECTORY ${PROJECT_SOURCE_DIR} COMPILE_OPTIONS)
+list(JOIN _compile_options " " _compile_options)
 target_compile_definitions(safehands_cli PRIVATE
-  SAFEHANDS_CONFIGS_DIR="${PROJECT_SOURCE_DIR}/configs"
+  SAFEHANDS_VERSION="${PROJECT_VERSION}"
+  SAFEHANDS_LIBRARY_VERSIONS="${_library_versions}"
   SAFEHANDS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SAFEHANDS_BENCH_DIR="${PROJECT_BINARY_DIR}/bench"
   SAFEHANDS_BUILD_TYPE="${CMAKE_BUILD_TYPE}"
-  SAFEHANDS_CXX_FLAGS="${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_build_upper}}")
+  SAFEHANDS_CXX_FLAGS="${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_build_upper}} ${_compile_options}")
 
 add_executable(safehands safehands_main.cpp)
 target_link_libraries(safehands PRIVATE safehands_cli)

@@ -35,7 +35,11 @@ const Suite kSuites[] = {
 };
 
 nlohmann::json run_suite(const Suite& s, bool quick) {
-  const std::string exe = std::string(SAFEHANDS_BENCH_DIR) + "/" + s.binary;
+  // beside the safehands executable (an install), else in the build tree it was built in
+  std::error_code ec;
+  const std::filesystem::path self = std::filesystem::read_symlink("/proc/self/exe", ec);
+  std::string exe = (self.parent_path() / s.binary).string();
+  if (ec || !std::filesystem::exists(exe)) exe = std::string(SAFEHANDS_BENCH_DIR) + "/" + s.binary;
   if (!std::filesystem::exists(exe))
     throw std::runtime_error(exe + " not found: build the benchmarks first (tools/setup.sh builds everything)");
   const std::string out = std::filesystem::temp_directory_path() / ("safehands_bench_" + std::to_string(::getpid()) +

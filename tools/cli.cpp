@@ -6,7 +6,7 @@
 
 #include <cstdio>
 
-#include "robots/two_hand_scene.hpp"
+#include "tools/build_info.hpp"
 #include "tools/commands.hpp"
 
 namespace safehands::tools {
@@ -15,6 +15,11 @@ int run_cli(int argc, char** argv) {
   CLI::App app{"safehands: batched CPU physics for two Shadow Hands and safe multi-agent RL (MACPAO, HAPPO, "
                "MAPPO-L, MACPO)"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", [] {
+    const BuildInfo b = build_info();
+    return "safehands " + b.version + "\n  commit " + b.commit + "\n  build " + b.build_type + ", " + b.compiler +
+           "\n  flags " + b.cxx_flags + "\n  libraries " + b.libraries + "\n  data " + b.data;
+  });
   const std::vector<std::string> tasks = {"hand_over", "close_door", "open_pen_cap", "close_pen_cap"};
   const std::vector<std::string> algos = {"macpao", "mappo_l", "macpo", "happo"};
 
@@ -73,12 +78,11 @@ int run_cli(int argc, char** argv) {
   r->add_option("--height", render.height, "pixels")->check(CLI::Range(16, 8192))->capture_default_str();
 
   SimulateOptions sim;
-  sim.model = models_dir() + "/rough_hand.urdf";
-  CLI::App* s = app.add_subcommand("simulate", "step a batch of two-hand envs with random targets; print throughput");
-  s->add_option("--model", sim.model, "the hand URDF (used twice)")->capture_default_str();
-  s->add_option("--envs", sim.envs, "envs")->check(CLI::Range(1, 1 << 20))->capture_default_str();
-  s->add_option("--steps", sim.steps, "physics steps")->check(CLI::Range(1, 100000000))->capture_default_str();
-  s->add_option("--threads", sim.threads, "threads (0: all cores)")->check(CLI::Range(0, 1024));
+  CLI::App* s = app.add_subcommand("simulate", "step a task's envs with random actions (no learner); print throughput");
+  s->add_option("--task", sim.task, "the task")->check(CLI::IsMember(tasks))->capture_default_str();
+  s->add_option("--num-envs", sim.num_envs, "parallel envs")->check(CLI::Range(1, 65536))->capture_default_str();
+  s->add_option("--steps", sim.steps, "control steps")->check(CLI::Range(1, 100000000))->capture_default_str();
+  s->add_option("--threads", sim.threads, "threads (0: all cores)")->check(CLI::Range(0, 1024))->capture_default_str();
 
   try {
     app.parse(argc, argv);

@@ -43,8 +43,8 @@ struct RenderOptions {
 int render_command(const RenderOptions& o);
 
 struct SimulateOptions {
-  std::string model;
-  int envs = 4096, steps = 600, threads = 0;
+  std::string task = "hand_over";
+  int num_envs = 1024, steps = 300, threads = 0;  // steps: control steps
 };
 int simulate_command(const SimulateOptions& o);
 

@@ -9,7 +9,7 @@
 #include "engine/parallel.hpp"
 #include "rl/checkpoint.hpp"
 #include "rl/evaluate.hpp"
-#include "tasks/learner_env.hpp"
+#include "rl/task_env.hpp"
 #include "tools/commands.hpp"
 #include "tools/run_config.hpp"
 #include "tools/run_dir.hpp"
@@ -30,7 +30,7 @@ int eval_command(const EvalOptions& o) {
   ec.num_envs = std::min(o.num_envs.value_or(cfg.env.num_envs), o.episodes);
   ec.seed = cfg.seed + 1000003;
   auto env = make_env(task_from_name(cfg.task), ec);
-  LearnerEnv adapter(*env);
+  TaskEnv adapter(*env);
   std::vector<rl::Agent> agents;
   for (int a = 0; a < 2; ++a) agents.emplace_back(env->obs_dim(), env->state_dim(), env->act_dim(), cfg.train.network, a);
   rl::restore_agents(ckpt, path, agents);

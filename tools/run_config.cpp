@@ -1,5 +1,7 @@
 #include "tools/run_config.hpp"
 
+#include "robots/paths.hpp"
+
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -305,7 +307,6 @@ std::string to_yaml(const RunConfig& c) {
   return out.str();
 }
 
-std::string configs_dir() { return SAFEHANDS_CONFIGS_DIR; }
 
 RunConfig default_config(const std::string& task, const std::string& algo) {
   RunConfig c;

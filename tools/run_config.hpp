@@ -59,8 +59,6 @@ void apply_yaml_text(RunConfig& c, const std::string& text, const std::string& n
 // Every key and its value as YAML, nested by the dotted prefixes, each with its doc comment.
 std::string to_yaml(const RunConfig& c);
 
-// The configs/ folder of the source tree (task and algorithm defaults).
-std::string configs_dir();
 // Defaults, then configs/algos/<algo>.yaml and configs/tasks/<task>.yaml for the given names.
 RunConfig default_config(const std::string& task, const std::string& algo);
 

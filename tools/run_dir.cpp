@@ -1,5 +1,7 @@
 #include "tools/run_dir.hpp"
 
+#include "tools/build_info.hpp"
+
 #include <nlohmann/json.hpp>
 #include <unistd.h>
 
@@ -24,18 +26,6 @@ std::string local_time(const char* format) {
   char b[64];
   std::strftime(b, sizeof(b), format, &tm);
   return b;
-}
-
-// stdout of a shell command, trailing newline removed ("" if it fails)
-std::string command_output(const std::string& cmd) {
-  std::FILE* p = ::popen(cmd.c_str(), "r");
-  if (!p) return "";
-  std::string out;
-  std::array<char, 256> buf{};
-  while (std::fgets(buf.data(), int(buf.size()), p)) out += buf.data();
-  ::pclose(p);
-  while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
-  return out;
 }
 
 }  // namespace
@@ -96,16 +86,20 @@ std::string checkpoint_path(const std::string& dir, const std::string& which) {
 }
 
 void write_meta(const std::string& dir, int threads, const std::string& command_line) {
-  const std::string src = SAFEHANDS_SOURCE_DIR;
+  const BuildInfo build = build_info();
+  bool dirty = false;
   nlohmann::json j;
-  j["git_commit"] = command_output("git -C '" + src + "' rev-parse HEAD 2>/dev/null");
-  j["git_dirty"] = !command_output("git -C '" + src + "' status --porcelain --untracked-files=no 2>/dev/null").empty();
+  j["version"] = build.version;
+  j["git_commit"] = source_commit(&dirty);
+  j["git_dirty"] = dirty;
   j["cpu"] = cpu_model();
   j["cores"] = int(sysconf(_SC_NPROCESSORS_ONLN));
   j["threads"] = threads;
-  j["compiler"] = std::string("GCC ") + __VERSION__;
-  j["build_type"] = SAFEHANDS_BUILD_TYPE;
-  j["cxx_flags"] = SAFEHANDS_CXX_FLAGS;
+  j["compiler"] = build.compiler;
+  j["build_type"] = build.build_type;
+  j["cxx_flags"] = build.cxx_flags;
+  j["libraries"] = build.libraries;
+  j["data"] = build.data;
   char host[256] = {0};
   gethostname(host, sizeof(host) - 1);
   j["host"] = host;

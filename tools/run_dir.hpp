@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "engine/archive.hpp"
+#include "common/archive.hpp"
 
 namespace safehands::tools {
 
@@ -25,7 +25,7 @@ void check_run_dir(const std::string& dir);
 std::string checkpoint_path(const std::string& dir, const std::string& which);
 std::vector<std::string> list_checkpoints(const std::string& dir);
 
-// The run's records are written with write_file_atomically (engine/archive.hpp, included here).
+// The run's records are written with write_file_atomically (common/archive.hpp, included here).
 // The CPU's model name from /proc/cpuinfo ("unknown" if it has none).
 std::string cpu_model();
 // meta.json: git commit and dirty flag of the source tree, CPU model, threads, compiler, build

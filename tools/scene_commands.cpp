@@ -1,5 +1,5 @@
-// safehands render and safehands simulate: a task scene drawn to a PNG, and raw physics
-// throughput of a batch of two-hand envs (the engine without a task or a learner).
+// safehands render and safehands simulate: a task scene drawn to a PNG, and the throughput of a
+// task's envs stepped with random actions (physics, observations, rewards; no learner).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -10,8 +10,7 @@
 #include "constraint/step.hpp"
 #include "engine/algorithms.hpp"
 #include "engine/parallel.hpp"
-#include "robots/two_hand_scene.hpp"
-#include "tasks/scenes.hpp"
+#include "tasks/vec_env.hpp"
 #include "tools/commands.hpp"
 #include "tools/renderer.hpp"
 
@@ -44,40 +43,32 @@ int render_command(const RenderOptions& o) {
 
 int simulate_command(const SimulateOptions& args) {
   if (args.threads > 0) set_engine_threads(args.threads);
-  const Model m = two_hand_scene(args.model, /*hand_gravity=*/false);
-  std::printf("model %s: %d bodies, %d joints, nq %d, nv %d, %d actuators per env\n", args.model.c_str(),
-              m.nbody, m.njnt, m.nq, m.nv, m.nu);
-  const ContactModel cm(m);
-  Data<PackF> d(m, args.envs);
-  ContactData contacts(m, cm, args.envs);
-  std::printf("%d envs in %d blocks of %d lanes, %d threads, %.1f KB per env\n", d.nenv, d.nblock,
-              lane_width_v<PackF>, engine_threads(), d.bytes_per_env() / 1024.0);
+  EnvConfig cfg;
+  cfg.num_envs = args.num_envs;
+  auto env = make_env(task_from_name(args.task), cfg);
+  const Model& m = env->scene().model;
+  std::printf("%s: %d bodies, %d joints, nq %d, nv %d, %d actuators per env; %d envs, %d threads, %.1f KB of physics "
+              "state per env\n",
+              args.task.c_str(), m.nbody, m.njnt, m.nq, m.nv, m.nu, env->num_envs(), engine_threads(),
+              env->physics().bytes_per_env() / 1024.0);
   std::mt19937 rng(1);
-  std::uniform_real_distribution<double> u(0, 1);
+  std::uniform_real_distribution<float> u(-1, 1);
+  std::vector<float> actions(size_t(env->num_envs()) * 2 * env->act_dim());
   const auto t0 = std::chrono::steady_clock::now();
-  double stepping = 0;
   for (int k = 0; k < args.steps; ++k) {
-    // new random targets every half second, as a policy would set them
-    if (k % 60 == 0) {
-      for (int e = 0; e < d.nenv; ++e)
-        for (int a = 0; a < m.nu; ++a) {
-          const auto& r = m.actuator_ctrlrange[a];
-          d.ctrl.set(e, a, static_cast<float>(r[0] + (r[1] - r[0]) * u(rng)));
-        }
-    }
-    const auto s0 = std::chrono::steady_clock::now();
-    step(m, cm, d, contacts);
-    stepping += std::chrono::duration<double>(std::chrono::steady_clock::now() - s0).count();
+    for (float& a : actions) a = u(rng);
+    env->step(actions);
   }
-  const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const double rate = static_cast<double>(args.steps) * args.envs / stepping;
-  std::printf("%d steps x %d envs: %.3f s stepping (%.3f s total), %.3g env-steps/s, %.3g per thread\n",
-              args.steps, args.envs, stepping, total, rate, rate / engine_threads());
-  const EnvState s = get_state(m, d, 0);
-  std::printf("env 0 after %.2f s simulated: egg height %.3f m, %s; %d constraint rows, %ld faults in all envs\n",
-              s.time, s.qpos[m.nq - 5], std::isfinite(s.qpos[0]) ? "state finite" : "STATE NOT FINITE",
-              contacts.stats[0].rows, contacts.total_faults());
-  return std::isfinite(s.qpos[0]) ? 0 : 1;
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double rate = double(args.steps) * env->num_envs() / seconds;
+  bool finite = true;
+  for (float x : env->obs) finite = finite && std::isfinite(x);
+  std::printf("%d control steps x %d envs in %.2f s: %.3g env-steps/s (%.3g per thread), physics %.0f%%; %lld physics "
+              "faults, observations %s\n",
+              args.steps, env->num_envs(), seconds, rate, rate / engine_threads(),
+              100 * env->times.physics / (env->times.physics + env->times.observe + env->times.reset),
+              static_cast<long long>(env->physics_faults), finite ? "finite" : "NOT FINITE");
+  return finite ? 0 : 1;
 }
 
 }  // namespace safehands::tools

@@ -4,7 +4,7 @@
 #include <cstring>
 #include <stdexcept>
 
-#include "engine/archive.hpp"
+#include "common/archive.hpp"
 
 namespace safehands::tools {
 

@@ -9,7 +9,7 @@
 
 #include "engine/parallel.hpp"
 #include "rl/checkpoint.hpp"
-#include "tasks/learner_env.hpp"
+#include "rl/task_env.hpp"
 #include "tools/commands.hpp"
 #include "tools/curves.hpp"
 #include "tools/progress.hpp"
@@ -83,7 +83,7 @@ int train_command(const TrainOptions& o) {
   }
 
   auto env = make_env(task_from_name(cfg.task), cfg.env_config());
-  LearnerEnv adapter(*env);
+  TaskEnv adapter(*env);
   rl::Trainer trainer(adapter, cfg.train_config());
   BestTracker best(kBestWindow, cfg.train.cost_limit);
   if (resuming) {

@@ -11,7 +11,7 @@
 #include <cmath>
 #include <vector>
 
-#include "engine/archive.hpp"
+#include "common/archive.hpp"
 #include "rl/multi_agent_env.hpp"
 
 namespace safehands::testing {

@@ -11,7 +11,7 @@
 #include "rl/checkpoint.hpp"
 #include "rl/trainer.hpp"
 #include "tasks/env_rng.hpp"
-#include "tasks/learner_env.hpp"
+#include "rl/task_env.hpp"
 
 namespace safehands {
 namespace {
@@ -22,7 +22,7 @@ TEST(TrainingSmoke, EveryAlgorithmOnEveryTask) {
       EnvConfig ec;
       ec.num_envs = 4;
       auto env = make_env(task, ec);
-      LearnerEnv adapter(*env);
+      TaskEnv adapter(*env);
       rl::TrainConfig tc;
       tc.algorithm = rl::algorithm_from_name(algo);
       tc.rollout = 4;
@@ -64,7 +64,7 @@ TEST(EnvSnapshot, RestoredEnvStepsBitIdenticallyOnEveryTask) {
     copy->reset_all();
     // long enough for contacts, warm starts and (Hand Over) resets with new goals
     for (int t = 0; t < 90; ++t) original->step(random_actions(*original, t));
-    LearnerEnv from(*original), to(*copy);
+    TaskEnv from(*original), to(*copy);
     to.restore(from.snapshot());
     for (int t = 90; t < 110; ++t) {
       original->step(random_actions(*original, t));
@@ -85,8 +85,8 @@ TEST(EnvSnapshot, ForeignSnapshotsAreRefused) {
   EnvConfig ec;
   ec.num_envs = 2;
   auto hand_over = make_env(Task::kHandOver, ec), door = make_env(Task::kCloseDoor, ec);
-  LearnerEnv h(*hand_over), d(*door);
-  auto message = [](LearnerEnv& env, const std::vector<std::uint8_t>& bytes) -> std::string {
+  TaskEnv h(*hand_over), d(*door);
+  auto message = [](TaskEnv& env, const std::vector<std::uint8_t>& bytes) -> std::string {
     try {
       env.restore(bytes);
     } catch (const std::runtime_error& e) {
@@ -97,12 +97,12 @@ TEST(EnvSnapshot, ForeignSnapshotsAreRefused) {
   EXPECT_NE(message(d, h.snapshot()).find("task 'hand_over'"), std::string::npos) << message(d, h.snapshot());
   ec.num_envs = 3;
   auto bigger = make_env(Task::kHandOver, ec);
-  LearnerEnv b(*bigger);
+  TaskEnv b(*bigger);
   EXPECT_NE(message(b, h.snapshot()).find("num_envs = 2"), std::string::npos) << message(b, h.snapshot());
   ec.num_envs = 2;
   ec.seed = 9;
   auto reseeded = make_env(Task::kHandOver, ec);
-  LearnerEnv r(*reseeded);
+  TaskEnv r(*reseeded);
   EXPECT_NE(message(r, h.snapshot()).find("seed 1"), std::string::npos);
   std::vector<std::uint8_t> cut = h.snapshot();
   cut.resize(cut.size() / 2);
@@ -120,17 +120,17 @@ TEST(TrainingResume, HandOverResumesBitExactly) {
     tc.network.hidden = 16;
     tc.network.blocks = 1;
     auto env = make_env(Task::kHandOver, ec);
-    LearnerEnv adapter(*env);
+    TaskEnv adapter(*env);
     auto trainer = std::make_unique<rl::Trainer>(adapter, tc);
     for (int i = 0; i < 2; ++i) trainer->iterate();
     std::unique_ptr<VecEnv> env2;
-    std::unique_ptr<LearnerEnv> adapter2;
+    std::unique_ptr<TaskEnv> adapter2;
     if (through_checkpoint) {
       const std::string path =
           (std::filesystem::temp_directory_path() / ("safehands_resume_" + std::to_string(::getpid()) + ".ckpt")).string();
       rl::write_checkpoint(path, *trainer, "hand_over");
       env2 = make_env(Task::kHandOver, ec);
-      adapter2 = std::make_unique<LearnerEnv>(*env2);
+      adapter2 = std::make_unique<TaskEnv>(*env2);
       trainer = std::make_unique<rl::Trainer>(*adapter2, tc);
       rl::restore_trainer(rl::read_checkpoint(path), path, *trainer, "hand_over");
       std::filesystem::remove(path);

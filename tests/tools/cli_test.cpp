@@ -15,7 +15,7 @@
 #include <fstream>
 #include <thread>
 
-#include "engine/archive.hpp"
+#include "common/archive.hpp"
 #include "rl/checkpoint.hpp"
 #include "tools/commands.hpp"
 #include "tools/progress.hpp"

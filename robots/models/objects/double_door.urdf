@@ -5,7 +5,7 @@
      with a handle bar on both faces near its inner edge, tagged "handle". The frame is on the
      base link, in the base (actor) frame. Door shapes have friction 0.1; the door feels no
      gravity (its asset option) and the hinges are passive. -->
-<robot name="double_door">
+<robot name="double_door" xmlns:safehands="https://safehands.dev/urdf">
   <link name="base">
     <inertial><mass value="10"/><inertia ixx="1" iyy="1" izz="1" ixy="0" ixz="0" iyz="0"/></inertial>
     <collision name="post_right" safehands:tag="frame" safehands:friction="0.1">

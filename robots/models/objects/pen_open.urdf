@@ -3,7 +3,7 @@
      the pen body welded to it (rpy (pi/2, 0, -pi/2); along its y axis from -0.159 to 0.200,
      radius 0.011) and the cap on a prismatic joint along the body's -y axis (y from -0.172 to
      -0.040, radius 0.012). cap on the body, free to slide 0.492 m off (limits [0, 0.492]). Masses are our estimate of the reference's ~0.06 kg. -->
-<robot name="pen_open">
+<robot name="pen_open" xmlns:safehands="https://safehands.dev/urdf">
   <link name="base">
     <inertial><mass value="0.001"/><inertia ixx="1e-8" iyy="1e-8" izz="1e-8" ixy="0" ixz="0" iyz="0"/></inertial>
   </link>

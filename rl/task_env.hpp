@@ -1,4 +1,5 @@
-// The tasks' VecEnv seen through the learners' interface (rl/multi_agent_env.hpp).
+// A task's VecEnv seen through the learners' interface (rl/multi_agent_env.hpp): the learners
+// know only MultiAgentEnv; this adapter is the one place that joins them to the tasks.
 #pragma once
 
 #include "rl/multi_agent_env.hpp"
@@ -6,9 +7,9 @@
 
 namespace safehands {
 
-class LearnerEnv : public rl::MultiAgentEnv {
+class TaskEnv : public rl::MultiAgentEnv {
  public:
-  explicit LearnerEnv(VecEnv& env) : env_(env) {}
+  explicit TaskEnv(VecEnv& env) : env_(env) {}
   int num_envs() const override { return env_.num_envs(); }
   int obs_dim() const override { return env_.obs_dim(); }
   int state_dim() const override { return env_.state_dim(); }
