@@ -1,0 +1,138 @@
+#!/usr/bin/python3
+"""Writes docs/performance.md from the benchmark suites' JSON (Google Benchmark's output, as
+tools/benchmarks.sh writes it into docs/performance/): one table per suite with the machine,
+the date and the command that produced it. Every figure in the page comes from those files, so
+re-running the benchmarks and this script updates it.
+
+   tools/perf_report.py [--json-dir docs/performance] [--out docs/performance.md]
+"""
+import argparse
+import json
+import pathlib
+import re
+import sys
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+
+# Per suite: its title, what it measures, and the columns of its table: (header, function of a
+# benchmark record giving the cell, or None to leave it empty).
+
+
+def rate(b, key="items_per_second", unit=1e3, suffix=" K"):
+    v = b.get(key)
+    return None if v is None else f"{v / unit:.1f}{suffix}"
+
+
+def num(key, fmt="{:.2f}", scale=1.0):
+    def cell(b):
+        v = b.get(key)
+        return None if v is None else fmt.format(v * scale)
+    return cell
+
+
+def name_part(i):
+    return lambda b: b["name"].split("/")[i] if len(b["name"].split("/")) > i else None
+
+
+def time_ms(b):
+    unit = {"ns": 1e-6, "us": 1e-3, "ms": 1.0, "s": 1e3}[b.get("time_unit", "ns")]
+    return f"{b['real_time'] * unit:.3g} ms"
+
+
+SUITES = [
+    ("engine", "Smooth dynamics (engine_bench)",
+     "Two 24-DoF hand trees on fixed bases and a free egg (bench/fixtures), nv = 54, 40 position "
+     "drives, contacts off. MuJoCo 2.2.2's mj_step on the same exported model is timed on one core "
+     "just before and after each of our runs; the ratio is ours per core over MuJoCo per core.",
+     [("benchmark", lambda b: b["name"].split("/real_time")[0]),
+      ("env-steps/s", lambda b: rate(b, unit=1e6, suffix=" M")),
+      ("threads", num("threads", "{:.0f}")),
+      ("MuJoCo steps/s alongside", lambda b: rate(b, "mujoco_steps_per_s")),
+      ("per core vs MuJoCo", num("ratio_vs_mujoco", "{:.1f}x")),
+      ("KB per env", num("bytes_per_env", "{:.1f}", 1 / 1024))]),
+    ("contact", "Full step with contacts (contact_bench)",
+     "A palm box with five 3-link capsule fingers (15 PD hinges) closed around a free ball, nv = 21. "
+     "MuJoCo 2.2.2 on the same scene exported with its contacts (Newton solver, elliptic cone).",
+     [("benchmark", lambda b: b["name"].split("/real_time")[0]),
+      ("env-steps/s", rate),
+      ("per core vs MuJoCo", num("ratio_vs_mujoco", "{:.1f}x")),
+      ("contacts", num("contacts", "{:.1f}")),
+      ("rows", num("rows", "{:.1f}")),
+      ("sweeps", num("sweeps", "{:.1f}"))]),
+    ("env", "Task environments (env_bench)",
+     "Random actions at the reference env counts, 60 Hz control (2 physics steps per env-step). "
+     "Contacts, solver rows and Gauss-Seidel sweeps per env and physics step. MuJoCo 2.2.2 steps the "
+     "same Hand Over scene (exported with its contacts) alongside.",
+     [("task", name_part(1)), ("envs", name_part(2)), ("threads", name_part(3)),
+      ("env-steps/s", rate),
+      ("physics share", num("physics_share", "{:.0%}")),
+      ("contacts", num("contacts", "{:.1f}")),
+      ("rows", num("rows", "{:.1f}")),
+      ("sweeps", num("sweeps", "{:.1f}")),
+      ("per core vs MuJoCo", num("ratio_vs_mujoco", "{:.1f}x"))]),
+    ("learner", "Learner (learner_bench)",
+     "Hand Over sizes (obs 211, state 398, 20 actions), 2,048 samples per agent; an update is the "
+     "algorithm's full pass (5 epochs of actor and both critics as the reference). "
+     "BM_HandOverIteration: a whole training iteration (256 envs x 8 steps) on 1 and 2 threads.",
+     [("benchmark", lambda b: b["name"].split("/real_time")[0].replace("/min_time:2.000", "").replace("/min_time:3.000", "")),
+      ("time", time_ms),
+      ("GFLOP/s", num("gflops", "{:.0f}")),
+      ("share of peak", num("fraction_of_peak", "{:.0%}")),
+      ("samples/s per agent", lambda b: rate(b, "samples_per_s_per_agent")),
+      ("env-steps/s", lambda b: rate(b, "env_steps_per_s")),
+      ("learner share", num("learner_share", "{:.0%}")),
+      ("rollout ms", num("rollout_ms", "{:.1f}")),
+      ("update ms", num("update_ms", "{:.1f}"))]),
+]
+
+
+def table(records, columns):
+    rows = []
+    for b in records:
+        if b.get("run_type") == "aggregate" and b.get("aggregate_name") != "median":
+            continue
+        cells = [col(b) for _, col in columns]
+        rows.append(["" if c is None else str(c) for c in cells])
+    keep = [i for i in range(len(columns)) if any(r[i] for r in rows)]  # drop empty columns
+    out = ["| " + " | ".join(columns[i][0] for i in keep) + " |", "|" + "---|" * len(keep)]
+    out += ["| " + " | ".join(r[i] for i in keep) + " |" for r in rows]
+    return "\n".join(out)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--json-dir", default=str(ROOT / "docs" / "performance"))
+    ap.add_argument("--out", default=str(ROOT / "docs" / "performance.md"))
+    args = ap.parse_args()
+    jdir = pathlib.Path(args.json_dir)
+    parts = ["# Measured performance",
+             "",
+             "Generated by `tools/perf_report.py` from the benchmarks' JSON in "
+             f"`{jdir.relative_to(ROOT) if jdir.is_relative_to(ROOT) else jdir}/`, which "
+             "`tools/benchmarks.sh` writes (it builds Release, runs each suite alone on a quiet machine "
+             "and then this script). Ratios are measured side by side in one run; figures on the "
+             "shared machine these were taken on move by 10-30% from hour to hour.",
+             ""]
+    found = 0
+    for key, title, what, columns in SUITES:
+        path = jdir / f"{key}.json"
+        if not path.exists():
+            continue
+        found += 1
+        data = json.loads(path.read_text())
+        ctx = data.get("context", {})
+        command = data.get("safehands_command", ctx.get("executable", "?"))
+        cpu = data.get("safehands_cpu", "")
+        parts += [f"## {title}", "", what, "",
+                  f"Machine: {cpu or ctx.get('host_name', '?')}, {ctx.get('num_cpus', '?')} cores at "
+                  f"{ctx.get('mhz_per_cpu', '?')} MHz; {ctx.get('date', '?')}; "
+                  f"{data.get('safehands_build', 'build unknown')}; command `{command}`.", "",
+                  table(data["benchmarks"], columns), ""]
+    if not found:
+        sys.exit(f"no benchmark JSON in {jdir} (run tools/benchmarks.sh)")
+    pathlib.Path(args.out).write_text("\n".join(parts))
+    print(f"wrote {args.out} from {found} suites")
+
+
+if __name__ == "__main__":
+    main()
