@@ -1,11 +1,12 @@
-// The learner's speed. In one run, side by side:
-//   BM_EigenPeak        Eigen's float GEMM rate on a large square product: the peak we compare to
-//   BM_MlpPass/hidden   forward + backward of the actor and critic shapes of Hand Over (obs 211,
-//                       state 398, act 20) over a rollout batch, GEMM GFLOP/s and fraction of peak
-//   BM_Update/algo/hidden  one full update of both agents on a filled rollout buffer (T 8 x N 256),
-//                       samples per second per agent
-//   BM_HandOverIteration   one training iteration (rollout of 256 Hand Over envs + MACPAO update,
-//                       default network): the learner's share of the wall time
+// The learner's speed. In one run, side by side, for both GEMM backends (rl/gemm.hpp):
+//   BM_GemmPeak/backend   the backend's float GEMM rate on a large square product: its peak
+//   BM_MlpPass/hidden/backend   forward + backward of the actor and critic shapes of Hand Over
+//                       (obs 211, state 398, act 20) over a rollout batch, GFLOP/s and the
+//                       fraction of that backend's peak
+//   BM_Update/algo/hidden/backend  one full update of both agents on a filled rollout buffer
+//                       (T 8 x N 256), samples per second per agent
+//   BM_HandOverIteration/threads/backend   one training iteration (rollout of 256 Hand Over
+//                       envs + MACPAO update, default network): the learner's share of the wall time
 // The reference network is 3 x 512, the CPU default 3 x 128.
 //   learner_bench --benchmark_format=json
 #include <benchmark/benchmark.h>
@@ -23,31 +24,36 @@ namespace {
 
 constexpr int kObs = 211, kState = 398, kAct = 20, kRollout = 8, kEnvs = 256;
 
-// A 1024^3 float GEMM on Eigen's current thread count (the engine's), measured once per count.
-double eigen_peak_gflops() {
-  static std::map<int, double> peak;
-  const int threads = Eigen::nbThreads();
-  if (auto it = peak.find(threads); it != peak.end()) return it->second;
+rl::GemmBackend backend_of(int64_t arg) { return arg == 0 ? rl::GemmBackend::kOneDnn : rl::GemmBackend::kEigen; }
+
+// A 1024^3 float GEMM on a backend at the current thread count (the engine's), measured once
+// per backend and count.
+double peak_gflops(rl::GemmBackend backend) {
+  static std::map<std::pair<int, int>, double> peak;
+  const auto key = std::make_pair(int(backend), engine_threads());
+  if (auto it = peak.find(key); it != peak.end()) return it->second;
   const int n = 1024;
   Eigen::MatrixXf a = Eigen::MatrixXf::Random(n, n), b = Eigen::MatrixXf::Random(n, n), c(n, n);
-  c.noalias() = a * b;  // warm up
+  auto product = [&] { rl::gemm(backend, {a.data(), n, n}, {b.data(), n, n}, c.data(), false); };
+  product();  // warm up
   int reps = 0;
   const auto t0 = std::chrono::steady_clock::now();
   double s = 0;
   while (s < 1.0) {
-    c.noalias() = a * b;
+    product();
     ++reps;
     s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   }
   benchmark::DoNotOptimize(c.data());
-  return peak[threads] = 2.0 * n * n * n * reps / s * 1e-9;
+  return peak[key] = 2.0 * n * n * n * reps / s * 1e-9;
 }
 
-void BM_EigenPeak(benchmark::State& state) {
-  for (auto _ : state) benchmark::DoNotOptimize(eigen_peak_gflops());
-  state.counters["gflops"] = eigen_peak_gflops();
+void BM_GemmPeak(benchmark::State& state) {
+  const rl::GemmBackend backend = backend_of(state.range(0));
+  for (auto _ : state) benchmark::DoNotOptimize(peak_gflops(backend));
+  state.counters["gflops"] = peak_gflops(backend);
 }
-BENCHMARK(BM_EigenPeak)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_GemmPeak)->ArgName("onednn0_eigen1")->Arg(0)->Arg(1)->Iterations(1)->Unit(benchmark::kMillisecond);
 
 long linear_macs(const rl::Mlp<float>& net) {
   long macs = 0;
@@ -72,11 +78,13 @@ double pass_flops(const rl::Mlp<float>& net, int batch) {
 
 void BM_MlpPass(benchmark::State& state) {
   const int hidden = int(state.range(0)), batch = kRollout * kEnvs;
+  const rl::GemmBackend backend = backend_of(state.range(1));
   rl::NetworkConfig nc;
   nc.hidden = hidden;
   std::mt19937_64 rng(1);
   auto actor = rl::Mlp<float>::make(kObs, hidden, nc.blocks, kAct, rl::Activation::kElu, true, 0.01f, rng);
   auto critic = rl::Mlp<float>::make(kState, hidden, nc.blocks, 1, rl::Activation::kElu, true, 1.0f, rng);
+  actor.gemm_backend = critic.gemm_backend = backend;
   const Eigen::MatrixXf obs = Eigen::MatrixXf::Random(kObs, batch), st = Eigen::MatrixXf::Random(kState, batch);
   const Eigen::MatrixXf dy_a = Eigen::MatrixXf::Random(kAct, batch), dy_c = Eigen::MatrixXf::Random(1, batch);
   actor.forward(obs);  // the first pass sizes the cached buffers
@@ -93,10 +101,11 @@ void BM_MlpPass(benchmark::State& state) {
   const double flops = (pass_flops(actor, batch) + pass_flops(critic, batch)) * double(state.iterations());
   state.counters["gflops"] = benchmark::Counter(flops * 1e-9, benchmark::Counter::kIsRate);
   state.counters["fraction_of_peak"] =
-      benchmark::Counter(flops * 1e-9 / eigen_peak_gflops(), benchmark::Counter::kIsRate);
+      benchmark::Counter(flops * 1e-9 / peak_gflops(backend), benchmark::Counter::kIsRate);
   state.counters["samples_per_s"] = benchmark::Counter(double(batch) * state.iterations(), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_MlpPass)->Arg(128)->Arg(512)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MlpPass)->ArgNames({"hidden", "onednn0_eigen1"})->ArgsProduct({{128, 512}, {0, 1}})->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
 
 // An env that only has the Hand Over sizes, for filling the buffer without physics.
 class SizedEnv : public rl::MultiAgentEnv {
@@ -134,6 +143,7 @@ void BM_Update(benchmark::State& state, const char* algorithm) {
   rl::TrainConfig c;
   c.algorithm = rl::algorithm_from_name(algorithm);
   c.network.hidden = int(state.range(0));
+  c.network.gemm = backend_of(state.range(1));
   rl::Trainer trainer(env, c);
   trainer.iterate();  // the first update sizes every buffer
   double update_seconds = 0;
@@ -143,13 +153,15 @@ void BM_Update(benchmark::State& state, const char* algorithm) {
   state.counters["samples_per_s_per_agent"] = samples / (update_seconds / 2);
   state.counters["update_ms"] = 1e3 * update_seconds / double(state.iterations());
 }
-BENCHMARK_CAPTURE(BM_Update, macpao, "macpao")->Arg(128)->Arg(512)->MinTime(2)->UseRealTime()->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Update, happo, "happo")->Arg(128)->MinTime(2)->UseRealTime()->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Update, mappo_l, "mappo_l")->Arg(128)->MinTime(2)->UseRealTime()->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_Update, macpo, "macpo")->Arg(128)->MinTime(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Update, macpao, "macpao")->ArgNames({"hidden", "onednn0_eigen1"})->ArgsProduct({{128, 512}, {0, 1}})
+    ->MinTime(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Update, happo, "happo")->Args({128, 0})->MinTime(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Update, mappo_l, "mappo_l")->Args({128, 0})->MinTime(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_Update, macpo, "macpo")->Args({128, 0})->MinTime(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 
 void BM_HandOverIteration(benchmark::State& state) {
   const int threads = int(state.range(0));
+  const rl::GemmBackend backend = backend_of(state.range(1));
   const int saved = engine_threads();
   set_engine_threads(threads);
   EnvConfig ec;
@@ -157,6 +169,7 @@ void BM_HandOverIteration(benchmark::State& state) {
   auto env = make_env(Task::kHandOver, ec);
   TaskEnv adapter(*env);
   rl::TrainConfig c;
+  c.network.gemm = backend;
   rl::Trainer trainer(adapter, c);
   trainer.iterate();  // the first iteration sizes every buffer
   double rollout = 0, update = 0;
@@ -174,18 +187,19 @@ void BM_HandOverIteration(benchmark::State& state) {
       (c.ppo_epochs * (pass_flops(agent.actor, batch) + pass_flops(agent.critic_r, batch) +
                        pass_flops(agent.critic_c, batch)) + actor_forward);
   const double n = double(state.iterations());
-  const double peak = eigen_peak_gflops() * 1e9;  // on `threads` threads, like the iteration
+  const double peak = peak_gflops(backend) * 1e9;  // on `threads` threads, like the iteration
   set_engine_threads(saved);
   state.counters["rollout_ms"] = 1e3 * rollout / n;
   state.counters["update_ms"] = 1e3 * update / n;
   state.counters["learner_share"] = update / (rollout + update);
   state.counters["learner_fraction_of_peak"] = learner_flops * n / update / peak;
-  // the share the learner would still take if every one of its flops ran at Eigen's peak
+  // the share the learner would still take if every one of its flops ran at the backend's peak
   state.counters["learner_share_at_peak"] = learner_flops * n / peak / (learner_flops * n / peak + rollout);
   state.counters["env_steps_per_s"] = double(kRollout) * kEnvs * double(state.iterations()) / (rollout + update);
   state.counters["threads"] = threads;
 }
-BENCHMARK(BM_HandOverIteration)->Arg(1)->Arg(2)->MinTime(3)->UseRealTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_HandOverIteration)->ArgNames({"threads", "onednn0_eigen1"})->ArgsProduct({{1, 2}, {0, 1}})->MinTime(3)
+    ->UseRealTime()->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace safehands

@@ -10,7 +10,9 @@ namespace safehands::rl {
 
 namespace {
 Mlp<float> build(int in, int out, const NetworkConfig& c, float head_gain, std::mt19937_64& rng) {
-  return Mlp<float>::make(in, c.hidden, c.blocks, out, Activation::kElu, c.feature_norm, head_gain, rng);
+  Mlp<float> net = Mlp<float>::make(in, c.hidden, c.blocks, out, Activation::kElu, c.feature_norm, head_gain, rng);
+  net.gemm_backend = c.gemm;
+  return net;
 }
 }  // namespace
 

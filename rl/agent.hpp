@@ -25,6 +25,7 @@ struct NetworkConfig {
   float actor_lr = 5e-4f, critic_lr = 5e-3f, adam_eps = 1e-5f, max_grad_norm = 10.0f;
   float value_clip = 0.2f, huber_delta = 10.0f;
   bool reference_huber = false;  // the reference's Huber (0 below -delta), off: docs/design.md §6.2
+  GemmBackend gemm = GemmBackend::kOneDnn;  // the networks' products (rl/gemm.hpp)
   static NetworkConfig reference() {
     NetworkConfig c;
     c.hidden = 512;

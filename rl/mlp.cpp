@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
+#include <type_traits>
 
 namespace safehands::rl {
 
@@ -72,6 +73,42 @@ Mlp<S> Mlp<S>::make(int in, int hidden, int blocks, int out, Activation a, bool 
 }
 
 namespace {
+// The three products of a Linear layer, on the float network's GEMM backend (rl/gemm.hpp) or,
+// for the double network of the tests, on Eigen:
+//   out = W in + b,  gW (+)= g in^T,  grad = W^T g
+template <class S, class M, class V>
+void product_forward(GemmBackend be, const M& W, const V& b, const M& in, M& out) {
+  out.resize(W.rows(), in.cols());
+  if constexpr (std::is_same_v<S, float>) {
+    gemm(be, {W.data(), int(W.rows()), int(W.cols())}, {in.data(), int(in.rows()), int(in.cols())}, out.data(), false,
+         b.data());
+  } else {
+    out.colwise() = b;
+    out.noalias() += W * in;
+  }
+}
+template <class S, class M>
+void product_outer(GemmBackend be, const M& g, const M& x, M& out, bool accumulate) {  // out (+)= g x^T
+  if (!accumulate) out.resize(g.rows(), x.rows());
+  if constexpr (std::is_same_v<S, float>) {
+    gemm(be, {g.data(), int(g.rows()), int(g.cols())}, {x.data(), int(x.rows()), int(x.cols()), true}, out.data(),
+         accumulate);
+  } else {
+    if (accumulate) out.noalias() += g * x.transpose();
+    else out.noalias() = g * x.transpose();
+  }
+}
+template <class S, class M>
+void product_transposed(GemmBackend be, const M& W, const M& g, M& out) {  // out = W^T g
+  out.resize(W.cols(), g.cols());
+  if constexpr (std::is_same_v<S, float>) {
+    gemm(be, {W.data(), int(W.rows()), int(W.cols()), true}, {g.data(), int(g.rows()), int(g.cols())}, out.data(),
+         false);
+  } else {
+    out.noalias() = W.transpose() * g;
+  }
+}
+
 // d activation / d input at the cached input and output of an activation layer
 // out = g * (d activation / d input) for the samples [c0, c0 + n), elementwise, at the cached
 // input and output of the layer (`input`, `g` and `out` are those columns already)
@@ -112,11 +149,7 @@ const typename Mlp<S>::Mat& Mlp<S>::forward(const ConstRef& x) {
     const Eigen::Index cols = in.cols();
     switch (l.kind) {
       case Layer::kLinear:
-        // the bias first, then the GEMM accumulates onto it: `output = W * in` would zero the
-        // output before accumulating anyway, and a separate bias pass would read it once more
-        l.output.resize(l.W.rows(), cols);
-        for_column_blocks(l.output.rows(), cols, [&](Eigen::Index c, Eigen::Index n) { l.output.middleCols(c, n).colwise() = l.b; });
-        l.output.noalias() += l.W * in;  // Eigen spreads the GEMM over the threads itself
+        product_forward<S>(gemm_backend, l.W, l.b, in, l.output);  // spread over the threads by the GEMM
         break;
       case Layer::kActivation:
         l.output.resize(in.rows(), cols);
@@ -187,7 +220,7 @@ const typename Mlp<S>::Mat& Mlp<S>::backward_through(const Mat& dy, bool to_inpu
     if (fuse_input_norm && i == 1) {
       Layer& norm = layers[0];
       const Vec g_sum = g->rowwise().sum();
-      fused_product_.noalias() = *g * norm.xhat.transpose();
+      product_outer<S>(gemm_backend, *g, norm.xhat, fused_product_, false);
       l.gW.noalias() += fused_product_ * norm.gamma.asDiagonal();
       l.gW.noalias() += g_sum * norm.b.transpose();
       l.gb.noalias() += g_sum;
@@ -199,9 +232,9 @@ const typename Mlp<S>::Mat& Mlp<S>::backward_through(const Mat& dy, bool to_inpu
     const bool input_gradient = i > 0 || to_input;
     switch (l.kind) {
       case Layer::kLinear:
-        l.gW.noalias() += *g * in.transpose();
+        product_outer<S>(gemm_backend, *g, in, l.gW, true);
         l.gb.noalias() += g->rowwise().sum();
-        if (input_gradient) l.grad.noalias() = l.W.transpose() * *g;
+        if (input_gradient) product_transposed<S>(gemm_backend, l.W, *g, l.grad);
         break;
       case Layer::kActivation:
         if (!input_gradient) break;

@@ -3,11 +3,14 @@
 // sample per column (features x batch), so every layer is one GEMM. Forward caches what
 // backward needs; backward accumulates parameter gradients (zero_grad() clears them) and
 // returns, when asked, the gradient with respect to the input. Templated on the scalar: float
-// for training, double for the finite-difference tests.
+// for training (its products on `gemm_backend`, rl/gemm.hpp), double for the finite-difference
+// tests (Eigen).
 #pragma once
 
 #include <Eigen/Dense>
 #include <random>
+
+#include "rl/gemm.hpp"
 #include <string>
 #include <vector>
 
@@ -70,6 +73,7 @@ class Mlp {
   int num_parameters() const;
 
   std::vector<Layer> layers;
+  GemmBackend gemm_backend = GemmBackend::kOneDnn;  // the float network's products
   // The input of layer i in the last forward pass: the network input or layer i-1's output.
   const Mat& input_of(size_t i) const { return i == 0 ? layers.front().input : layers[i - 1].output; }
 

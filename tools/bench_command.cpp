@@ -31,7 +31,7 @@ const Suite kSuites[] = {
     {"engine_bench", "BM_Step/simd_float/(1024|8192)/|BM_MujocoStep", "smooth dynamics, two 24-DoF hands + a free body"},
     {"contact_bench", "BM_ContactStep/simd_float/(64|1024)/|BM_MujocoContactStep", "full step with contacts"},
     {"env_bench", "BM_Env/", "task env-steps, random actions"},
-    {"learner_bench", "BM_EigenPeak|BM_MlpPass|BM_HandOverIteration", "learner"},
+    {"learner_bench", "BM_GemmPeak|BM_MlpPass|BM_HandOverIteration", "learner"},
 };
 
 nlohmann::json run_suite(const Suite& s, bool quick) {

@@ -27,7 +27,7 @@ packages=(build-essential cmake ccache pkg-config python3
   libeigen3-dev libfcl-dev libccd-dev
   liburdfdom-dev liburdfdom-headers-dev libconsole-bridge-dev libtinyxml2-dev
   libbenchmark-dev libgtest-dev libmujoco-dev libpng-dev
-  libcli11-dev libyaml-cpp-dev nlohmann-json3-dev python3-matplotlib)
+  libcli11-dev libyaml-cpp-dev nlohmann-json3-dev python3-matplotlib libdnnl-dev)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
