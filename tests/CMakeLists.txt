@@ -70,3 +70,12 @@ add_test(NAME Install.InstalledBinaryFindsItsModelsAndConfigs
 add_test(NAME Models.EveryUrdfParsesInANamespaceAwareParser
          COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/robots/namespace_test.py ${PROJECT_SOURCE_DIR}/robots/models
                  ${PROJECT_SOURCE_DIR}/bench/fixtures)
+
+# a binary of its own: it interposes malloc to count allocations (not under the sanitizers,
+# which interpose malloc themselves)
+if(NOT SAFEHANDS_SANITIZE)
+  add_executable(allocation_tests tasks/allocation_test.cpp)
+  target_include_directories(allocation_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(allocation_tests PRIVATE safehands_constraint GTest::gtest_main)
+  gtest_discover_tests(allocation_tests DISCOVERY_TIMEOUT 60)
+endif()

@@ -12,40 +12,6 @@
 namespace safehands::testing {
 namespace {
 
-// A box, a ball and a limited, driven finger over a plane: contacts, friction, a limit and a
-// drive in one scene.
-Model busy_scene() {
-  ModelBuilder b;
-  add_ground(b);
-  add_free_shape(b, "box", GeomType::kBox, {0.03, 0.02, 0.015}, 0.2, {0, 0, 0.05});
-  add_free_shape(b, "ball", GeomType::kSphere, {0.02, 0, 0}, 0.05, {0.01, 0.005, 0.12});
-  b.begin_articulation("finger");
-  BodySpec s;
-  s.name = "finger";
-  s.pos = {0.06, 0, 0.08};
-  s.joint.name = "finger_hinge";
-  s.joint.type = JointType::kRevolute;
-  s.joint.axis = {0, 1, 0};
-  s.joint.limited = true;
-  s.joint.lower = -0.6;
-  s.joint.upper = 0.8;
-  s.joint.armature = 0.001;
-  s.mass = 0.03;
-  s.com = {0, 0, -0.03};
-  s.inertia = {1e-5, 1e-5, 1e-5, 0, 0, 0};
-  s.gravity = false;
-  const int finger = b.add_body(s);
-  GeomSpec g;
-  g.name = "finger_capsule";
-  g.body = finger;
-  g.type = GeomType::kCapsule;
-  g.pos = {0, 0, -0.03};
-  g.size = {0.008, 0.025, 0};
-  b.add_geom(g);
-  b.add_actuator({"finger_servo", "finger_hinge", 1.0, 0.1, 2.0});
-  return b.compile();
-}
-
 template <class T>
 std::vector<double> run(const Model& m, int nenv, int steps, unsigned seed) {
   ContactModel cm(m);
