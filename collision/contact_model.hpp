@@ -9,7 +9,7 @@
 //     narrow-phase routine is fixed here and its normal points from geom[0] to geom[1];
 //   - the joint rows of the constraint solver: joint limits, coupling bands, friction loss.
 // Broad phase: the static pair list plus bounding-sphere culling per step. FCL's dynamic AABB
-// tree manager was measured slower for scenes of this size (bench/contact_bench.cpp).
+// tree manager is slower for scenes of this size (BM_Broadphase in bench/contact_bench.cpp).
 #pragma once
 
 #include <Eigen/Core>

@@ -71,8 +71,8 @@ struct Data {
   // ---- a block's work arrays: one block-sized slot per thread, not per block ----
   // Intermediates that only later stages of the same block read live in the slot of the OpenMP
   // thread that runs the block (scratch()), so a step streams state and kept outputs through
-  // memory but not these (6.6 KB per env in float; at 8192 envs a step is bound by the misses it
-  // has in flight, so every byte kept per env costs). They are valid from the stage that writes
+  // memory but not these (bytes_per_env() counts what stays per env; at large env counts a step
+  // is bound by the cache misses it has in flight, so every byte kept per env costs). They are valid from the stage that writes
   // them until the thread starts that stage on another block; step() and forward() run a
   // block's stages back to back on one thread. M and the bias forces of one env on request:
   // engine/env_queries.hpp. step() and forward() reserve a slot per engine thread; a caller

@@ -68,7 +68,7 @@ struct BodySpec {
 };
 
 // Position servo on a 1-DoF joint: torque = clamp(kp (ctrl - q) - kd qdot, +-effort_limit),
-// integrated implicitly (see actuation.cpp).
+// integrated implicitly (engine/smooth_dynamics.cpp, docs/design.md §2.2).
 struct ActuatorSpec {
   std::string name;
   std::string joint;

@@ -2,7 +2,7 @@
 // the smooth step, a dynamic one with contacts). Results never depend on the partition because a
 // block reads and writes only its own slices and a thread's scratch carries nothing between
 // blocks. Each thread sets flush-to-zero / denormals-are-zero first: a thread inherits the
-// floating-point mode of its creator, and denormal arithmetic runs ~2x slower here.
+// floating-point mode of its creator, and denormal arithmetic is far slower than normal.
 #pragma once
 
 #include <omp.h>

@@ -1,8 +1,7 @@
 // Keeping freed memory in the process. Eigen allocates its GEMM packing blocks and expression
 // temporaries per product; with glibc's default thresholds, freed blocks of a few megabytes go
 // back to the kernel (munmap, or a trim of the heap top) and the next product page-faults them
-// in again. Measured on Hand Over sizes (bench/learner_bench): a MACPAO update took 1.13 s with
-// the defaults and 0.42 s with these settings, all of the difference in page faults.
+// in again: on Hand Over sizes, more time in page faults than in the products themselves.
 #pragma once
 
 #include <malloc.h>

@@ -157,7 +157,7 @@ const typename Mlp<S>::Mat& Mlp<S>::forward(const ConstRef& x) {
           const auto x_ = in.middleCols(c, n).array();
           auto y = l.output.middleCols(c, n).array();
           // ELU branch-free (a select would not vectorize); exp - 1 and not expm1, whose
-          // vectorized form goes through a logarithm and cost 9% of a training iteration; the
+          // vectorized form goes through a logarithm and is several times slower; the
           // difference is below one ulp of 1, the scale of the values around it
           if (l.activation == Activation::kElu)
             y = x_.max(S(0)) + (x_.min(S(0)).exp() - S(1));
@@ -211,7 +211,8 @@ const typename Mlp<S>::Mat& Mlp<S>::backward_through(const Mat& dy, bool to_inpu
   // gamma and beta, and those follow from P = g xhat^T instead. With y = gamma . xhat + beta,
   //   dL/dW = g y^T = P diag(gamma) + (g 1) beta^T,  dL/db = g 1,
   //   dL/dgamma_i = sum_j (W^T g)_ij xhat_ij = sum_k W_ki P_ki,  dL/dbeta = W^T (g 1),
-  // one GEMM for both layers instead of two (critics: 20% of their backward flops).
+  // one GEMM for both layers instead of two (for the critics, whose input is the widest, a
+  // large share of their backward's flops).
   const bool fuse_input_norm =
       !to_input && layers.size() > 1 && layers[0].kind == Layer::kLayerNorm && layers[1].kind == Layer::kLinear;
   for (int i = static_cast<int>(layers.size()) - 1; i >= 0; --i) {

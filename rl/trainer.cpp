@@ -107,9 +107,8 @@ void Trainer::collect(IterationStats& stats) {
     }
   }
   // the critics' values of the states s_0 .. s_T, after the rollout in one batch per critic:
-  // the critics do not change during a rollout, and a batch of (T + 1) N states runs at the
-  // GEMM rate on every core, where T batches of N did not (Hand Over rollout 10% faster on 2
-  // threads, 3% on 1)
+  // the critics do not change during a rollout, and one batch of (T + 1) N states runs at the
+  // GEMM's rate on every core, where T batches of N do not
   const auto states = buffer.state_matrix(0, T + 1);
   const size_t tn = size_t(T) * N;
   for (int a = 0; a < 2; ++a) {
