@@ -219,11 +219,11 @@ void BM_Broadphase(benchmark::State& state) {
   long candidates = 0;
   for (auto _ : state) {
     for (int g = 0; g < m.ngeom; ++g) {
-      const int b = m.geoms[g].body;
+      const int b = m.geom_body[g];
       Eigen::Matrix3d R;
       for (int i = 0; i < 9; ++i) R(i / 3, i % 3) = d.xmat.block(0)[9 * b + i];
       const Eigen::Vector3d p(d.xpos.block(0)[3 * b], d.xpos.block(0)[3 * b + 1], d.xpos.block(0)[3 * b + 2]);
-      const Eigen::Vector3d gp = p + R * Eigen::Vector3d(m.geoms[g].pos[0], m.geoms[g].pos[1], m.geoms[g].pos[2]);
+      const Eigen::Vector3d gp = p + R * Eigen::Vector3d(m.geom_pos[g][0], m.geom_pos[g][1], m.geom_pos[g][2]);
       if (use_fcl) {
         objects[g]->setTransform(R * cm.geom_local_rot[g], gp);
         objects[g]->computeAABB();

@@ -29,13 +29,13 @@ void block_geom_poses(const Model& m, const ContactModel& cm, const Data<T>& d, 
                                                          m.opt.gravity[2] * m.opt.gravity[2]);
   for (int lane = 0; lane < W; ++lane) bad[lane] = false;
   for (int g = 0; g < m.ngeom; ++g) {
-    const GeomSpec& gs = m.geoms[g];
-    const int b = gs.body;
+    const int b = m.geom_body[g];
+    const Vec3d& gpos = m.geom_pos[g];
     const T* R = xmat + 9 * b;  // row-major body rotation
     const Eigen::Matrix3d& local = cm.geom_local_rot[g];
     T p[3], rot[9];
     for (int i = 0; i < 3; ++i)
-      p[i] = xpos[3 * b + i] + R[3 * i] * T(gs.pos[0]) + R[3 * i + 1] * T(gs.pos[1]) + R[3 * i + 2] * T(gs.pos[2]);
+      p[i] = xpos[3 * b + i] + R[3 * i] * T(gpos[0]) + R[3 * i + 1] * T(gpos[1]) + R[3 * i + 2] * T(gpos[2]);
     for (int i = 0; i < 3; ++i)
       for (int k = 0; k < 3; ++k)
         rot[3 * i + k] = R[3 * i] * T(local(0, k)) + R[3 * i + 1] * T(local(1, k)) + R[3 * i + 2] * T(local(2, k));
@@ -68,17 +68,18 @@ void block_geom_poses(const Model& m, const ContactModel& cm, const Data<T>& d, 
 bool may_touch(const Model& m, const ContactModel& cm, const GeomPair& pair, const GeomPose* pose, double margin) {
   const int a = pair.geom[0], b = pair.geom[1];
   const GeomPose &pa = pose[a], &pb = pose[b];
-  if (m.geoms[a].type == GeomType::kPlane)
+  if (m.geom_type[a] == GeomType::kPlane)
     return pa.rot.col(2).dot(pb.pos - pa.pos) - cm.geom_rbound[b] < margin;
   const double reach = cm.geom_rbound[a] + cm.geom_rbound[b] + margin;
   if ((pb.pos - pa.pos).squaredNorm() >= reach * reach) return false;
   // a sphere or capsule near an ellipsoid (the egg among the fingers): a tighter bound spares
   // most of the iterative narrow-phase solves
-  const GeomSpec &ga = m.geoms[a], &gb = m.geoms[b];  // ordered by type: the ellipsoid is b
-  if (gb.type == GeomType::kEllipsoid && (ga.type == GeomType::kSphere || ga.type == GeomType::kCapsule)) {
-    const double half = ga.type == GeomType::kCapsule ? ga.size[1] : 0.0;
-    return ellipsoid_capsule_distance_bound(pb, Vector3d(gb.size[0], gb.size[1], gb.size[2]), pa, ga.size[0], half) <
-           margin;
+  // ordered by type: the ellipsoid is b
+  const GeomType ta = m.geom_type[a], tb = m.geom_type[b];
+  if (tb == GeomType::kEllipsoid && (ta == GeomType::kSphere || ta == GeomType::kCapsule)) {
+    const Vec3d &sa = m.geom_size[a], &sb = m.geom_size[b];
+    const double half = ta == GeomType::kCapsule ? sa[1] : 0.0;
+    return ellipsoid_capsule_distance_bound(pb, Vector3d(sb[0], sb[1], sb[2]), pa, sa[0], half) < margin;
   }
   return true;
 }
@@ -140,7 +141,7 @@ void collide(const Model& m, const ContactModel& cm, const Data<T>& d, ContactDa
       con.feature = pt.feature;
       for (int s = 0; s < 2; ++s) {
         con.geom[s] = pair.geom[s];
-        con.body[s] = m.geoms[pair.geom[s]].body;
+        con.body[s] = m.geom_body[pair.geom[s]];
         con.tag[s] = cm.geom_tag[pair.geom[s]];
       }
       con.pos = pt.pos;

@@ -86,7 +86,8 @@ ContactModel::ContactModel(const Model& m) {
   body_last_dof.assign(m.nbody, -1);
   for (int b = 1; b < m.nbody; ++b)
     body_last_dof[b] = m.body_dofnum[b] > 0 ? m.body_dofadr[b] + m.body_dofnum[b] - 1 : body_last_dof[m.body_parent[b]];
-  for (const GeomSpec& g : m.geoms) {
+  for (int gi = 0; gi < m.ngeom; ++gi) {
+    const GeomSpec g = m.geom_spec(gi);
     geom_shape.push_back(make_shape(m, g));
     const std::array<double, 9> r = quat_to_matrix(g.quat);
     geom_local_rot.push_back(Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>>(r.data()));
@@ -107,7 +108,7 @@ ContactModel::ContactModel(const Model& m) {
   };
   for (int a = 0; a < m.ngeom; ++a) {
     for (int b = a + 1; b < m.ngeom; ++b) {
-      const GeomSpec &ga = m.geoms[a], &gb = m.geoms[b];
+      const GeomSpec ga = m.geom_spec(a), gb = m.geom_spec(b);
       if (ga.body == gb.body || (geom_static[a] && geom_static[b])) continue;
       if (ga.type == GeomType::kPlane && gb.type == GeomType::kPlane) continue;
       if (!listed(m.contact_pairs, a, b)) {
@@ -120,7 +121,7 @@ ContactModel::ContactModel(const Model& m) {
       const bool swap = static_cast<int>(gb.type) < static_cast<int>(ga.type);
       p.geom[0] = swap ? b : a;
       p.geom[1] = swap ? a : b;
-      p.kind = pair_kind(m.geoms[p.geom[0]].type, m.geoms[p.geom[1]].type);
+      p.kind = pair_kind(m.geom_type[p.geom[0]], m.geom_type[p.geom[1]]);
       p.friction = m.opt.contact.friction_combine == FrictionCombine::kMax ? std::max(ga.friction, gb.friction)
                                                                             : (ga.friction + gb.friction) / 2;
       const auto listed_at = std::find(m.contact_pairs.begin(), m.contact_pairs.end(), std::array<int, 2>{a, b});

@@ -638,15 +638,15 @@ int collide_fcl(const fcl::CollisionGeometryd& a, const GeomPose& pa, const fcl:
 
 int collide_pair(const Model& m, const ContactModel& cm, const GeomPair& pair, const GeomPose& pa,
                  const GeomPose& pb, double margin, ContactPoint* out) {
-  const GeomSpec &ga = m.geoms[pair.geom[0]], &gb = m.geoms[pair.geom[1]];
-  const Vector3d sa(ga.size[0], ga.size[1], ga.size[2]), sb(gb.size[0], gb.size[1], gb.size[2]);
+  const Vec3d &size_a = m.geom_size[pair.geom[0]], &size_b = m.geom_size[pair.geom[1]];
+  const Vector3d sa(size_a[0], size_a[1], size_a[2]), sb(size_b[0], size_b[1], size_b[2]);
   switch (pair.kind) {
     case PairKind::kPlaneSphere: return collide_plane_sphere(pa, pb, sb[0], margin, out);
     case PairKind::kPlaneCapsule: return collide_plane_capsule(pa, pb, sb[0], sb[1], margin, out);
     case PairKind::kPlaneBox: return collide_plane_box(pa, pb, sb, margin, out);
     case PairKind::kPlaneEllipsoid: return collide_plane_ellipsoid(pa, pb, sb, margin, out);
     case PairKind::kPlaneMesh: {
-      const std::vector<Vec3d>& v = m.meshes[gb.mesh].vertices;
+      const std::vector<Vec3d>& v = m.meshes[m.geom_mesh[pair.geom[1]]].vertices;
       return collide_plane_vertices(pa, pb, v.data(), static_cast<int>(v.size()), margin, out);
     }
     case PairKind::kSphereSphere: return collide_sphere_sphere(pa, sa[0], pb, sb[0], margin, out);

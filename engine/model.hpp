@@ -138,66 +138,107 @@ struct Options {
   ContactOptions contact;
 };
 
+// The compiled model: immutable, shared by every env and thread. Flat arrays, one field a line
+// with its shape; quaternions w x y z, matrices row-major, vectors in the parent (or body)
+// frame unless said otherwise.
 struct Model {
   Options opt;
-  int nbody = 0, njnt = 0, nq = 0, nv = 0, nu = 0, ngeom = 0, ncoupling = 0;
-  int narticulation = 0;
-  int nM = 0;  // stored entries of the tree-sparse joint-space inertia (sum of DoF depths)
+
+  // sizes
+  int nbody = 0;          // bodies, the world (body 0) included
+  int njnt = 0;           // joints with DoFs (fixed joints are not listed)
+  int nq = 0;             // position coordinates (a free joint has 7)
+  int nv = 0;             // DoFs (a free joint has 6)
+  int nu = 0;             // actuators
+  int ngeom = 0;          // collision geoms
+  int ncoupling = 0;      // coupling bands between joints
+  int narticulation = 0;  // independent trees (a hand, an object)
+  int nM = 0;             // stored entries of the tree-sparse joint-space inertia (sum of DoF depths)
 
   // bodies [nbody]
   std::vector<std::string> body_name;
-  std::vector<int> body_parent, body_jnt, body_dofadr, body_dofnum, body_articulation;
-  std::vector<Vec3d> body_pos;
-  std::vector<Quatd> body_quat;
-  std::vector<std::array<double, 9>> body_rot;  // body_quat as a row-major rotation matrix
-  std::vector<double> body_mass;
-  std::vector<Vec3d> body_com;
-  std::vector<std::array<double, 6>> body_inertia;
-  std::vector<char> body_gravity;
-  std::vector<double> body_linear_damping, body_angular_damping;
-  std::vector<char> body_damped;  // either damping is non-zero
+  std::vector<int> body_parent;                 // parent body, 0 for roots (the world is its own)
+  std::vector<int> body_jnt;                    // the joint that moves it, -1 for a fixed joint
+  std::vector<int> body_dofadr;                 // first DoF of its joint
+  std::vector<int> body_dofnum;                 // DoFs of its joint (0, 1 or 6)
+  std::vector<int> body_articulation;           // its tree
+  std::vector<Vec3d> body_pos;                  // joint frame in the parent frame at q = 0
+  std::vector<Quatd> body_quat;                 // its orientation there
+  std::vector<std::array<double, 9>> body_rot;  // body_quat as a rotation matrix
+  std::vector<double> body_mass;                // kg
+  std::vector<Vec3d> body_com;                  // centre of mass, body frame
+  std::vector<std::array<double, 6>> body_inertia;  // about the COM, body frame: xx yy zz xy xz yz
+  std::vector<char> body_gravity;               // whether it feels gravity
+  std::vector<double> body_linear_damping;      // link damping, 1/s (engine/external_force.hpp)
+  std::vector<double> body_angular_damping;     // 1/s
+  std::vector<char> body_damped;                // either damping is non-zero
 
-  // joints [njnt] (fixed joints are not listed; body_jnt is -1 for them)
+  // joints [njnt]
   std::vector<std::string> jnt_name;
   std::vector<JointType> jnt_type;
-  std::vector<int> jnt_body, jnt_qposadr, jnt_dofadr;
-  std::vector<Vec3d> jnt_axis;
-  std::vector<char> jnt_limited;
-  std::vector<std::array<double, 2>> jnt_range;
-  std::vector<double> jnt_effort_limit, jnt_velocity_limit;
+  std::vector<int> jnt_body;                    // the body it moves
+  std::vector<int> jnt_qposadr;                 // first position coordinate
+  std::vector<int> jnt_dofadr;                  // first DoF
+  std::vector<Vec3d> jnt_axis;                  // unit axis, joint frame (hinge and slide)
+  std::vector<char> jnt_limited;                // whether jnt_range binds
+  std::vector<std::array<double, 2>> jnt_range; // lower, upper (rad or m)
+  std::vector<double> jnt_effort_limit;         // bounds actuator torque on the joint
+  std::vector<double> jnt_velocity_limit;       // (recorded; not enforced)
 
   // DoFs [nv]
-  std::vector<int> dof_body, dof_jnt;
-  std::vector<int> dof_parent;  // previous DoF on the path to the root, -1 at a tree root
-  std::vector<int> dof_depth;   // number of ancestor DoFs (0 at a root)
-  std::vector<int> dof_Madr;    // row start in the sparse M: row i holds M(i, ancestor at depth k)
-  std::vector<double> dof_damping, dof_armature, dof_friction;
+  std::vector<int> dof_body;                    // the body it moves
+  std::vector<int> dof_jnt;                     // its joint
+  std::vector<int> dof_parent;                  // previous DoF on the path to the root, -1 at a tree root
+  std::vector<int> dof_depth;                   // number of ancestor DoFs (0 at a root)
+  std::vector<int> dof_Madr;                    // row start in the sparse M: row i holds M(i, ancestor at depth k)
+  std::vector<double> dof_damping;              // N m s / rad, implicit
+  std::vector<double> dof_armature;             // kg m^2 on M's diagonal
+  std::vector<double> dof_friction;             // friction loss, N m (constraint rows)
 
-  // actuators [nu]
+  // actuators [nu]: position servos
   std::vector<std::string> actuator_name;
-  std::vector<int> actuator_jnt, actuator_dof;
-  std::vector<double> actuator_kp, actuator_kd, actuator_effort_limit;
-  std::vector<std::array<double, 2>> actuator_ctrlrange;
+  std::vector<int> actuator_jnt;                // the joint it drives
+  std::vector<int> actuator_dof;                // that joint's DoF
+  std::vector<double> actuator_kp;              // stiffness, N m / rad
+  std::vector<double> actuator_kd;              // damping, N m s / rad
+  std::vector<double> actuator_effort_limit;    // |torque| bound
+  std::vector<std::array<double, 2>> actuator_ctrlrange;  // the target is clamped to it
 
-  // couplings [ncoupling]
-  std::vector<int> coupling_follower_dof, coupling_leader_dof;
-  std::vector<double> coupling_follower_coef, coupling_leader_coef, coupling_lower, coupling_upper;
+  // couplings [ncoupling]: lower <= follower_coef q_follower + leader_coef q_leader <= upper
+  std::vector<int> coupling_follower_dof;
+  std::vector<int> coupling_leader_dof;
+  std::vector<double> coupling_follower_coef;
+  std::vector<double> coupling_leader_coef;
+  std::vector<double> coupling_lower;
+  std::vector<double> coupling_upper;
 
-  // geoms [ngeom] and meshes
-  std::vector<GeomSpec> geoms;
-  std::vector<MeshData> meshes;
-  std::vector<std::array<int, 2>> contact_pairs;     // geom pairs that may touch despite the filters
-  std::vector<double> contact_pair_friction;         // [per pair] its friction, < 0: the geoms' combined
+  // geoms [ngeom]
+  std::vector<std::string> geom_name;
+  std::vector<std::string> geom_tag;            // free-form label kept on contacts ("handle", ...)
+  std::vector<int> geom_body;                   // the body it is fixed to
+  std::vector<GeomType> geom_type;
+  std::vector<Vec3d> geom_pos;                  // in the body frame
+  std::vector<Quatd> geom_quat;                 // unit, in the body frame
+  std::vector<Vec3d> geom_size;                 // as GeomSpec::size
+  std::vector<int> geom_mesh;                   // index into meshes for a mesh, else -1
+  std::vector<unsigned> geom_contype;           // pair filter (MuJoCo semantics, GeomSpec)
+  std::vector<unsigned> geom_conaffinity;
+  std::vector<double> geom_friction;            // Coulomb coefficient
+  std::vector<MeshData> meshes;                 // convex hulls, vertices scaled
+  std::vector<std::array<int, 2>> contact_pairs;     // [npair] geom pairs that may touch despite the filters
+  std::vector<double> contact_pair_friction;         // [npair] its friction, < 0: the geoms' combined
   std::vector<std::array<int, 2>> contact_excludes;  // body pairs that never touch
 
   // articulations [narticulation]
   std::vector<std::string> articulation_name;
-  std::vector<int> articulation_root;  // root body
+  std::vector<int> articulation_root;           // root body
 
-  std::vector<double> qpos0;  // [nq] reference configuration (identity quaternions, origins)
+  std::vector<double> qpos0;                    // [nq] reference configuration (identity quaternions, origins)
 
   // index of M(i, j) for j an ancestor of i (or i itself)
   int M_index(int i, int j) const { return dof_Madr[i] + dof_depth[i] - dof_depth[j]; }
+  // geom g as its builder spec (for tools and tests; the stages read the arrays)
+  GeomSpec geom_spec(int g) const;
 
   // name lookups; -1 if absent
   int body_id(const std::string& name) const;

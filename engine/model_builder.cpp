@@ -247,9 +247,25 @@ int index_of(const V& names, const std::string& name) {
 int Model::body_id(const std::string& name) const { return index_of(body_name, name); }
 int Model::joint_id(const std::string& name) const { return index_of(jnt_name, name); }
 int Model::actuator_id(const std::string& name) const { return index_of(actuator_name, name); }
+GeomSpec Model::geom_spec(int g) const {
+  GeomSpec s;
+  s.name = geom_name[g];
+  s.tag = geom_tag[g];
+  s.body = geom_body[g];
+  s.type = geom_type[g];
+  s.pos = geom_pos[g];
+  s.quat = geom_quat[g];
+  s.size = geom_size[g];
+  s.mesh = geom_mesh[g];
+  s.contype = geom_contype[g];
+  s.conaffinity = geom_conaffinity[g];
+  s.friction = geom_friction[g];
+  return s;
+}
+
 int Model::geom_id(const std::string& name) const {
   for (int g = 0; g < ngeom; ++g)
-    if (geoms[g].name == name) return g;
+    if (geom_name[g] == name) return g;
   return -1;
 }
 
@@ -372,14 +388,25 @@ Model ModelBuilder::compile() const {
   }
   m.ncoupling = static_cast<int>(m.coupling_lower.size());
 
-  m.geoms = geoms_;
-  for (GeomSpec& g : m.geoms) g.quat = normalized(g.quat);
+  for (const GeomSpec& g : geoms_) {
+    m.geom_name.push_back(g.name);
+    m.geom_tag.push_back(g.tag);
+    m.geom_body.push_back(g.body);
+    m.geom_type.push_back(g.type);
+    m.geom_pos.push_back(g.pos);
+    m.geom_quat.push_back(normalized(g.quat));
+    m.geom_size.push_back(g.size);
+    m.geom_mesh.push_back(g.mesh);
+    m.geom_contype.push_back(g.contype);
+    m.geom_conaffinity.push_back(g.conaffinity);
+    m.geom_friction.push_back(g.friction);
+  }
   m.meshes = meshes_;
-  m.ngeom = static_cast<int>(m.geoms.size());
+  m.ngeom = static_cast<int>(geoms_.size());
   for (int g = 0; g < m.ngeom; ++g)
     for (int h = 0; h < g; ++h)
-      if (!m.geoms[g].name.empty() && m.geoms[g].name == m.geoms[h].name)
-        throw ModelError("geom '" + m.geoms[g].name + "': duplicate geom name");
+      if (!m.geom_name[g].empty() && m.geom_name[g] == m.geom_name[h])
+        throw ModelError("geom '" + m.geom_name[g] + "': duplicate geom name");
   for (size_t k = 0; k < contact_pairs_.size(); ++k) {
     const auto& [a, b] = contact_pairs_[k];
     const int ga = m.geom_id(a), gb = m.geom_id(b);

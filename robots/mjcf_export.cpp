@@ -41,7 +41,8 @@ std::string to_mjcf(const Model& m, const MjcfOptions& opt) {
   os << "  <worldbody>\n";
   auto write_geoms = [&](int b, const std::string& ind) {
     if (!opt.contacts) return;
-    for (const GeomSpec& g : m.geoms) {
+    for (int gi = 0; gi < m.ngeom; ++gi) {
+      const GeomSpec g = m.geom_spec(gi);
       if (g.body != b) continue;
       std::string type, size;
       switch (g.type) {
@@ -113,10 +114,10 @@ std::string to_mjcf(const Model& m, const MjcfOptions& opt) {
   os << "  </worldbody>\n";
   if (opt.contacts) {
     std::vector<char> has_geom(m.nbody, 0);
-    for (const GeomSpec& g : m.geoms) has_geom[g.body] = 1;
+    for (int gi = 0; gi < m.ngeom; ++gi) has_geom[m.geom_body[gi]] = 1;
     os << "  <contact>\n";
     for (const auto& p : m.contact_pairs)
-      os << "    <pair geom1=\"" << m.geoms[p[0]].name << "\" geom2=\"" << m.geoms[p[1]].name << "\"/>\n";
+      os << "    <pair geom1=\"" << m.geom_name[p[0]] << "\" geom2=\"" << m.geom_name[p[1]] << "\"/>\n";
     for (int a = 1; a < m.nbody; ++a)
       for (int b = a + 1; b < m.nbody; ++b) {
         const bool same = m.body_articulation[a] >= 0 && m.body_articulation[a] == m.body_articulation[b];

@@ -39,10 +39,12 @@ int info_command(const std::string& path) {
                   m.coupling_leader_coef[c], m.coupling_lower[c], m.coupling_upper[c]);
   }
   std::printf("\ngeoms (name, type, body, size):\n");
-  for (const GeomSpec& g : m.geoms)
+  for (int gi = 0; gi < m.ngeom; ++gi) {
+    const GeomSpec g = m.geom_spec(gi);
     std::printf("  %-24s %-10s %-24s (%.4f %.4f %.4f)%s\n", g.name.c_str(), geom_type_name(g.type),
                 m.body_name[g.body].c_str(), g.size[0], g.size[1], g.size[2],
                 g.mesh >= 0 ? ("  mesh " + m.meshes[g.mesh].file).c_str() : "");
+  }
   return 0;
 }
 

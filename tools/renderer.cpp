@@ -32,7 +32,7 @@ struct Hit {
 
 // A geom placed in the world, with what the intersection routines need.
 struct Placed {
-  const GeomSpec* g;
+  GeomSpec g;
   Vector3d pos;
   Matrix3d rot;
   double rbound;                            // bounding sphere (inf for planes)
@@ -54,7 +54,7 @@ bool hit_sphere(const Vector3d& o, const Vector3d& d, const Vector3d& c, double 
 
 // Local-frame intersection of each shape type; n_local is the outward normal.
 bool intersect_local(const Placed& p, const Vector3d& o, const Vector3d& d, double& t, Vector3d& n) {
-  const GeomSpec& g = *p.g;
+  const GeomSpec& g = p.g;
   const Vector3d s(g.size[0], g.size[1], g.size[2]);
   switch (g.type) {
     case GeomType::kPlane: {
@@ -190,9 +190,10 @@ Vector3d tag_color(const GeomSpec& g) {
 
 std::vector<Placed> place(const Model& m, const Data<double>& d) {
   std::vector<Placed> out;
-  for (const GeomSpec& g : m.geoms) {
+  for (int gi = 0; gi < m.ngeom; ++gi) {
+    const GeomSpec g = m.geom_spec(gi);
     Placed p;
-    p.g = &g;
+    p.g = g;
     Matrix3d R;
     Vector3d x;
     for (int i = 0; i < 9; ++i) R(i / 3, i % 3) = d.xmat.get(0, 9 * g.body + i);
@@ -229,7 +230,7 @@ Camera fit_camera(const Model& m, const Data<double>& d, std::array<double, 3> f
   const std::vector<Placed> scene = place(m, d);
   Vector3d lo = Vector3d::Constant(kNoHit), hi = Vector3d::Constant(-kNoHit);
   for (const Placed& p : scene) {
-    if (!std::isfinite(p.rbound) || p.g->tag == "table") continue;
+    if (!std::isfinite(p.rbound) || p.g.tag == "table") continue;
     lo = lo.cwiseMin(p.pos - Vector3d::Constant(p.rbound));
     hi = hi.cwiseMax(p.pos + Vector3d::Constant(p.rbound));
   }
@@ -278,7 +279,7 @@ Image render(const Model& m, const Data<double>& d, const Camera& camera, int wi
           if (n.dot(ray.d) > 0) n = -n;
           const Vector3d point = ray.o + hit.t * ray.d;
           Vector3d color = p.color;
-          if (p.g->type == GeomType::kPlane) {  // a 10 cm checkerboard
+          if (p.g.type == GeomType::kPlane) {  // a 10 cm checkerboard
             const int cx = static_cast<int>(std::floor(point.x() / 0.1)), cy = static_cast<int>(std::floor(point.y() / 0.1));
             color = ((cx + cy) & 1) ? Vector3d(0.78, 0.78, 0.76) : Vector3d(0.88, 0.88, 0.86);
           }

@@ -76,7 +76,8 @@ TEST(ShadowHand, MassesAndCollisionShapes) {
   EXPECT_NEAR(below_wrist, 0.911, 1e-12) << "moving mass below the wrist joint (reference 5)";
   // 16 capsules, 3 boxes + 2 one-millimetre boxes, 1 convex forearm hull
   int capsules = 0, boxes = 0, meshes = 0, fingertips = 0;
-  for (const GeomSpec& g : m.geoms) {
+  for (int gi = 0; gi < m.ngeom; ++gi) {
+    const GeomSpec g = m.geom_spec(gi);
     capsules += g.type == GeomType::kCapsule;
     boxes += g.type == GeomType::kBox;
     meshes += g.type == GeomType::kMesh;
@@ -88,7 +89,7 @@ TEST(ShadowHand, MassesAndCollisionShapes) {
   EXPECT_EQ(boxes, 5);
   EXPECT_EQ(meshes, 1);
   EXPECT_EQ(fingertips, 5);
-  const GeomSpec& distal = m.geoms[m.geom_id("C_ffdistal")];
+  const GeomSpec distal = m.geom_spec(m.geom_id("C_ffdistal"));
   EXPECT_DOUBLE_EQ(distal.size[0], 0.00705);
   EXPECT_DOUBLE_EQ(distal.size[1], 0.012);
   // the hand's internal pairs: 18, frictionless; the only candidate pairs of a lone hand
