@@ -64,6 +64,8 @@ class VecEnv {
 
   // Resets every env (episode counters restart) and fills obs/state.
   void reset_all();
+  // Changes the seed later resets draw from (the buffers stay where they are).
+  void reseed(std::uint64_t seed) { config_.seed = seed; }
   void step(std::span<const float> actions);
 
   // A bit-exact snapshot of all envs (physics, contacts, buffers, counters, task state) for

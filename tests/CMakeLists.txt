@@ -79,3 +79,13 @@ if(NOT SAFEHANDS_SANITIZE)
   target_link_libraries(allocation_tests PRIVATE safehands_constraint GTest::gtest_main)
   gtest_discover_tests(allocation_tests DISCOVERY_TIMEOUT 60)
 endif()
+
+# the Python module, with pytest under Debian's /usr/bin/python3 (the one with numpy, torch, pytest)
+if(TARGET _core)
+  add_executable(reference_rollout python/reference_rollout.cpp)
+  target_link_libraries(reference_rollout PRIVATE safehands_tasks)
+  add_test(NAME Python.Module
+           COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
+  set_tests_properties(Python.Module PROPERTIES ENVIRONMENT
+    "PYTHONPATH=${SAFEHANDS_PYTHON_DIR};SAFEHANDS_EXE=$<TARGET_FILE:safehands>;SAFEHANDS_REFERENCE_ROLLOUT=$<TARGET_FILE:reference_rollout>")
+endif()

@@ -10,7 +10,8 @@ target_include_directories(safehands_renderer PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(safehands_renderer PUBLIC safehands_engine PRIVATE safehands_collision PNG::PNG)
 
 add_library(safehands_cli cli.cpp run_config.cpp run_dir.cpp progress.cpp tensorboard.cpp train_command.cpp
-  eval_command.cpp bench_command.cpp info_command.cpp scene_commands.cpp build_info.cpp)
+  eval_command.cpp bench_command.cpp info_command.cpp scene_commands.cpp build_info.cpp run_policy.cpp npz.cpp
+  export_command.cpp)
 target_include_directories(safehands_cli PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(safehands_cli PUBLIC safehands_tasks safehands_rl safehands_renderer
   PRIVATE yaml-cpp nlohmann_json::nlohmann_json)

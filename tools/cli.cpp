@@ -60,6 +60,15 @@ int run_cli(int argc, char** argv) {
     if (e->count("--num-envs")) eval.num_envs = eval_envs;
   });
 
+  e->add_option("--dump-actions", eval.dump_actions,
+                "also write the first step's observations and mean actions to this .npz (tests)");
+
+  ExportOptions exp;
+  CLI::App* x = app.add_subcommand("export", "write a run's policy as a NumPy .npz (docs/python.md)");
+  x->add_option("--run", exp.run_dir, "the run directory")->required();
+  x->add_option("--checkpoint", exp.checkpoint, "latest, best or an iteration number")->capture_default_str();
+  x->add_option("--out", exp.out, "the .npz file")->required();
+
   BenchOptions bench;
   CLI::App* b = app.add_subcommand("bench", "run the benchmark suites and print one summary table");
   b->add_option("--json", bench.json_out, "also write the table to this JSON file");
@@ -92,6 +101,7 @@ int run_cli(int argc, char** argv) {
   try {
     if (*t) return train_command(train);
     if (*e) return eval_command(eval);
+    if (*x) return export_command(exp);
     if (*b) return bench_command(bench);
     if (*info) return info_command(model);
     if (*r) return render_command(render);

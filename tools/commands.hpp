@@ -25,8 +25,14 @@ struct EvalOptions {
   std::string run_dir, checkpoint = "latest";
   int episodes = 100;
   std::optional<int> num_envs;
+  std::string dump_actions;  // an .npz of the first step's observations and mean actions ("" : none)
 };
 int eval_command(const EvalOptions& o);
+
+struct ExportOptions {
+  std::string run_dir, checkpoint = "best", out;
+};
+int export_command(const ExportOptions& o);
 
 struct BenchOptions {
   std::string json_out;

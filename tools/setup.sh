@@ -27,7 +27,8 @@ packages=(build-essential cmake ccache pkg-config python3
   libeigen3-dev libfcl-dev libccd-dev
   liburdfdom-dev liburdfdom-headers-dev libconsole-bridge-dev libtinyxml2-dev
   libbenchmark-dev libgtest-dev libmujoco-dev libpng-dev
-  libcli11-dev libyaml-cpp-dev nlohmann-json3-dev python3-matplotlib libdnnl-dev)
+  libcli11-dev libyaml-cpp-dev nlohmann-json3-dev python3-matplotlib libdnnl-dev
+  pybind11-dev python3-pybind11 python3-dev python3-numpy python3-pytest python3-torch)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -44,3 +45,15 @@ fi
 cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE="$build_type" -DSAFEHANDS_NATIVE="$native" \
   -DSAFEHANDS_SANITIZE="$sanitize" >/dev/null
 cmake --build "$build_dir" --target "$target" -j "$(nproc)"
+
+# the Python module, for Debian's /usr/bin/python3: a .pth file puts build/python on its path
+if [ "$build_dir" = build ] && [ -d "$build_dir/python/safehands" ]; then
+  site=$(/usr/bin/python3 -c 'import sys; print(f"/usr/local/lib/python{sys.version_info.major}.{sys.version_info.minor}/dist-packages")')
+  pth="$site/safehands.pth"
+  want="$(cd "$build_dir/python" && pwd)"
+  if [ "$(cat "$pth" 2>/dev/null)" != "$want" ]; then
+    sudo_cmd=""
+    [ "$(id -u)" -ne 0 ] && sudo_cmd=sudo
+    $sudo_cmd mkdir -p "$site" && echo "$want" | $sudo_cmd tee "$pth" > /dev/null
+  fi
+fi
