@@ -90,6 +90,7 @@ class VecEnv {
   Physics& physics() { return *data_; }
   const Physics& physics() const { return *data_; }
   ContactData& contacts() { return *contacts_; }
+  const ContactData& contacts() const { return *contacts_; }
   const ContactModel& contact_model() const { return *contact_model_; }
 
  protected:

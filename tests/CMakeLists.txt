@@ -45,7 +45,7 @@ target_include_directories(tasks_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tasks_tests PRIVATE safehands_tasks GTest::gtest_main)
 gtest_discover_tests(tasks_tests DISCOVERY_TIMEOUT 60)
 
-add_executable(tools_tests tools/renderer_test.cpp tools/config_test.cpp tools/cli_test.cpp)
+add_executable(tools_tests tools/renderer_test.cpp tools/config_test.cpp tools/cli_test.cpp tools/replay_test.cpp)
 target_include_directories(tools_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tools_tests PRIVATE safehands_cli GTest::gtest_main)
 target_compile_definitions(tools_tests PRIVATE SAFEHANDS_EXE="$<TARGET_FILE:safehands>"
@@ -88,4 +88,13 @@ if(TARGET _core)
            COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python)
   set_tests_properties(Python.Module PROPERTIES ENVIRONMENT
     "PYTHONPATH=${SAFEHANDS_PYTHON_DIR};SAFEHANDS_EXE=$<TARGET_FILE:safehands>;SAFEHANDS_REFERENCE_ROLLOUT=$<TARGET_FILE:reference_rollout>")
+endif()
+
+# replay pages in headless Chromium
+find_program(CHROMIUM_EXECUTABLE chromium)
+if(CHROMIUM_EXECUTABLE)
+  add_test(NAME Replay.PageLoadsAndDrawsInABrowser
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/replay_browser_test.py $<TARGET_FILE:safehands>)
+else()
+  message(WARNING "chromium not found: the replay browser test is not registered (tools/setup.sh installs it)")
 endif()

@@ -11,7 +11,20 @@ target_link_libraries(safehands_renderer PUBLIC safehands_engine PRIVATE safehan
 
 add_library(safehands_cli cli.cpp run_config.cpp run_dir.cpp progress.cpp tensorboard.cpp train_command.cpp
   eval_command.cpp bench_command.cpp info_command.cpp scene_commands.cpp build_info.cpp run_policy.cpp npz.cpp
-  export_command.cpp)
+  export_command.cpp replay.cpp replay_assets.cpp replay_command.cpp video.cpp)
+# the replay page's inlined files (tools/replay_assets.cpp)
+set(_three /usr/share/javascript/three/build/three.min.js)
+set(_orbit /usr/share/javascript/three/examples/js/controls/OrbitControls.js)
+set(_three_license /usr/share/doc/libjs-three/copyright)
+foreach(_f ${_three} ${_orbit} ${_three_license})
+  if(NOT EXISTS ${_f})
+    message(FATAL_ERROR "${_f} not found: the replay viewer inlines three.js from Debian's libjs-three "
+                        "(tools/setup.sh installs it)")
+  endif()
+endforeach()
+set_source_files_properties(replay_assets.cpp PROPERTIES
+  COMPILE_DEFINITIONS "SAFEHANDS_THREE_JS=\"${_three}\";SAFEHANDS_ORBIT_CONTROLS_JS=\"${_orbit}\";SAFEHANDS_THREE_LICENSE=\"${_three_license}\";SAFEHANDS_REPLAY_VIEWER=\"${CMAKE_CURRENT_SOURCE_DIR}/replay_viewer.html\""
+  OBJECT_DEPENDS "${_three};${_orbit};${_three_license};${CMAKE_CURRENT_SOURCE_DIR}/replay_viewer.html")
 target_include_directories(safehands_cli PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(safehands_cli PUBLIC safehands_tasks safehands_rl safehands_renderer
   PRIVATE yaml-cpp nlohmann_json::nlohmann_json)

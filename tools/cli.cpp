@@ -79,12 +79,36 @@ int run_cli(int argc, char** argv) {
   info->add_option("--model", model, "the URDF file")->required();
 
   RenderOptions render;
-  CLI::App* r = app.add_subcommand("render", "draw a task scene to a PNG");
-  r->add_option("--task", render.task, "the task")->required()->check(CLI::IsMember(tasks));
-  r->add_option("--out", render.out, "the PNG file")->required();
-  r->add_option("--steps", render.steps, "physics steps before drawing")->check(CLI::Range(0, 1000000))->capture_default_str();
-  r->add_option("--width", render.width, "pixels")->check(CLI::Range(16, 8192))->capture_default_str();
-  r->add_option("--height", render.height, "pixels")->check(CLI::Range(16, 8192))->capture_default_str();
+  CLI::App* r = app.add_subcommand("render", "draw a task scene to a PNG, or episodes to an MP4 or GIF video");
+  r->add_option("--task", render.task, "the task")->check(CLI::IsMember(tasks));
+  r->add_option("--out", render.out, "the PNG file (a still of the scene)");
+  r->add_option("--steps", render.steps, "physics steps before drawing the still")->check(CLI::Range(0, 1000000))->capture_default_str();
+  r->add_option("--video", render.video, "the video file, .mp4 or .gif (episodes, through ffmpeg)");
+  r->add_option("--run", render.run_dir, "for a video: a run directory, its policy's mean actions");
+  r->add_option("--checkpoint", render.checkpoint, "latest, best or an iteration number")->capture_default_str();
+  r->add_option("--policy", render.policy, "for a video without a run: zero or random actions")
+      ->check(CLI::IsMember({"zero", "random"}))->capture_default_str();
+  r->add_option("--episodes", render.episodes, "episodes in the video, one after the other")->check(CLI::Range(1, 16))->capture_default_str();
+  r->add_option("--every", render.every, "draw every k-th control step")->check(CLI::Range(1, 60))->capture_default_str();
+  r->add_option("--seed", render.seed, "the envs' seed (without a run)")->capture_default_str();
+  r->add_option("--width", render.width, "pixels (default 960 for a still, 480 for a video)")->check(CLI::Range(16, 8192));
+  r->add_option("--height", render.height, "pixels (default 640 for a still, 320 for a video)")->check(CLI::Range(16, 8192));
+  r->footer("examples:\n  safehands render --task close_door --out door.png\n"
+            "  safehands render --run runs/close_door/macpao/seed-1-20261216-120000 --video door.gif\n"
+            "  safehands render --task hand_over --policy random --video hand_over.mp4");
+
+  ReplayOptions rep;
+  CLI::App* rp = app.add_subcommand("replay", "record episodes and write a self-contained HTML page that replays them");
+  rp->add_option("--run", rep.run_dir, "a run directory: its policy's mean actions");
+  rp->add_option("--checkpoint", rep.checkpoint, "latest, best or an iteration number")->capture_default_str();
+  rp->add_option("--task", rep.task, "or a task, with --policy")->check(CLI::IsMember(tasks));
+  rp->add_option("--policy", rep.policy, "without a run: zero or random actions")->check(CLI::IsMember({"zero", "random"}))
+      ->capture_default_str();
+  rp->add_option("--episodes", rep.episodes, "episodes to record")->check(CLI::Range(1, 64))->capture_default_str();
+  rp->add_option("--seed", rep.seed, "the envs' seed (without a run)")->capture_default_str();
+  rp->add_option("--out", rep.out, "the HTML file (default: DIR/replay-<checkpoint>.html or <task>-<policy>.html)");
+  rp->footer("examples:\n  safehands replay --run runs/close_door/macpao/seed-1-20261216-120000 --checkpoint best\n"
+             "  safehands replay --task hand_over --policy random --episodes 2 --out hand_over.html");
 
   SimulateOptions sim;
   CLI::App* s = app.add_subcommand("simulate", "step a task's envs with random actions (no learner); print throughput");
@@ -105,6 +129,7 @@ int run_cli(int argc, char** argv) {
     if (*b) return bench_command(bench);
     if (*info) return info_command(model);
     if (*r) return render_command(render);
+    if (*rp) return replay_command(rep);
     return simulate_command(sim);
   } catch (const std::exception& ex) {
     std::fprintf(stderr, "safehands: error: %s\n", ex.what());

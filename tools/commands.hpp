@@ -42,11 +42,26 @@ int bench_command(const BenchOptions& o);
 
 int info_command(const std::string& model_path);
 
+// A still of a task's scene after `steps` physics steps (--out FILE.png), or a video of recorded
+// episodes (--video FILE.mp4|.gif) from a run's policy or a task with a zero or random policy.
 struct RenderOptions {
   std::string task, out;
-  int steps = 60, width = 960, height = 640;
+  int steps = 60;
+  int width = 0, height = 0;  // 0: 960 x 640 for a still, 480 x 320 for a video
+  std::string video, run_dir, checkpoint = "best", policy = "zero";
+  int episodes = 1, every = 2;
+  unsigned long long seed = 1;
 };
 int render_command(const RenderOptions& o);
+
+struct ReplayOptions {
+  std::string run_dir, checkpoint = "best";  // from a run's policy
+  std::string task, policy = "zero";          // or a task with a zero or random policy
+  int episodes = 4;
+  unsigned long long seed = 1;
+  std::string out;                            // default: DIR/replay-<checkpoint>.html or <task>-<policy>.html
+};
+int replay_command(const ReplayOptions& o);
 
 struct SimulateOptions {
   std::string task = "hand_over";

@@ -176,6 +176,12 @@ Hit trace(const std::vector<Placed>& scene, const Ray& ray, double t_max = kNoHi
 }
 
 Vector3d tag_color(const GeomSpec& g) {
+  const std::array<double, 3> c = geom_color(g);
+  return {c[0], c[1], c[2]};
+}
+}  // namespace
+
+std::array<double, 3> geom_color(const GeomSpec& g) {
   if (g.tag == "handle") return {0.15, 0.15, 0.18};
   if (g.tag == "door") return {0.62, 0.42, 0.24};
   if (g.tag == "frame") return {0.45, 0.30, 0.18};
@@ -187,6 +193,8 @@ Vector3d tag_color(const GeomSpec& g) {
   if (g.tag == "forearm") return {0.35, 0.35, 0.38};
   return {0.80, 0.66, 0.58};  // the hands
 }
+
+namespace {
 
 std::vector<Placed> place(const Model& m, const Data<double>& d) {
   std::vector<Placed> out;

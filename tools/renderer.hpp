@@ -28,6 +28,9 @@ Image render(const Model& m, const Data<double>& d, const Camera& camera, int wi
 // A camera that looks at the geoms' bounding sphere (planes excluded) from direction `from`.
 Camera fit_camera(const Model& m, const Data<double>& d, std::array<double, 3> from, double fov_deg = 35);
 
+// The colour a geom is drawn in (by its tag: handles, door, table, object, pen, fingertips...).
+std::array<double, 3> geom_color(const GeomSpec& g);
+
 // Writes an 8-bit RGB PNG; throws std::runtime_error naming the file on failure.
 void write_png(const std::string& path, const Image& image);
 

@@ -1,9 +1,11 @@
-// safehands render and safehands simulate: a task scene drawn to a PNG, and the throughput of a
-// task's envs stepped with random actions (physics, observations, rewards; no learner).
+// safehands render and safehands simulate: a task scene drawn to a PNG or episodes to a video, and
+// the throughput of a task's envs stepped with random actions (physics, observations, rewards; no
+// learner).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <random>
 #include <stdexcept>
 
@@ -13,31 +15,49 @@
 #include "tasks/vec_env.hpp"
 #include "tools/commands.hpp"
 #include "tools/renderer.hpp"
+#include "tools/scene_view.hpp"
+#include "tools/video.hpp"
 
 namespace safehands::tools {
 
+namespace {
+
+int render_video(const RenderOptions& o) {
+  if (!o.out.empty()) throw std::invalid_argument("render: give --out (a still) or --video, not both");
+  std::unique_ptr<VecEnv> env;
+  const Replay replay = record_episodes({o.run_dir, o.checkpoint, o.task, o.policy, o.seed}, o.episodes, env);
+  VideoOptions vo;
+  vo.width = o.width > 0 ? o.width : 480;
+  vo.height = o.height > 0 ? o.height : 320;
+  vo.every = o.every;
+  const int frames = write_video(o.video, env->scene().model, replay, vo);
+  std::printf("wrote %s: %s, %s, %zu episodes, %d frames at %.0f fps (%.1f s), %.2f MB\n", o.video.c_str(),
+              replay.task.c_str(), replay.algorithm.c_str(), replay.episodes.size(), frames, replay.control_hz / vo.every,
+              frames * vo.every / replay.control_hz, std::filesystem::file_size(o.video) / 1e6);
+  return 0;
+}
+
+}  // namespace
+
 int render_command(const RenderOptions& o) {
-  const Task* task = nullptr;
-  static const Task tasks[] = {Task::kHandOver, Task::kCloseDoor, Task::kOpenPenCap, Task::kClosePenCap};
-  for (const Task& t : tasks)
-    if (o.task == task_name(t)) task = &t;
-  if (!task) throw std::invalid_argument("render: --task must be one of hand_over, close_door, open_pen_cap, close_pen_cap");
-  const int steps = o.steps, width = o.width, height = o.height;
-  const std::string& out = o.out;
-  const Scene scene = build_scene(*task);
+  if (!o.video.empty()) return render_video(o);
+  if (o.out.empty()) throw std::invalid_argument("render: give --out FILE.png (a still) or --video FILE.mp4|.gif");
+  if (!o.run_dir.empty()) throw std::invalid_argument("render: --run makes a video; give --video FILE.mp4|.gif");
+  if (o.task.empty()) throw std::invalid_argument("render: a still needs --task");
+  const Task task = task_from_name(o.task);
+  const int width = o.width > 0 ? o.width : 960, height = o.height > 0 ? o.height : 640;
+  const Scene scene = build_scene(task);
   const Model& m = scene.model;
   const ContactModel cm(m);
   Data<double> d(m, 1);
   ContactData c(m, cm, 1);
   set_initial_state(scene, d, 0);
-  for (int i = 0; i < steps; ++i) step(m, cm, d, c);
+  for (int i = 0; i < o.steps; ++i) step(m, cm, d, c);
   forward_kinematics(m, d, 0);
   // a view from the hands' side and above, fitted to the hands and the object
-  const std::array<double, 3> from = *task == Task::kHandOver   ? std::array<double, 3>{1.0, 0.35, 0.75}
-                                     : *task == Task::kCloseDoor ? std::array<double, 3>{1.0, -0.55, 0.55}
-                                                                 : std::array<double, 3>{0.9, -0.7, 0.8};
-  write_png(out, render(m, d, fit_camera(m, d, from), width, height));
-  std::printf("wrote %s (%s after %d steps, %zu contacts)\n", out.c_str(), task_name(*task), steps, c.contacts(0).size());
+  write_png(o.out, render(m, d, fit_camera(m, d, scene_view_direction(task)), width, height));
+  std::printf("wrote %s (%s after %d steps, %zu contacts)\n", o.out.c_str(), task_name(task), o.steps,
+              c.contacts(0).size());
   return 0;
 }
 

@@ -28,7 +28,8 @@ packages=(build-essential cmake ccache pkg-config python3
   liburdfdom-dev liburdfdom-headers-dev libconsole-bridge-dev libtinyxml2-dev
   libbenchmark-dev libgtest-dev libmujoco-dev libpng-dev
   libcli11-dev libyaml-cpp-dev nlohmann-json3-dev python3-matplotlib libdnnl-dev
-  pybind11-dev python3-pybind11 python3-dev python3-numpy python3-pytest python3-torch)
+  pybind11-dev python3-pybind11 python3-dev python3-numpy python3-pytest python3-torch
+  libjs-three chromium ffmpeg)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
