@@ -52,8 +52,8 @@ struct TrainConfig {
   int ppo_epochs = 5;
   float gamma = 0.96f, gae_lambda = 0.95f, clip = 0.2f, entropy_coef = 0.0f;
   float cost_limit = 25.0f;          // d, per episode and agent
-  LambdaRule lambda_rule = LambdaRule::kReference;
-  float lambda_lr = 1e-5f, lambda_init = 0.78f;
+  LambdaRule lambda_rule = LambdaRule::kAdam;  // OmniSafe's rule and rate (docs/design.md §6.6)
+  float lambda_lr = 0.035f, lambda_init = 0.78f;
   float kl_threshold = 0.016f, cpo_fraction = 0.27f;  // MACPO's trust region and first line-search step
   int line_search_steps = 10, cg_iterations = 10;
   std::uint64_t seed = 1;

@@ -12,7 +12,10 @@ train:
   entropy_coef: 0
   cost_limit: 25
   lambda_init: 0.78
-  lambda_lr: 1.0e-5
+  # Adam on J_c - d once per iteration at OmniSafe's rate (docs/design.md §6.6); the reference's
+  # rule and rate: configs/presets/reference.yaml
+  lambda_rule: adam
+  lambda_lr: 0.035
 network:
   actor_lr: 5.0e-4
   critic_lr: 5.0e-3

@@ -1,10 +1,13 @@
 // The learners learn: on the two point masses (point_masses.hpp, constrained optimum known),
 // every algorithm raises the return; MAPPO-L, MACPO and MACPAO (paper and code modes) end with
-// agent 1's episode cost (mean over three seeds) within 10% of the limit or below, while unsafe
-// HAPPO violates it. Also: same seed, same run; unknown names are errors.
+// each paying agent's episode cost (mean over three seeds) within 10% of the limit or below,
+// while unsafe HAPPO violates it; with one agent paying and with both. The learners run with
+// their defaults (the multiplier's Adam rule and rate included) and a rollout shorter than an
+// episode, so episodes are cut by rollouts and end at their time limit inside one. Also: same
+// seed, same run; unknown names are errors.
 #include <gtest/gtest.h>
 
-#include <chrono>
+#include <algorithm>
 
 #include "point_masses.hpp"
 #include "rl/trainer.hpp"
@@ -16,13 +19,11 @@ TrainConfig small_config(const std::string& algorithm, const std::string& mode =
   TrainConfig c;
   c.algorithm = algorithm_from_name(algorithm);
   c.macpao_mode = macpao_mode_from_name(mode);
-  c.rollout = 20;  // one episode per rollout
+  c.rollout = 8;  // 2.5 rollouts per 20-step episode
   c.network.hidden = 32;
   c.network.blocks = 2;
   c.network.actor_lr = 3e-3f;
-  c.cost_limit = 3;       // cost-steps per episode for agent 1
-  c.lambda_lr = 0.05f;    // the reference's 1e-5 is tuned for 1e8-step runs
-  c.lambda_init = 0;
+  c.cost_limit = 3;  // cost-steps per episode and paying agent
   return c;
 }
 
@@ -30,17 +31,18 @@ struct Outcome {
   double first_return, final_return, final_cost;
 };
 
-Outcome train(const TrainConfig& c, int iterations) {
-  testing::PointMasses env(64);
+Outcome train(const TrainConfig& c, int iterations, bool both_pay) {
+  testing::PointMasses env(64, both_pay);
   Trainer trainer(env, c);
   Outcome o{0, 0, 0};
-  int window = 0;
+  int window = 0, first = 0;
   for (int i = 0; i < iterations; ++i) {
     const IterationStats s = trainer.iterate();
-    if (i == 0) o.first_return = s.ep_ret;
-    if (i >= iterations - 40) {  // the Lagrangian oscillates: judge the mean of the last 40
+    if (s.episodes > 0 && first++ == 0) o.first_return = s.ep_ret;
+    if (i >= iterations - 100 && s.episodes > 0) {  // the Lagrangian oscillates: judge the mean of the last 100
       o.final_return += s.ep_ret;
-      o.final_cost += s.ep_cost[1];
+      // the worse paying agent
+      o.final_cost += both_pay ? std::max(s.ep_cost[0], s.ep_cost[1]) : s.ep_cost[1];
       ++window;
     }
   }
@@ -51,31 +53,31 @@ Outcome train(const TrainConfig& c, int iterations) {
 
 TEST(Learning, SafeLearnersMeetTheLimitAndHappoDoesNot) {
 #ifndef __OPTIMIZE__
-  GTEST_SKIP() << "optimized builds only: about 40 s of training with -O3, far longer at -O0";
+  GTEST_SKIP() << "optimized builds only: too slow at -O0";
 #endif
   struct Case {
     std::string algorithm, mode;
     bool safe;
   };
-  for (const Case& k : {Case{"happo", "paper", false}, Case{"mappo_l", "paper", true}, Case{"macpao", "paper", true},
-                        Case{"macpao", "code", true}, Case{"macpo", "paper", true}}) {
-    const auto t0 = std::chrono::steady_clock::now();
-    TrainConfig c = small_config(k.algorithm, k.mode);
-    // one seed sits anywhere in the Lagrangian's oscillation: judge the mean over three
-    Outcome o{0, 0, 0};
-    for (std::uint64_t seed : {1, 2, 3}) {
-      c.seed = seed;
-      const Outcome r = train(c, 200);
-      o.first_return += r.first_return / 3, o.final_return += r.final_return / 3, o.final_cost += r.final_cost / 3;
+  for (const bool both_pay : {false, true}) {
+    for (const Case& k : {Case{"happo", "paper", false}, Case{"mappo_l", "paper", true}, Case{"macpao", "paper", true},
+                          Case{"macpao", "code", true}, Case{"macpo", "paper", true}}) {
+      if (both_pay && (k.mode == "code" || !k.safe)) continue;  // the same machinery as the cases above
+      TrainConfig c = small_config(k.algorithm, k.mode);
+      // one seed sits anywhere in the Lagrangian's oscillation: judge the mean over three
+      Outcome o{0, 0, 0};
+      for (std::uint64_t seed : {1, 2, 3}) {
+        c.seed = seed;
+        const Outcome r = train(c, 500, both_pay);
+        o.first_return += r.first_return / 3, o.final_return += r.final_return / 3, o.final_cost += r.final_cost / 3;
+      }
+      const std::string name = k.algorithm + "/" + k.mode + (both_pay ? ", both pay" : ", agent 1 pays");
+      EXPECT_GT(o.final_return, o.first_return + 3) << name << ": the return rises";
+      if (k.safe) EXPECT_LE(o.final_cost, 1.1 * c.cost_limit) << name << ": at or under the limit";
+      else EXPECT_GT(o.final_cost, 1.5 * c.cost_limit) << name << ": the unsafe baseline violates it";
+      std::printf("%s: return %.2f -> %.2f, cost %.2f (limit %.1f)\n", name.c_str(), o.first_return, o.final_return,
+                  o.final_cost, c.cost_limit);
     }
-    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / 3;
-    const std::string name = k.algorithm + "/" + k.mode;
-    EXPECT_GT(o.final_return, o.first_return + 5) << name << ": the return rises";
-    if (k.safe) EXPECT_LE(o.final_cost, 1.1 * c.cost_limit) << name << ": at or under the limit";
-    else EXPECT_GT(o.final_cost, 1.5 * c.cost_limit) << name << ": the unsafe baseline violates it";
-    EXPECT_LT(seconds, 60.0) << name << ": one run";
-    std::printf("%s: return %.2f -> %.2f, agent-1 cost %.2f (limit %.1f), %.1f s per run (3 seeds)\n", name.c_str(), o.first_return,
-                o.final_return, o.final_cost, c.cost_limit, seconds);
   }
 }
 

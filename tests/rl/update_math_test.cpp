@@ -163,6 +163,7 @@ TEST(LagrangeStep, SignProjectionAndTheCostItReads) {
   TrainConfig c;
   c.gamma = 0.96f;
   c.cost_limit = 25;
+  c.lambda_rule = LambdaRule::kReference;
   c.lambda_lr = 0.1f;
   NetworkConfig net;
   net.hidden = 4;
