@@ -5,6 +5,7 @@
 
 #include <Eigen/Cholesky>
 
+#include "constraint/friction_disc.hpp"
 #include "engine/algorithms.hpp"
 
 namespace safehands {
@@ -26,9 +27,6 @@ void add_point_row(const Model& m, const ContactModel& cm, const ConstraintWorks
     row[k] += sign * (pxu.x() * s[0] + pxu.y() * s[1] + pxu.z() * s[2] + u.x() * s[3] + u.y() * s[4] + u.z() * s[5]);
   }
 }
-
-// |(x, y)| without libm's overflow-safe hypot (impulses are far from overflow; hypot is slow).
-inline double norm2(double x, double y) { return std::sqrt(x * x + y * y); }
 
 // Projects the friction pair of a contact onto the disc |t| <= mu n.
 void project_cone(double mu, double n, double& t1, double& t2) {
@@ -61,11 +59,15 @@ struct Impedance {
   }
 };
 
-// Builds the rows of one env into ws (J, kinds, bounds, distances phi) and returns their count.
-int build_rows(const Model& m, const ContactModel& cm, ConstraintWorkspace& ws, std::span<const Contact> con) {
+// The rows of one env are built into ws (J, kinds, bounds, distances phi) in two groups, as
+// MuJoCo instantiates contacts apart from limits and friction loss: the contacts' rows first,
+// then the joint rows.
+
+// Appends the contacts' rows after row n; returns the new count.
+int build_contact_rows(const Model& m, const ContactModel& cm, ConstraintWorkspace& ws, std::span<const Contact> con,
+                       int n) {
   double* phi = ws.phi.data();
   const double h = m.opt.timestep;
-  int n = 0;
   for (int i = 0; i < static_cast<int>(con.size()); ++i) {
     const Contact& c = con[i];
     const bool frictionless = c.friction == 0;
@@ -94,6 +96,14 @@ int build_rows(const Model& m, const ContactModel& cm, ConstraintWorkspace& ws, 
       phi[n] = c.dist;
     }
   }
+  return n;
+}
+
+// Appends the joint rows (limits and coupling bands near their bounds, friction loss always)
+// after row n; returns the new count.
+int build_joint_rows(const Model& m, const ContactModel& cm, ConstraintWorkspace& ws, int n) {
+  double* phi = ws.phi.data();
+  const double h = m.opt.timestep;
   const double margin = m.opt.contact.limit_margin;
   for (int r = 0; r < static_cast<int>(cm.joint_rows.size()); ++r) {
     const JointRow& jr = cm.joint_rows[r];
@@ -234,51 +244,16 @@ double pgs(const Model& m, std::span<const Contact> con, ConstraintWorkspace& ws
     spread(r, delta);
     return delta * rr + 0.5 * ws.AR(r, r) * delta * delta;
   };
-  // a contact's friction pair minimized exactly over the disc |t| <= limit in the A+R metric:
-  // the 2D trust-region problem (A_tt + nu I) t = -r0, nu >= 0 with |t| = limit when the
-  // unconstrained minimum lies outside, solved in A_tt's eigenbasis by Newton on
-  // 1/limit - 1/|t(nu)| (More and Sorensen), which converges monotonically from nu = 0
+  // a contact's friction pair minimized exactly over the disc |t| <= limit (friction_disc.hpp)
   auto relax_friction = [&](int r, double limit) {
     const double a11 = ws.AR(r, r), a12 = ws.AR(r, r + 1), a22 = ws.AR(r + 1, r + 1);
     const double t1 = ws.lambda[r], t2 = ws.lambda[r + 1];
     const double res1 = res[r], res2 = res[r + 1];
     const double r01 = res1 - a11 * t1 - a12 * t2, r02 = res2 - a12 * t1 - a22 * t2;  // at t = 0
-    double x1 = 0, x2 = 0;
-    if (limit > 0) {
-      // unconstrained minimum first: inside the disc (sticking) it is the answer
-      const double det = a11 * a22 - a12 * a12;
-      x1 = -(a22 * r01 - a12 * r02) / det;
-      x2 = -(a11 * r02 - a12 * r01) / det;
-      if (x1 * x1 + x2 * x2 > limit * limit) {
-        // sliding: eigenbasis of the 2x2 block, e1 >= e2 > 0, unit eigenvector (c, sn) of e1
-        const double half_gap = std::sqrt(0.25 * (a11 - a22) * (a11 - a22) + a12 * a12);
-        const double e1 = 0.5 * (a11 + a22) + half_gap, e2 = det / e1;
-        double c = 1, sn = 0;
-        if (half_gap > 1e-12 * (a11 + a22)) {  // else isotropic: any basis will do
-          const double u = a11 - a22 >= 0 ? e1 - a22 : a12, v = a11 - a22 >= 0 ? a12 : e1 - a11;
-          const double len_uv = norm2(u, v);
-          c = u / len_uv;
-          sn = v / len_uv;
-        }
-        const double g1 = c * r01 + sn * r02, g2 = -sn * r01 + c * r02;
-        double nu = 0, y1 = -g1 / e1, y2 = -g2 / e2;
-        double len = norm2(y1, y2);
-        for (int it = 0; it < 20 && len > limit * (1 + 1e-12); ++it) {
-          const double d1 = e1 + nu, d2 = e2 + nu;
-          const double slope = g1 * g1 / (d1 * d1 * d1) + g2 * g2 / (d2 * d2 * d2);
-          nu += (len / limit - 1) * len * len / slope;
-          y1 = -g1 / (e1 + nu);
-          y2 = -g2 / (e2 + nu);
-          len = norm2(y1, y2);
-        }
-        if (len > limit) y1 *= limit / len, y2 *= limit / len;
-        x1 = c * y1 - sn * y2;
-        x2 = sn * y1 + c * y2;
-      }
-    }
-    const double d1 = x1 - t1, d2 = x2 - t2;
-    ws.lambda[r] = x1;
-    ws.lambda[r + 1] = x2;
+    const FrictionPair x = minimize_on_disc(a11, a12, a22, r01, r02, limit);
+    const double d1 = x.t1 - t1, d2 = x.t2 - t2;
+    ws.lambda[r] = x.t1;
+    ws.lambda[r + 1] = x.t2;
     spread(r, d1);
     spread(r + 1, d2);
     return d1 * res1 + d2 * res2 + 0.5 * (a11 * d1 * d1 + 2 * a12 * d1 * d2 + a22 * d2 * d2);
@@ -375,7 +350,8 @@ bool solve_env(const Model& m, const ContactModel& cm, ConstraintWorkspace& ws, 
                const LoadFactor& load_factor) {
   const double h = m.opt.timestep;
   ws.vstar = ws.qvel + h * ws.qacc;
-  const int n = build_rows(m, cm, ws, con);
+  int n = build_contact_rows(m, cm, ws, con, 0);
+  n = build_joint_rows(m, cm, ws, n);
   const double* phi = ws.phi.data();
   st.rows = n;
   if (n == 0) {

@@ -31,7 +31,6 @@ add_executable(collision_tests
   collision/resting_test.cpp
   collision/friction_test.cpp
   collision/impact_test.cpp
-  collision/joint_constraint_test.cpp
   collision/grasp_test.cpp
   collision/determinism_fault_test.cpp
   collision/narrowphase_test.cpp
@@ -39,6 +38,11 @@ add_executable(collision_tests
 target_include_directories(collision_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(collision_tests PRIVATE safehands_constraint GTest::gtest_main)
 gtest_discover_tests(collision_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(constraint_tests constraint/constraint_solver_test.cpp constraint/joint_constraint_test.cpp)
+target_include_directories(constraint_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(constraint_tests PRIVATE safehands_constraint GTest::gtest_main)
+gtest_discover_tests(constraint_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(tasks_tests tasks/scenes_test.cpp tasks/hand_over_test.cpp tasks/floating_tasks_test.cpp)
 target_include_directories(tasks_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
