@@ -61,19 +61,6 @@ std::string base64(const std::vector<T>& v) {
   return base64(v.data(), v.size() * sizeof(T));
 }
 
-const char* type_name(GeomType t) {
-  switch (t) {
-    case GeomType::kPlane: return "plane";
-    case GeomType::kSphere: return "sphere";
-    case GeomType::kCapsule: return "capsule";
-    case GeomType::kCylinder: return "cylinder";
-    case GeomType::kBox: return "box";
-    case GeomType::kEllipsoid: return "ellipsoid";
-    case GeomType::kMesh: return "mesh";
-  }
-  return "?";
-}
-
 float round4(double x) { return float(std::round(x * 1e4) / 1e4); }
 
 void replace(std::string& s, const std::string& marker, std::string_view text) {
@@ -191,7 +178,7 @@ std::string replay_html(const Model& m, const Replay& r) {
   nlohmann::json geoms = nlohmann::json::array(), meshes = nlohmann::json::array();
   for (int g = 0; g < m.ngeom; ++g) {
     const GeomSpec s = m.geom_spec(g);
-    geoms.push_back({{"type", type_name(s.type)}, {"body", s.body}, {"tag", s.tag},
+    geoms.push_back({{"type", geom_type_name(s.type)}, {"body", s.body}, {"tag", s.tag},
                      {"pos", s.pos}, {"quat", s.quat}, {"size", s.size}, {"mesh", s.mesh}, {"color", geom_color(s)}});
   }
   for (const MeshData& mesh : m.meshes) {

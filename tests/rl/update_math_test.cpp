@@ -159,16 +159,25 @@ TEST(NormalizedAdvantage, BatchMeanUnbiasedStdAndFloor) {
 //   J_c 75, rho A_C mean 0: lambda + 0.1 x 50 x 0.04 = lambda + 0.2
 //   J_c 0: lambda + 0.1 x (-25 x 0.04) = lambda - 0.1, projected at 0
 //   J_c 25, rho (1, 1.2), A_C (1, -2): mean (1 - 2.4) / 2 = -0.7: lambda - 0.07
-TEST(LagrangeStep, SignProjectionAndTheCostItReads) {
+TrainConfig lambda_config(LambdaRule rule, float lr) {
   TrainConfig c;
   c.gamma = 0.96f;
   c.cost_limit = 25;
-  c.lambda_rule = LambdaRule::kReference;
-  c.lambda_lr = 0.1f;
+  c.lambda_rule = rule;
+  c.lambda_lr = lr;
+  return c;
+}
+
+Agent tiny_agent() {
   NetworkConfig net;
   net.hidden = 4;
   net.blocks = 1;
-  Agent agent(1, 1, 1, net, 0);
+  return Agent(1, 1, 1, net, 0);
+}
+
+TEST(LagrangeStep, SignProjectionAndTheCostItReads) {
+  const TrainConfig c = lambda_config(LambdaRule::kReference, 0.1f);
+  Agent agent = tiny_agent();
   agent.lambda = 0.5;
   lagrange_step(agent, c, 75, {1, 1}, {0, 0});
   EXPECT_NEAR(agent.lambda, 0.7, 1e-6) << "over the limit: lambda rises";
@@ -184,14 +193,8 @@ TEST(LagrangeStep, SignProjectionAndTheCostItReads) {
 // penalty when J_c > d and less when J_c < d (lr 0.035 from 0.5: 0.535, then back down); the
 // reference rule's per-step update does nothing under it.
 TEST(LagrangeStep, AdamRuleStepsOnTheEpisodeCost) {
-  TrainConfig c;
-  c.cost_limit = 25;
-  c.lambda_rule = LambdaRule::kAdam;
-  c.lambda_lr = 0.035f;
-  NetworkConfig net;
-  net.hidden = 4;
-  net.blocks = 1;
-  Agent agent(1, 1, 1, net, 0);
+  const TrainConfig c = lambda_config(LambdaRule::kAdam, 0.035f);
+  Agent agent = tiny_agent();
   agent.lambda = 0.5;
   lagrange_adam_step(agent, c, 75);
   EXPECT_NEAR(agent.lambda, 0.535, 1e-7);
