@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "rl/finite_check.hpp"
 #include "rl/memory.hpp"
 #include "rl/sampling.hpp"
 
@@ -184,6 +185,7 @@ IterationStats Trainer::iterate() {
   if (stats.episodes > 0)
     for (int a = 0; a < 2; ++a) last_ep_cost[a] = stats.ep_cost[a];
   for (int a = 0; a < 2; ++a) stats.lambda[a] = agents[a].lambda;
+  check_finite_after_update(stats, agents);
   buffer.after_update();
   stats.rollout_seconds = std::chrono::duration<double>(t1 - t0).count();
   stats.update_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();

@@ -197,7 +197,7 @@ std::vector<ConfigKey> build_keys() {
                                 [](C& c) -> float& { return c.train.network.actor_lr; }));
   k.push_back(number_key<float>("network.critic_lr", "reward and cost critics' Adam step size", 0, 1,
                                 [](C& c) -> float& { return c.train.network.critic_lr; }));
-  k.push_back(number_key<float>("network.adam_eps", "Adam epsilon", 0, 1,
+  k.push_back(number_key<float>("network.adam_eps", "Adam epsilon (> 0: at 0 a parameter without gradient divides 0 by 0)", 1e-12, 1,
                                 [](C& c) -> float& { return c.train.network.adam_eps; }));
   k.push_back(number_key<float>("network.max_grad_norm", "global gradient-norm clip per network", 0, 1e9,
                                 [](C& c) -> float& { return c.train.network.max_grad_norm; }));

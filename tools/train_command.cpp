@@ -9,6 +9,7 @@
 
 #include "engine/parallel.hpp"
 #include "rl/checkpoint.hpp"
+#include "rl/finite_check.hpp"
 #include "rl/task_env.hpp"
 #include "tools/commands.hpp"
 #include "tools/curves.hpp"
@@ -101,8 +102,18 @@ int train_command(const TrainOptions& o) {
   std::signal(SIGINT, on_interrupt);
   const auto t0 = std::chrono::steady_clock::now();
   bool interrupted = false;
+  long last_checkpoint = trainer.iteration();
   while (trainer.iteration() < cfg.iterations) {
-    const rl::IterationStats s = trainer.iterate();
+    rl::IterationStats s;
+    try {
+      s = trainer.iterate();
+    } catch (const rl::NonFiniteError& e) {
+      // nothing of the broken iteration is written: progress.csv and the checkpoints end before it
+      throw std::runtime_error(dir + ": training stopped: " + e.what() +
+                               (last_checkpoint > 0 ? "; checkpoints/latest.ckpt (iteration " + std::to_string(last_checkpoint) +
+                                                          ") is the last good state"
+                                                    : "; no checkpoint was written"));
+    }
     const long done = trainer.iteration(), env_steps = done * steps_per_iteration;
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     csv.append(s, env_steps, wall);
@@ -113,6 +124,7 @@ int train_command(const TrainOptions& o) {
     const bool last = done == cfg.iterations;
     if (done % kLatestEvery == 0 || last || interrupted) {
       write_checkpoint_to(dir, "latest", trainer, cfg.task);
+      last_checkpoint = done;
       if (best.improved()) {
         write_checkpoint_to(dir, "best", trainer, cfg.task);
         best.save(dir + "/checkpoints/best.json", done);
