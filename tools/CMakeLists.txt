@@ -58,5 +58,14 @@ target_compile_definitions(safehands_cli PRIVATE
   SAFEHANDS_BUILD_TYPE="${CMAKE_BUILD_TYPE}"
   SAFEHANDS_CXX_FLAGS="${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_build_upper}} ${_compile_options}")
 
+# the commit the binary is built from (tools/git_info.cmake), checked at every build
+add_custom_target(safehands_git_info
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/generated/git_info.hpp
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/git_info.cmake
+  BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/generated/git_info.hpp
+  COMMENT "" VERBATIM)
+add_dependencies(safehands_cli safehands_git_info)
+target_include_directories(safehands_cli PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+
 add_executable(safehands safehands_main.cpp)
 target_link_libraries(safehands PRIVATE safehands_cli)

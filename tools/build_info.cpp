@@ -1,32 +1,15 @@
 #include "tools/build_info.hpp"
 
 #include <Eigen/Core>
-#include <array>
-#include <cstdio>
-#include <memory>
 
+#include "git_info.hpp"  // generated at build time (tools/git_info.cmake)
 #include "robots/paths.hpp"
 
 namespace safehands::tools {
 
-namespace {
-std::string command_output(const std::string& cmd) {
-  std::array<char, 256> buf{};
-  std::string out;
-  std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(cmd.c_str(), "r"), pclose);
-  if (!pipe) return out;
-  while (fgets(buf.data(), buf.size(), pipe.get())) out += buf.data();
-  while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
-  return out;
-}
-}  // namespace
-
 std::string source_commit(bool* dirty) {
-  const std::string src = SAFEHANDS_SOURCE_DIR;
-  std::string commit = command_output("git -C '" + src + "' rev-parse HEAD 2>/dev/null");
-  const bool changed = !command_output("git -C '" + src + "' status --porcelain --untracked-files=no 2>/dev/null").empty();
-  if (dirty) *dirty = changed;
-  return commit.empty() ? "unknown" : commit;
+  if (dirty) *dirty = SAFEHANDS_GIT_DIRTY;
+  return SAFEHANDS_GIT_COMMIT;
 }
 
 BuildInfo build_info() {

@@ -18,7 +18,8 @@ struct BuildInfo {
 };
 
 BuildInfo build_info();
-// The commit of the source tree ("unknown" without git), and whether it had changes.
+// The commit the binary was built from ("unknown" without git), and whether tracked files had
+// changes then.
 std::string source_commit(bool* dirty = nullptr);
 
 }  // namespace safehands::tools
