@@ -70,7 +70,14 @@ std::vector<std::string> list_checkpoints(const std::string& dir) {
 
 std::string checkpoint_path(const std::string& dir, const std::string& which) {
   std::string stem = which;
-  if (!which.empty() && which.find_first_not_of("0123456789") == std::string::npos) {
+  // a name, never a path: a checkpoint of this run only
+  const bool digits = !which.empty() && which.size() <= 9 && which.find_first_not_of("0123456789") == std::string::npos;
+  const bool iter_stem = which.size() > 5 && which.rfind("iter-", 0) == 0 &&
+                         which.find_first_not_of("0123456789", 5) == std::string::npos;
+  if (!digits && !iter_stem && which != "latest" && which != "best")
+    throw std::invalid_argument("--checkpoint '" + which + "': give latest, best, an iteration number or iter-N (a "
+                                "checkpoint of the run " + dir + ")");
+  if (digits) {
     char b[32];
     std::snprintf(b, sizeof(b), "iter-%06ld", std::stol(which));
     stem = b;

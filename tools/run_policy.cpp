@@ -17,6 +17,9 @@ RunPolicy load_run_policy(const std::string& run_dir, const std::string& which) 
   if (ckpt.info.task != p.config.task)
     throw std::runtime_error(p.checkpoint + " is a '" + ckpt.info.task + "' checkpoint, the run's task is '" +
                              p.config.task + "'");
+  if (ckpt.info.algorithm != p.config.algo)
+    throw std::runtime_error(p.checkpoint + " is a '" + ckpt.info.algorithm + "' checkpoint, the run's algorithm is '" +
+                             p.config.algo + "'");
   p.iteration = ckpt.info.iteration;
   // the task's sizes from a one-env instance
   EnvConfig ec = p.config.env_config();

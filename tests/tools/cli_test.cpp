@@ -142,6 +142,17 @@ TEST(Cli, BadRunsCheckpointsAndArgumentsAreRefused) {
   }
   EXPECT_NE(eval_error((dir / "run").string(), "latest").find("corrupt"), std::string::npos);
   EXPECT_NE(eval_error((dir / "run").string(), "42").find("iter-000042.ckpt does not exist"), std::string::npos);
+  // a checkpoint is named, never a path into another run
+  EXPECT_NE(eval_error((dir / "run").string(), "../../other/checkpoints/latest").find("give latest, best"),
+            std::string::npos);
+  EXPECT_NE(eval_error((dir / "run").string(), "123456789012345678901").find("give latest, best"), std::string::npos);
+  // another algorithm's checkpoint of the same task
+  std::vector<std::string> other = {"train", "--iterations", "1", "--algo", "happo", "--run-dir", (dir / "other").string()};
+  other.insert(other.end(), kTiny.begin(), kTiny.end());
+  ASSERT_EQ(cli(other), 0);
+  fs::copy_file(dir / "other" / "checkpoints" / "latest.ckpt", dir / "run" / "checkpoints" / "iter-000007.ckpt");
+  EXPECT_NE(eval_error((dir / "run").string(), "7").find("is a 'happo' checkpoint, the run's algorithm is"),
+            std::string::npos);
   // argument errors come back as a non-zero exit code (CLI11 prints the valid choices)
   EXPECT_NE(cli({"train", "--task", "juggle"}), 0);
   EXPECT_NE(cli({"train", "--algo", "ppo"}), 0);
