@@ -53,7 +53,7 @@ add_executable(tools_tests tools/renderer_test.cpp tools/config_test.cpp tools/c
 target_include_directories(tools_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tools_tests PRIVATE safehands_cli GTest::gtest_main)
 target_compile_definitions(tools_tests PRIVATE SAFEHANDS_EXE="$<TARGET_FILE:safehands>"
-  SAFEHANDS_MODELS="${PROJECT_SOURCE_DIR}/robots/models")
+  SAFEHANDS_MODELS="${PROJECT_SOURCE_DIR}/robots/models" SAFEHANDS_SOURCE="${PROJECT_SOURCE_DIR}")
 add_dependencies(tools_tests safehands)
 gtest_discover_tests(tools_tests DISCOVERY_TIMEOUT 60)
 

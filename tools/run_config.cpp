@@ -9,6 +9,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 
@@ -228,10 +230,23 @@ size_t edit_distance(const std::string& a, const std::string& b) {
   return row[b.size()];
 }
 
+// A node written with an explicit tag (!!str, !custom): configs are plain keys and values.
+void refuse_tag(const YAML::Node& n, const std::string& where) {
+  if (n.Tag() != "?" && n.Tag() != "!" && !n.Tag().empty())
+    throw std::invalid_argument(where + ": tag '" + n.Tag() + "' is not allowed in a config (plain values only)");
+}
+
 void walk(RunConfig& c, const YAML::Node& node, const std::string& prefix, const std::string& file) {
+  std::map<std::string, int> seen;  // key -> line
   for (const auto& kv : node) {
-    const std::string where = file + ":" + std::to_string(kv.first.Mark().line + 1);
+    const int line = kv.first.Mark().line + 1;
+    const std::string where = file + ":" + std::to_string(line);
+    refuse_tag(kv.first, where);
+    refuse_tag(kv.second, where);
     const std::string key = prefix + kv.first.as<std::string>();
+    if (const auto [it, fresh] = seen.emplace(key, line); !fresh)
+      throw std::invalid_argument(where + ": key '" + key + "' is set twice (first at line " +
+                                  std::to_string(it->second) + ")");
     if (kv.second.IsMap()) walk(c, kv.second, key + ".", file);
     else if (kv.second.IsScalar()) set_key(c, key, kv.second.Scalar(), where);
     else throw std::invalid_argument(where + ": key '" + key + "' needs a single value");
@@ -273,18 +288,31 @@ void apply_override(RunConfig& c, const std::string& assignment) {
 }
 
 void apply_yaml_text(RunConfig& c, const std::string& text, const std::string& name) {
-  YAML::Node root;
+  std::vector<YAML::Node> documents;
   try {
-    root = YAML::Load(text);
+    documents = YAML::LoadAll(text);
   } catch (const YAML::Exception& e) {
     throw std::invalid_argument(name + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML: " + e.msg);
   }
-  if (root.IsNull()) return;  // an empty file sets nothing
+  if (documents.size() > 1)
+    throw std::invalid_argument(name + ":" + std::to_string(documents[1].Mark().line + 1) +
+                                ": a second YAML document; a config file holds one");
+  if (documents.empty() || documents[0].IsNull()) return;  // an empty file sets nothing
+  const YAML::Node& root = documents[0];
+  refuse_tag(root, name + ":" + std::to_string(root.Mark().line + 1));
   if (!root.IsMap()) throw std::invalid_argument(name + ": expected a map of keys at the top level");
   walk(c, root, "", name);
 }
 
 void apply_yaml_file(RunConfig& c, const std::string& path) {
+  // a regular file of bounded size: /dev/zero or a FIFO would be read until memory runs out or forever
+  constexpr std::uintmax_t kMaxConfigBytes = 1 << 20;
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (!ec && std::filesystem::exists(status) && !std::filesystem::is_regular_file(status))
+    throw std::invalid_argument(path + ": not a regular file (a config is a YAML file)");
+  if (!ec && std::filesystem::exists(status) && std::filesystem::file_size(path, ec) > kMaxConfigBytes)
+    throw std::invalid_argument(path + ": larger than 1 MiB; a config is a short YAML file");
   std::FILE* f = std::fopen(path.c_str(), "rb");
   if (!f) throw std::invalid_argument(path + ": cannot open the config file");
   std::string text;

@@ -30,6 +30,14 @@ TEST(Config, EveryTaskAndAlgorithmFileLoads) {
   EXPECT_EQ(default_config("hand_over", "macpao").train.rollout, 8);
   EXPECT_EQ(default_config("hand_over", "macpao").train.network.critic_lr, 5e-3f);
   EXPECT_EQ(default_config("open_pen_cap", "macpao").env.num_envs, 128);
+  // the multiplier's default, and the reference preset that restores the reference's rule
+  RunConfig m = default_config("close_door", "mappo_l");
+  EXPECT_EQ(m.train.lambda_rule, rl::LambdaRule::kAdam);
+  EXPECT_EQ(m.train.lambda_lr, 0.035f);
+  apply_yaml_file(m, SAFEHANDS_SOURCE "/configs/presets/reference.yaml");
+  EXPECT_EQ(m.train.lambda_rule, rl::LambdaRule::kReference);
+  EXPECT_EQ(m.train.lambda_lr, 1e-5f);
+  EXPECT_FALSE(m.train.proper_time_limits);
 }
 
 TEST(Config, OverridesAndTheSharedSeed) {
@@ -84,6 +92,14 @@ TEST(Config, BadInputNamesTheSourceAndWhatIsAllowed) {
       {[&] { apply_yaml_text(c, "train:\n  clip: [0.1, 0.2]\n", "list.yaml"); }, {"list.yaml:2", "a single value"}},
       {[&] { apply_yaml_text(c, "- 1\n- 2\n", "top.yaml"); }, {"top.yaml", "a map of keys"}},
       {[&] { apply_yaml_file(c, "/nonexistent/x.yaml"); }, {"/nonexistent/x.yaml", "cannot open"}},
+      {[&] { apply_yaml_text(c, "train:\n  clip: 0.2\n  gamma: 0.9\n  clip: 0.3\n", "twice.yaml"); },
+       {"twice.yaml:4", "'train.clip' is set twice (first at line 2)"}},
+      {[&] { apply_yaml_text(c, "train:\n  clip: 0.2\ntrain:\n  gamma: 0.9\n", "twice.yaml"); },
+       {"twice.yaml:3", "'train' is set twice"}},
+      {[&] { apply_yaml_text(c, "seed: 1\n---\nseed: 2\n", "two.yaml"); }, {"two.yaml:3", "a second YAML document"}},
+      {[&] { apply_yaml_text(c, "seed: !big 1\n", "tag.yaml"); }, {"tag.yaml:1", "tag '!big' is not allowed"}},
+      {[&] { apply_yaml_text(c, "seed: !!str 1\n", "tag.yaml"); }, {"tag.yaml:1", "is not allowed"}},
+      {[&] { apply_yaml_file(c, "/dev/zero"); }, {"/dev/zero", "not a regular file"}},
       {[&] { default_config("hand_ovr", "macpao"); }, {"--task", "hand_over, close_door"}},
   };
   for (const Case& k : cases) {
