@@ -138,8 +138,8 @@ std::vector<std::pair<std::string, float>> tensorboard_scalars(const rl::Iterati
   return v;
 }
 
-StatusLine::StatusLine(double period, long total, long first)
-    : period_(period), total_(total), first_(first), start_(Clock::now()), last_print_(start_) {}
+StatusLine::StatusLine(double period, long total, long first, bool has_lambda)
+    : period_(period), total_(total), first_(first), start_(Clock::now()), last_print_(start_), has_lambda_(has_lambda) {}
 
 void StatusLine::update(const rl::IterationStats& s, long done, long env_steps) {
   const auto now = Clock::now();
@@ -187,16 +187,23 @@ void StatusLine::print(long done, long env_steps) {
     if (short_s > 0) short_rate = double(samples_.back().second - samples_.front().second) / short_s;
   }
   const double per_iteration = done > first_ ? total_s / double(done - first_) : 0;
-  char episodes[160] = "EpRet        -  EpCost      -      -  success    -";
+  // the episodes finished since the last line
+  const double window = std::chrono::duration<double>(now - last_print_).count();
+  char episodes[200];
   if (episodes_ > 0)
-    std::snprintf(episodes, sizeof(episodes), "EpRet %8.3f  EpCost %6.2f %6.2f  success %3.0f%%", ret_sum_ / episodes_,
-                  cost_sum_[0] / episodes_, cost_sum_[1] / episodes_, 100 * success_sum_ / episodes_);
+    std::snprintf(episodes, sizeof(episodes), "last %.0f s: %d episodes  EpRet %8.3f  EpCost %6.2f %6.2f  success %3.0f%%",
+                  window, episodes_, ret_sum_ / episodes_, cost_sum_[0] / episodes_, cost_sum_[1] / episodes_,
+                  100 * success_sum_ / episodes_);
+  else
+    std::snprintf(episodes, sizeof(episodes), "last %.0f s: no episode finished", window);
+  char lambda[64] = "";
+  if (has_lambda_) std::snprintf(lambda, sizeof(lambda), "  lambda %.3f %.3f", lambda_[0], lambda_[1]);
   char faults[96] = "";
   if (nan_actions_ > 0 || physics_faults_ > 0)
     std::snprintf(faults, sizeof(faults), "  NaN actions %ld  physics faults %ld", nan_actions_, physics_faults_);
-  std::printf("it %ld/%ld  steps %s  %s/s (%.0f s) %s/s (all)  %s  lambda %.3f %.3f%s  ETA %s\n", done, total_,
+  std::printf("it %ld/%ld  steps %s  %s/s (%.0f s) %s/s (all)  %s%s%s  ETA %s\n", done, total_,
               human(double(env_steps)).c_str(), human(short_rate).c_str(), short_s, human(long_rate).c_str(), episodes,
-              lambda_[0], lambda_[1], faults, duration(per_iteration * double(total_ - done)).c_str());
+              lambda, faults, duration(per_iteration * double(total_ - done)).c_str());
   std::fflush(stdout);
   last_print_ = now;
   episodes_ = 0;

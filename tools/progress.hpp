@@ -43,7 +43,8 @@ std::vector<std::pair<std::string, float>> tensorboard_scalars(const rl::Iterati
 // lambda per agent, ETA.
 class StatusLine {
  public:
-  StatusLine(double period_seconds, long total_iterations, long first_iteration);
+  // has_lambda: the algorithm has Lagrange multipliers to show (MAPPO-L, MACPAO)
+  StatusLine(double period_seconds, long total_iterations, long first_iteration, bool has_lambda);
   void update(const rl::IterationStats& s, long iterations_done, long env_steps);
   void finish();  // prints the pending line, if any
 
@@ -59,6 +60,7 @@ class StatusLine {
   double ret_sum_ = 0, cost_sum_[2] = {0, 0}, success_sum_ = 0, lambda_[2] = {0, 0};
   long nan_actions_ = 0, physics_faults_ = 0;  // since the last line
   bool pending_ = false;
+  bool has_lambda_;
 };
 
 // best.ckpt holds the policy whose recent window (the mean of the last `window` iterations with

@@ -6,6 +6,7 @@
 #include <csignal>
 #include <cstdio>
 #include <stdexcept>
+#include <tuple>
 
 #include "engine/parallel.hpp"
 #include "rl/checkpoint.hpp"
@@ -43,6 +44,14 @@ RunConfig resolve(const TrainOptions& o, std::string& dir, bool& resuming) {
     apply_yaml_file(cfg, dir + "/config.yaml");
   } else {
     cfg = default_config(o.task, o.algo);
+    // a flag and a --set of the same key would leave one of them silently unused
+    for (const auto& [flag, key, given] : {std::tuple{"--num-envs", "env.num_envs", bool(o.num_envs)},
+                                           std::tuple{"--seed", "seed", bool(o.seed)},
+                                           std::tuple{"--iterations", "iterations", bool(o.iterations)},
+                                           std::tuple{"--threads", "threads", bool(o.threads)}})
+      for (const std::string& s : o.sets)
+        if (given && s.rfind(std::string(key) + "=", 0) == 0)
+          throw std::invalid_argument(std::string("give ") + flag + " or --set " + key + ", not both");
     for (const std::string& f : o.config_files) apply_yaml_file(cfg, f);
     for (const std::string& s : o.sets) apply_override(cfg, s);
     if (o.num_envs) set_key(cfg, "env.num_envs", std::to_string(*o.num_envs), "--num-envs");
@@ -95,7 +104,9 @@ int train_command(const TrainOptions& o) {
   }
   ProgressCsv csv(dir + "/progress.csv", trainer.iteration());
   EventWriter events(dir);
-  StatusLine status(cfg.status_seconds, cfg.iterations, trainer.iteration());
+  const rl::Algorithm algorithm = cfg.train_config().algorithm;
+  StatusLine status(cfg.status_seconds, cfg.iterations, trainer.iteration(),
+                    algorithm == rl::Algorithm::kMappoL || algorithm == rl::Algorithm::kMacpao);
   const long steps_per_iteration = long(cfg.train.rollout) * cfg.env.num_envs;
 
   g_interrupted = 0;

@@ -158,6 +158,9 @@ TEST(Cli, BadRunsCheckpointsAndArgumentsAreRefused) {
   EXPECT_NE(cli({"train", "--algo", "ppo"}), 0);
   EXPECT_NE(cli({"train", "--num-envs", "zero"}), 0);
   EXPECT_NE(cli({"train", "--frobnicate"}), 0);
+  // a flag and a --set of its key: refused rather than one silently winning
+  EXPECT_NE(cli({"train", "--num-envs", "8", "--set", "env.num_envs=16", "--run-dir", (dir / "both").string()}), 0);
+  EXPECT_FALSE(fs::exists(dir / "both")) << "nothing written";
   EXPECT_NE(cli({"eval"}), 0);  // --run is required
   EXPECT_NE(cli({"info", "--model", (dir / "missing.urdf").string()}), 0);
   EXPECT_EQ(cli({"info", "--model", SAFEHANDS_MODELS "/shadow_hand_right.urdf"}), 0);
