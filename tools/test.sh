@@ -9,4 +9,8 @@ for a in "$@"; do
   [ "$a" = "--debug" ] && build_dir=build-debug
   [ "$a" = "--sanitize" ] && build_dir=build-asan
 done
-ctest --test-dir "$build_dir" --output-on-failure -j "$(nproc)"
+skip=()
+# under the sanitizers, tests that take minutes there are skipped by name (they run in the
+# Release suite): the point-mass learning test trains 24 short runs
+[ "$build_dir" = build-asan ] && skip=(-E '^Learning\.SafeLearnersMeetTheLimitAndHappoDoesNot$')
+ctest --test-dir "$build_dir" --output-on-failure -j "$(nproc)" "${skip[@]}"

@@ -129,7 +129,9 @@ TEST(Scenes, OneSecondAtRestWithoutFaults) {
     ContactData c(m, cm, 1);
     set_initial_state(s, d, 0);
     const int obj_q = m.jnt_qposadr[m.body_jnt[s.object_body] >= 0 ? m.body_jnt[s.object_body] : m.dof_jnt[s.object_dofs[0]]];
-    const double z0 = s.qpos_initial[obj_q + 2];
+    // the height of a floating object (the door's leaves are hinges: no height coordinate)
+    const bool floating = t != Task::kCloseDoor;
+    const double z0 = floating ? s.qpos_initial.at(obj_q + 2) : 0.0;
     size_t max_contacts = 0;
     for (int i = 0; i < 120; ++i) {
       step(m, cm, d, c);

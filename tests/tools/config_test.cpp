@@ -21,7 +21,7 @@ TEST(Config, EveryTaskAndAlgorithmFileLoads) {
     for (const char* algo : {"macpao", "mappo_l", "macpo", "happo"}) {
       const RunConfig c = default_config(task, algo);
       EXPECT_EQ(c.task, task);
-      EXPECT_EQ(rl::algorithm_name(c.train_config().algorithm), algo);
+      EXPECT_STREQ(rl::algorithm_name(c.train_config().algorithm), algo);
       EXPECT_EQ(c.train.cost_limit, 25.0f);
     }
   // the reference's per-algorithm differences (the reference's marl_cfg)
