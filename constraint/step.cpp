@@ -55,13 +55,20 @@ void check_faults(const Model& m, const Data<T>& d, ContactData& c, int blk) {
   constexpr int W = lane_width_v<T>;
   const T* qpos = d.qpos.block(blk);
   const T* qvel = d.qvel.block(blk);
+  const T* xpos = d.xpos.block(blk);
   const double max_speed = m.opt.contact.max_speed;
+  const double r2 = m.opt.contact.workspace_radius * m.opt.contact.workspace_radius;
   for (int lane = 0; lane < W; ++lane) {
     const int env = blk * W + lane;
     if (env >= c.nenv) break;
     bool bad = c.fault[env] != 0;
     for (int i = 0; i < m.nq && !bad; ++i) bad = !std::isfinite(double(lane_get(qpos[i], lane)));
     for (int i = 0; i < m.nv && !bad; ++i) bad = !(std::abs(double(lane_get(qvel[i], lane))) <= max_speed);
+    for (int b = 1; b < m.nbody && !bad; ++b) {
+      double p2 = 0;
+      for (int k = 0; k < 3; ++k) p2 += std::pow(double(lane_get(xpos[3 * b + k], lane)), 2);
+      bad = !(p2 <= r2);
+    }
     if (bad) {
       c.fault[env] = 1;
       ++c.fault_count[env];

@@ -29,7 +29,8 @@ void step(const Model& m, Data<T>& d);
 template <class T>
 void forward(const Model& m, Data<T>& d);
 
-// Flags the envs of a block whose state is not finite or runs away.
+// Flags the envs of a block whose state is not finite, runs away (max_speed) or has left the
+// workspace (workspace_radius).
 template <class T>
 void check_faults(const Model& m, const Data<T>& d, ContactData& c, int block);
 

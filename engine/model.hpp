@@ -129,6 +129,11 @@ struct ContactOptions {
   double margin_max = 0.05;         // m, cap of the velocity-scaled margin
   double limit_margin = 0.01;       // rad or m: a joint limit or band row is active this close
   double max_speed = 1e3;           // |qvel| above this flags the env as faulted
+  // m: a body farther from the world origin than this flags the env as faulted. Spatial
+  // quantities are expressed at the origin, so a body's inertia there, I + m |p|^2, loses its
+  // own I to rounding as |p| grows: in float a free body with a 1 cm radius of gyration goes
+  // non-finite near 30 m. The task scenes lie within 2 m of the origin.
+  double workspace_radius = 10;
   bool joint_friction_loss = true;  // solve the joints' dry friction (box rows) at all
 };
 

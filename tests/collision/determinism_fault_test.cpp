@@ -96,5 +96,41 @@ TEST(Faults, NaNOrRunawayEnvIsFlaggedCountedAndIsolated) {
   EXPECT_EQ(c.total_faults(), 2);
 }
 
+// Float lanes lose a small body's inertia to rounding far from the world origin (spatial
+// quantities are expressed there): a free body with a 1 cm radius of gyration falling from 1 m
+// goes non-finite near 30 m. The workspace bound flags the env as a fault before that, at 10 m.
+TEST(Faults, ABodyLeavingTheWorkspaceIsAFaultBeforeFloatPrecisionRunsOut) {
+  ModelBuilder b;
+  BodySpec s;
+  s.name = "bead";
+  s.pos = {0, 0, 1};
+  s.joint.name = "bead_free";
+  s.joint.type = JointType::kFree;
+  s.mass = 0.01;
+  s.inertia = {1e-6, 1e-6, 1e-6, 0, 0, 0};
+  GeomSpec g;
+  g.body = b.add_body(s);
+  g.type = GeomType::kSphere;
+  g.size = {0.005, 0, 0};
+  b.add_geom(g);
+  const Model m = b.compile();
+  ContactModel cm(m);
+  const int nenv = lane_width_v<PackF>;
+  Data<PackF> d(m, nenv);
+  ContactData c(m, cm, nenv);
+  int flagged_at = -1;
+  double lowest = 0;
+  for (int i = 0; i < 1000 && flagged_at < 0; ++i) {
+    step(m, cm, d, c);
+    for (int k = 0; k < m.nq; ++k) ASSERT_TRUE(std::isfinite(d.qpos.get(0, k))) << "step " << i;
+    lowest = d.qpos.get(0, 2);
+    if (c.fault[0]) flagged_at = i;
+  }
+  ASSERT_GE(flagged_at, 0) << "the bead fell to " << lowest << " m without a fault";
+  EXPECT_LT(lowest, -m.opt.contact.workspace_radius + 1) << "flagged as it crossed the bound";
+  EXPECT_GT(lowest, -m.opt.contact.workspace_radius - 1);
+  for (int e = 0; e < nenv; ++e) EXPECT_EQ(c.fault[e], 1) << "every env fell alike";
+}
+
 }  // namespace
 }  // namespace safehands::testing
