@@ -34,6 +34,14 @@ def name_part(i):
     return lambda b: b["name"].split("/")[i] if len(b["name"].split("/")) > i else None
 
 
+def learner_name(b):
+    """The benchmark's name with its GEMM backend argument spelled out (0 oneDNN, 1 Eigen)."""
+    name = re.sub(r"/min_time:[0-9.]+|/iterations:1|/real_time", "", b["name"])
+    name = re.sub(r"onednn0_eigen1:0|(?<=/)0$", "oneDNN", name)
+    name = re.sub(r"onednn0_eigen1:1|(?<=/)1$", "Eigen", name)
+    return name.replace("/128/", "/hidden:128/")
+
+
 def time_ms(b):
     unit = {"ns": 1e-6, "us": 1e-3, "ms": 1.0, "s": 1e3}[b.get("time_unit", "ns")]
     return f"{b['real_time'] * unit:.3g} ms"
@@ -74,7 +82,7 @@ SUITES = [
      "Hand Over sizes (obs 211, state 398, 20 actions), 2,048 samples per agent; an update is the "
      "algorithm's full pass (5 epochs of actor and both critics as the reference). "
      "BM_HandOverIteration: a whole training iteration (256 envs x 8 steps) on 1 and 2 threads.",
-     [("benchmark", lambda b: b["name"].split("/real_time")[0].replace("/min_time:2.000", "").replace("/min_time:3.000", "")),
+     [("benchmark", learner_name),
       ("time", time_ms),
       ("GFLOP/s", num("gflops", "{:.0f}")),
       ("share of peak", num("fraction_of_peak", "{:.0%}")),
