@@ -91,6 +91,13 @@ SUITES = [
       ("learner share", num("learner_share", "{:.0%}")),
       ("rollout ms", num("rollout_ms", "{:.1f}")),
       ("update ms", num("update_ms", "{:.1f}"))]),
+    ("python", "Python module (bench/python_bench.py)",
+     "A numpy step loop with random actions (pre-drawn) through the safehands module against env_bench's "
+     "C++ loop on the same task, env count and threads, alternated in one run.",
+     [("task / envs / threads / pair", lambda b: b["name"]),
+      ("C++ env-steps/s", lambda b: rate(b, "cpp_env_steps_per_s")),
+      ("Python env-steps/s", lambda b: rate(b, "python_env_steps_per_s")),
+      ("Python / C++", num("python_over_cpp", "{:.1%}"))]),
 ]
 
 
