@@ -18,6 +18,7 @@ import argparse
 import csv
 import gzip
 import io
+import json
 import os
 import re
 import sys
@@ -137,11 +138,22 @@ def main():
     os.makedirs(a.out, exist_ok=True)
     compact = os.path.abspath(a.runs) == os.path.abspath(os.path.join(a.out, "runs"))
 
+    commands_file = os.path.join(a.out, "runs", "commands.json")
+    commands = {}
+    if compact and os.path.exists(commands_file):
+        commands = json.load(open(commands_file))
+
     def load(rel):
         path = os.path.join(a.runs, rel)
         rows = read_rows(path)
         if rows is not None and not compact:
             save_compact(rows, os.path.join(a.out, "runs", rel + ".csv.gz"))
+            meta = os.path.join(path, "meta.json")
+            if os.path.exists(meta):
+                m = json.load(open(meta))
+                # the before binary looked its commit up at run time, outside any checkout: it is the intro's
+                commit = m.get("git_commit") or ("63bcac3" if rel.startswith("before/") else "unknown")
+                commands[rel] = {"command": m.get("command", ""), "commit": commit}
         limit, iterations = config_of(path)
         return rows, limit, iterations
 
@@ -149,8 +161,9 @@ def main():
              "Produced by `tools/lambda_study.py --runs DIR --out docs/results/lambda` from the run directories "
              "(the compact copies in `runs/` redraw it: `--runs docs/results/lambda/runs`). Each run: 2048 envs-steps "
              "per iteration (256 envs x rollout 8), about 2.5 M env-steps; *before* is the learner of commit "
-             "`e8a10b1`'s parent line before the learner fixes (reference multiplier: SGD at 1e-5 after every actor "
-             "step), *after* the learner with the fixes and the default multiplier (Adam on J_c - d at 0.035). "
+             "63bcac3, with the task fixes but before the learner fixes (HAPPO's factor inside MAPPO-L's clip, "
+             "time limits as terminal, no cost-advantage floor, the reference multiplier: SGD at 1e-5 after every "
+             "actor step), *after* the learner with the fixes and the default multiplier (Adam on J_c - d at 0.035). "
              "Final values: mean over each run's last 20% of logged iterations with finished episodes.", ""]
     for task in TASKS:
         fig, axes = panels(f"{task}: before (dashed) and after (solid) the learner fixes")
@@ -206,6 +219,15 @@ def main():
 
         lines += [f"## {task}", "", f"![{task}]({task}.png)", "", *table, "",
                   f"![{task} candidates]({task}_candidates.png)", "", *ctable, ""]
+    if commands:
+        lines += ["## The runs", "", "Each run's command line and the commit its binary was built from (meta.json):", "",
+                  "| run | commit | command |", "|---|---|---|"]
+        lines += [f"| {rel} | {c['commit'][:12]} | `{c['command']}` |" for rel, c in sorted(commands.items())]
+        lines.append("")
+        if not compact:
+            os.makedirs(os.path.dirname(commands_file), exist_ok=True)
+            with open(commands_file, "w") as f:
+                json.dump(commands, f, indent=1, sort_keys=True)
     with open(os.path.join(a.out, "README.md"), "w") as f:
         f.write("\n".join(lines))
     print(f"wrote {a.out}/README.md")

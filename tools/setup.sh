@@ -23,11 +23,12 @@ while [ $# -gt 0 ]; do
   shift
 done
 
+# ocl-icd-opencl-dev: oneDNN's CMake package config requires OpenCL (libdnnl-dev only recommends it)
 packages=(build-essential cmake ccache pkg-config python3
   libeigen3-dev libfcl-dev libccd-dev
   liburdfdom-dev liburdfdom-headers-dev libconsole-bridge-dev libtinyxml2-dev
   libbenchmark-dev libgtest-dev libmujoco-dev libpng-dev
-  libcli11-dev libyaml-cpp-dev nlohmann-json3-dev python3-matplotlib libdnnl-dev
+  libcli11-dev libyaml-cpp-dev nlohmann-json3-dev python3-matplotlib libdnnl-dev ocl-icd-opencl-dev
   pybind11-dev python3-pybind11 python3-dev python3-numpy python3-pytest python3-torch
   libjs-three chromium ffmpeg)
 missing=()
