@@ -2,11 +2,14 @@
 
 #include <oneapi/dnnl/dnnl.hpp>
 
+#include <cstdint>
 #include <map>
 #include <mutex>
 #include <stdexcept>
 #include <string>
 #include <tuple>
+#include <unordered_map>
+#include <vector>
 
 namespace safehands::rl {
 
@@ -74,6 +77,11 @@ struct OneDnn {
     const dnnl::memory::desc wei = key.ta ? desc(k, m, 1, k) : desc(k, m, m, 1);
     const dnnl::memory::desc dst = desc(n, m, m, 1);
     dnnl::primitive_attr attr;
+    // Our scratchpad, not the library's: Debian's oneDNN keeps one library scratchpad for all
+    // primitives and lets a primitive run only on the thread that created it (its build option
+    // DNNL_ENABLE_CONCURRENT_EXEC is off), while the two critics run primitives of the same
+    // shapes on two threads at once. Each thread brings its own buffer (onednn_gemm).
+    attr.set_scratchpad_mode(dnnl::scratchpad_mode::user);
     if (key.accumulate) {
       dnnl::post_ops ops;
       ops.append_sum(1.0f);
@@ -101,15 +109,19 @@ void onednn_gemm(const GemmOperand& A, const GemmOperand& B, float* C, bool accu
   const dnnl::matmul::primitive_desc& pd = p.pd;
   const dnnl::matmul& mm = p.matmul;
   thread_local dnnl::stream stream(onednn().engine);
+  thread_local std::vector<std::uint8_t> scratch;  // this thread's scratchpad, grown to the largest asked
+  const dnnl::memory::desc scratch_desc = pd.scratchpad_desc();
+  constexpr size_t kAlign = 64;
+  if (scratch.size() < scratch_desc.get_size() + kAlign) scratch.resize(scratch_desc.get_size() + kAlign);
+  void* aligned = scratch.data() + (kAlign - reinterpret_cast<std::uintptr_t>(scratch.data()) % kAlign) % kAlign;
   dnnl::memory src(pd.src_desc(), dnn.engine, const_cast<float*>(B.data));
   dnnl::memory wei(pd.weights_desc(), dnn.engine, const_cast<float*>(A.data));
   dnnl::memory dst(pd.dst_desc(), dnn.engine, C);
-  if (bias) {
-    dnnl::memory b(pd.bias_desc(), dnn.engine, const_cast<float*>(bias));
-    mm.execute(stream, {{DNNL_ARG_SRC, src}, {DNNL_ARG_WEIGHTS, wei}, {DNNL_ARG_BIAS, b}, {DNNL_ARG_DST, dst}});
-  } else {
-    mm.execute(stream, {{DNNL_ARG_SRC, src}, {DNNL_ARG_WEIGHTS, wei}, {DNNL_ARG_DST, dst}});
-  }
+  dnnl::memory pad(scratch_desc, dnn.engine, aligned);
+  std::unordered_map<int, dnnl::memory> args = {
+      {DNNL_ARG_SRC, src}, {DNNL_ARG_WEIGHTS, wei}, {DNNL_ARG_DST, dst}, {DNNL_ARG_SCRATCHPAD, pad}};
+  if (bias) args.emplace(DNNL_ARG_BIAS, dnnl::memory(pd.bias_desc(), dnn.engine, const_cast<float*>(bias)));
+  mm.execute(stream, args);
   stream.wait();
 }
 
