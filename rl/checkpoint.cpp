@@ -12,7 +12,8 @@ constexpr char kMagic[8] = {'S', 'H', 'C', 'K', 'P', 'T', '\r', '\n'};
 // 2: the physics snapshot no longer holds the subspace derivatives (engine/motion_subspace.hpp)
 // 3: nor the block work arrays (cinert, cdof, qH, qfrc_smooth, qfrc_actuator; engine/data.hpp)
 // 4: nor xipos, qM, qfrc_bias and actuator_implicit, now work arrays too
-constexpr std::uint32_t kVersion = 6;
+// 7: the run section
+constexpr std::uint32_t kVersion = 7;
 constexpr size_t kHeaderBytes = sizeof(kMagic) + 4 + 8 + 4;
 
 [[noreturn]] void fail(const std::string& path, const std::string& why) {
@@ -20,7 +21,8 @@ constexpr size_t kHeaderBytes = sizeof(kMagic) + 4 + 8 + 4;
 }
 }  // namespace
 
-void write_checkpoint(const std::string& path, Trainer& trainer, const std::string& task) {
+void write_checkpoint(const std::string& path, Trainer& trainer, const std::string& task,
+                      const std::vector<std::uint8_t>& run_section) {
   ArchiveWriter learner, env, payload;
   trainer.save_learner(learner);
   env.bytes = trainer.env().snapshot();
@@ -31,6 +33,7 @@ void write_checkpoint(const std::string& path, Trainer& trainer, const std::stri
   payload.value<std::int64_t>(trainer.iteration());
   payload.vector(learner.bytes);
   payload.vector(env.bytes);
+  payload.vector(run_section);
 
   ArchiveWriter file;
   file.raw(kMagic, sizeof(kMagic));
@@ -75,6 +78,8 @@ Checkpoint read_checkpoint(const std::string& path) {
   c.info.iteration = long(payload.value<std::int64_t>("iteration"));
   c.learner = payload.any_vector<std::uint8_t>("learner section");
   c.env = payload.any_vector<std::uint8_t>("env section");
+  c.run = payload.any_vector<std::uint8_t>("run section");
+  if (payload.remaining() != 0) fail(path, "trailing bytes after the run section");
   return c;
 }
 

@@ -25,10 +25,11 @@ struct CheckpointInfo {
 
 struct Checkpoint {
   CheckpointInfo info;
-  std::vector<std::uint8_t> learner, env;  // the sections, verified by the checksum
+  std::vector<std::uint8_t> learner, env, run;  // the sections, verified by the checksum
 };
 
-void write_checkpoint(const std::string& path, Trainer& trainer, const std::string& task);
+void write_checkpoint(const std::string& path, Trainer& trainer, const std::string& task,
+                      const std::vector<std::uint8_t>& run_section = {});
 // Reads and verifies a checkpoint file (throws std::runtime_error naming the file).
 Checkpoint read_checkpoint(const std::string& path);
 // Puts a trainer (built with the run's config on an env of the same task and size) in the

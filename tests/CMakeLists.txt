@@ -49,7 +49,8 @@ target_include_directories(tasks_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tasks_tests PRIVATE safehands_tasks GTest::gtest_main)
 gtest_discover_tests(tasks_tests DISCOVERY_TIMEOUT 60)
 
-add_executable(tools_tests tools/renderer_test.cpp tools/config_test.cpp tools/cli_test.cpp tools/replay_test.cpp)
+add_executable(tools_tests tools/renderer_test.cpp tools/config_test.cpp tools/cli_test.cpp tools/replay_test.cpp
+  tools/resume_test.cpp)
 target_include_directories(tools_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tools_tests PRIVATE safehands_cli GTest::gtest_main)
 target_compile_definitions(tools_tests PRIVATE SAFEHANDS_EXE="$<TARGET_FILE:safehands>"

@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -49,8 +50,23 @@ ProgressCsv::ProgressCsv(const std::string& path, long first_iteration) : path_(
     if (line != header)
       throw std::runtime_error(path + ": its header is not the one this version writes; cannot append to it");
     kept = header + "\n";
-    while (std::getline(in, line))
-      if (!line.empty() && std::stol(line.substr(0, line.find(','))) < first_iteration) kept += line + "\n";
+    std::vector<std::string> rows;
+    while (std::getline(in, line)) rows.push_back(line);
+    for (size_t i = 0; i < rows.size(); ++i) {
+      const std::string& row = rows[i];
+      long iteration = -1;
+      const auto [end, ec] = std::from_chars(row.data(), row.data() + row.size(), iteration);
+      const bool complete = ec == std::errc() && end != row.data() + row.size() && *end == ',' &&
+                            std::count(row.begin(), row.end(), ',') == std::ptrdiff_t(progress_columns().size() - 1);
+      if (!complete) {
+        // the last row of a process killed while writing it is cut short; any other is damage
+        if (i + 1 == rows.size()) break;
+        throw std::runtime_error(path + ":" + std::to_string(i + 2) + ": not a progress row (" +
+                                 std::to_string(std::count(row.begin(), row.end(), ',') + 1) + " cells, " +
+                                 std::to_string(progress_columns().size()) + " expected, or no iteration first)");
+      }
+      if (iteration < first_iteration) kept += row + "\n";
+    }
     write_file_atomically(path, kept);
     file_ = std::fopen(path.c_str(), "a");
   } else {
@@ -242,19 +258,33 @@ void BestTracker::save(const std::string& path, long iteration) const {
   write_file_atomically(path, j.dump(2) + "\n");
 }
 
-void BestTracker::load(const std::string& path) {
-  if (!std::filesystem::exists(path)) return;
-  std::ifstream in(path);
-  try {
-    const nlohmann::json j = nlohmann::json::parse(in);
-    best_.ret = j.at("window_ep_ret");
-    best_.cost[0] = j.at("window_ep_cost").at(0);
-    best_.cost[1] = j.at("window_ep_cost").at(1);
-    best_.feasible = j.at("within_cost_limit");
-    have_best_ = true;
-  } catch (const nlohmann::json::exception& e) {
-    throw std::runtime_error(path + ": not a best-checkpoint record (" + e.what() + ")");
-  }
+void BestTracker::save_state(ArchiveWriter& out) const {
+  const auto window = [&](const Window& w) {
+    out.value(w.ret);
+    out.value(w.cost[0]);
+    out.value(w.cost[1]);
+    out.value<std::uint8_t>(w.feasible);
+  };
+  out.value<std::uint64_t>(recent_.size());
+  for (const Window& w : recent_) window(w);
+  out.value<std::uint8_t>(have_best_);
+  window(best_);
+}
+
+void BestTracker::load_state(ArchiveReader& in) {
+  const auto window = [&](Window& w) {
+    w.ret = in.value<double>("best tracker return");
+    w.cost[0] = in.value<double>("best tracker cost 0");
+    w.cost[1] = in.value<double>("best tracker cost 1");
+    w.feasible = in.value<std::uint8_t>("best tracker feasible") != 0;
+  };
+  const auto n = in.value<std::uint64_t>("best tracker window size");
+  if (n > window_) in.fail("best tracker: a window of " + std::to_string(n) + " iterations, this build keeps " +
+                           std::to_string(window_));
+  recent_.assign(n, Window{});
+  for (Window& w : recent_) window(w);
+  have_best_ = in.value<std::uint8_t>("best tracker has best") != 0;
+  window(best_);
 }
 
 }  // namespace safehands::tools

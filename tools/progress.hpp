@@ -10,6 +10,7 @@
 #include <utility>
 #include <vector>
 
+#include "common/archive.hpp"
 #include "rl/trainer.hpp"
 #include "tools/curves.hpp"
 
@@ -72,7 +73,10 @@ class BestTracker {
   void add(const rl::IterationStats& s);
   bool improved();  // the current window beats the best so far (and becomes it)
   void save(const std::string& json_path, long iteration) const;
-  void load(const std::string& json_path);  // a resumed run's best so far, if the file exists
+  // The whole state (the recent window and the best so far), for the checkpoint's run section,
+  // so a resumed run judges exactly as the run that was not interrupted.
+  void save_state(ArchiveWriter& out) const;
+  void load_state(ArchiveReader& in);
 
  private:
   struct Window {

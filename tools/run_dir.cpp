@@ -3,12 +3,16 @@
 #include "tools/build_info.hpp"
 
 #include <nlohmann/json.hpp>
+#include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <array>
 #include <chrono>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
@@ -113,6 +117,49 @@ void write_meta(const std::string& dir, int threads, const std::string& command_
   j["started"] = local_time("%Y-%m-%dT%H:%M:%S%z");
   j["command"] = command_line;
   write_file_atomically(dir + "/meta.json", j.dump(2) + "\n");
+}
+
+void record_resume(const std::string& dir, const std::string& command_line, long iteration) {
+  const std::string path = dir + "/meta.json";
+  nlohmann::json j;
+  try {
+    std::ifstream in(path);
+    j = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error(path + ": not the run's meta record (" + e.what() + ")");
+  }
+  bool dirty = false;
+  const std::string commit = source_commit(&dirty);
+  j["resumes"].push_back({{"time", local_time("%Y-%m-%dT%H:%M:%S%z")},
+                          {"command", command_line},
+                          {"git_commit", commit},
+                          {"git_dirty", dirty},
+                          {"from_iteration", iteration}});
+  write_file_atomically(path, j.dump(2) + "\n");
+}
+
+RunLock::RunLock(const std::string& dir) {
+  const std::string path = dir + "/.lock";
+  fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw std::runtime_error(path + ": cannot open the run's lock file: " + std::strerror(errno));
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    ::close(fd_);
+    fd_ = -1;
+    throw std::runtime_error(dir + ": another safehands process is training in this run directory");
+  }
+}
+
+RunLock::~RunLock() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+int remove_stale_temporaries(const std::string& dir) {
+  int removed = 0;
+  const fs::path c = fs::path(dir) / "checkpoints";
+  if (!fs::is_directory(c)) return 0;
+  for (const auto& e : fs::directory_iterator(c))
+    if (e.path().extension() == ".tmp") removed += fs::remove(e.path()) ? 1 : 0;
+  return removed;
 }
 
 }  // namespace safehands::tools

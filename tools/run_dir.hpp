@@ -31,5 +31,23 @@ std::string cpu_model();
 // meta.json: git commit and dirty flag of the source tree, CPU model, threads, compiler, build
 // type and flags, host, start time, the command line.
 void write_meta(const std::string& dir, int threads, const std::string& command_line);
+// Appends {time, command, commit, iteration} to meta.json's "resumes" list.
+void record_resume(const std::string& dir, const std::string& command_line, long iteration);
+
+// Held by the process training in a run directory (an flock on DIR/.lock, released when the
+// process ends, however it ends): a second `train` in the same directory is refused.
+class RunLock {
+ public:
+  explicit RunLock(const std::string& dir);  // throws std::runtime_error if another process holds it
+  ~RunLock();
+  RunLock(const RunLock&) = delete;
+  RunLock& operator=(const RunLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
+// Removes checkpoints/*.tmp left by a process killed while writing a checkpoint; returns how many.
+int remove_stale_temporaries(const std::string& dir);
 
 }  // namespace safehands::tools

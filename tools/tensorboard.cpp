@@ -1,7 +1,10 @@
 #include "tools/tensorboard.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <stdexcept>
 
 #include "common/archive.hpp"
@@ -71,16 +74,35 @@ std::vector<std::uint8_t> scalar_event(double wall_time, std::int64_t step,
   return event;
 }
 
-EventWriter::EventWriter(const std::string& dir) {
-  path_ = dir + "/events.out.tfevents." + std::to_string(long(now_seconds())) + ".safehands";
-  file_ = std::fopen(path_.c_str(), "ab");
-  if (!file_) throw std::runtime_error(path_ + ": cannot open the TensorBoard event file for writing");
+std::vector<std::uint8_t> session_start_event(double wall_time, std::int64_t step) {
+  std::vector<std::uint8_t> session_log, event;
+  key(session_log, 1, 0);
+  varint(session_log, 1);  // START
+  key(event, 1, 1);
+  fixed(event, wall_time);
+  key(event, 2, 0);
+  varint(event, std::uint64_t(step));
+  bytes_field(event, 7, session_log.data(), session_log.size());
+  return event;
+}
+
+EventWriter::EventWriter(const std::string& dir, std::int64_t purge_from) {
+  const std::string prefix = "events.out.tfevents.";
+  long seconds = long(now_seconds());
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind(prefix, 0) == 0) seconds = std::max(seconds, std::atol(name.c_str() + prefix.size()) + 1);
+  }
+  path_ = dir + "/" + prefix + std::to_string(seconds) + ".safehands";
+  file_ = std::fopen(path_.c_str(), "wbx");  // x: fails if the file exists, so two writers never share one
+  if (!file_) throw std::runtime_error(path_ + ": cannot create the TensorBoard event file");
   std::vector<std::uint8_t> first;
   key(first, 1, 1);
   fixed(first, now_seconds());
   const char version[] = "brain.Event:2";
   bytes_field(first, 3, version, sizeof(version) - 1);
   write(first);
+  if (purge_from >= 0) write(session_start_event(now_seconds(), purge_from));
 }
 
 EventWriter::~EventWriter() {

@@ -68,8 +68,49 @@ RunConfig resolve(const TrainOptions& o, std::string& dir, bool& resuming) {
   return cfg;
 }
 
-void write_checkpoint_to(const std::string& dir, const std::string& stem, rl::Trainer& t, const std::string& task) {
-  rl::write_checkpoint(dir + "/checkpoints/" + stem + ".ckpt", t, task);
+// Settings a resumed run may change: they alter how long it runs and what it prints, not what
+// it computes.
+bool may_change_on_resume(const std::string& key) {
+  return key == "iterations" || key == "threads" || key == "status_seconds" || key == "checkpoint_every";
+}
+
+// The run section of a checkpoint: what the training command itself needs to continue its
+// records exactly (rl/checkpoint.hpp stores it unread).
+struct RunSection {
+  std::string config;   // the resolved config the run trained with (to_yaml)
+  double wall_seconds = 0;  // training time before this checkpoint, over all sessions
+};
+
+std::vector<std::uint8_t> run_section(const RunSection& r, const BestTracker& best) {
+  ArchiveWriter w;
+  w.string(r.config);
+  w.value(r.wall_seconds);
+  best.save_state(w);
+  return w.bytes;
+}
+
+RunSection load_run_section(const rl::Checkpoint& c, const std::string& path, BestTracker& best) {
+  ArchiveReader in(c.run, "checkpoint " + path + " (run section)");
+  RunSection r;
+  r.config = in.string("config");
+  r.wall_seconds = in.value<double>("wall seconds");
+  best.load_state(in);
+  if (in.remaining() != 0) in.fail("trailing bytes");
+  return r;
+}
+
+// A resumed run must compute what the interrupted one would have: every other key as trained.
+void check_unchanged(const RunConfig& now, const std::string& trained_yaml, const std::string& dir) {
+  RunConfig trained;
+  apply_yaml_text(trained, trained_yaml, "the config stored in the checkpoint");
+  std::string changed;
+  for (const ConfigKey& k : config_keys())
+    if (!may_change_on_resume(k.name) && k.get(now) != k.get(trained))
+      changed += "\n  " + k.name + ": " + k.get(now) + " in config.yaml, " + k.get(trained) + " in the checkpoint";
+  if (!changed.empty())
+    throw std::invalid_argument(dir + "/config.yaml differs from the config the run was trained with:" + changed +
+                                "\na resumed run continues exactly; only iterations, threads, status_seconds and "
+                                "checkpoint_every may change (start a new run to change the others)");
 }
 
 std::string iteration_stem(long iteration) {
@@ -84,34 +125,46 @@ int train_command(const TrainOptions& o) {
   std::string dir;
   bool resuming = false;
   const RunConfig cfg = resolve(o, dir, resuming);
+  const RunLock lock(dir);
   if (cfg.threads > 0) set_engine_threads(cfg.threads);
   const std::string config_text = to_yaml(cfg);
   std::printf("%s run %s\nresolved config:\n%s", resuming ? "resuming" : "new", dir.c_str(), config_text.c_str());
-  if (!resuming) {
-    write_file_atomically(dir + "/config.yaml", config_text);
-    write_meta(dir, engine_threads(), o.command_line);
-  }
 
   auto env = make_env(task_from_name(cfg.task), cfg.env_config());
   TaskEnv adapter(*env);
   rl::Trainer trainer(adapter, cfg.train_config());
   BestTracker best(kBestWindow, cfg.train.cost_limit);
+  RunSection run{config_text, 0};
   if (resuming) {
     const std::string path = checkpoint_path(dir, "latest");
-    rl::restore_trainer(rl::read_checkpoint(path), path, trainer, cfg.task);
-    best.load(dir + "/checkpoints/best.json");
+    const rl::Checkpoint ckpt = rl::read_checkpoint(path);
+    const RunSection trained = load_run_section(ckpt, path, best);
+    check_unchanged(cfg, trained.config, dir);
+    rl::restore_trainer(ckpt, path, trainer, cfg.task);
+    run.config = trained.config;
+    run.wall_seconds = trained.wall_seconds;
+    if (const int n = remove_stale_temporaries(dir))
+      std::printf("removed %d unfinished checkpoint file(s) (*.tmp) of an earlier process\n", n);
+    record_resume(dir, o.command_line, trainer.iteration());
     std::printf("resumed from %s at iteration %ld\n", path.c_str(), trainer.iteration());
+  } else {
+    write_file_atomically(dir + "/config.yaml", config_text);
+    write_meta(dir, engine_threads(), o.command_line);
   }
+  const long steps_per_iteration = long(cfg.train.rollout) * cfg.env.num_envs;
   ProgressCsv csv(dir + "/progress.csv", trainer.iteration());
-  EventWriter events(dir);
+  EventWriter events(dir, resuming ? (trainer.iteration() + 1) * steps_per_iteration : -1);
   const rl::Algorithm algorithm = cfg.train_config().algorithm;
   StatusLine status(cfg.status_seconds, cfg.iterations, trainer.iteration(),
                     algorithm == rl::Algorithm::kMappoL || algorithm == rl::Algorithm::kMacpao);
-  const long steps_per_iteration = long(cfg.train.rollout) * cfg.env.num_envs;
+  const auto write_checkpoint_as = [&](const std::string& stem) {
+    rl::write_checkpoint(dir + "/checkpoints/" + stem + ".ckpt", trainer, cfg.task, run_section(run, best));
+  };
 
   g_interrupted = 0;
   std::signal(SIGINT, on_interrupt);
   const auto t0 = std::chrono::steady_clock::now();
+  const double wall_before = run.wall_seconds;
   bool interrupted = false;
   long last_checkpoint = trainer.iteration();
   while (trainer.iteration() < cfg.iterations) {
@@ -126,26 +179,26 @@ int train_command(const TrainOptions& o) {
                                                     : "; no checkpoint was written"));
     }
     const long done = trainer.iteration(), env_steps = done * steps_per_iteration;
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    csv.append(s, env_steps, wall);
+    run.wall_seconds = wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    csv.append(s, env_steps, run.wall_seconds);
     events.scalars(env_steps, tensorboard_scalars(s));
     status.update(s, done, env_steps);
     best.add(s);
     interrupted = g_interrupted != 0;
-    const bool last = done == cfg.iterations;
-    if (done % kLatestEvery == 0 || last || interrupted) {
-      write_checkpoint_to(dir, "latest", trainer, cfg.task);
-      last_checkpoint = done;
-      if (best.improved()) {
-        write_checkpoint_to(dir, "best", trainer, cfg.task);
+    // best is judged every kLatestEvery iterations, never at an interruption or a run's
+    // end between them, so an interrupted and resumed run judges where a straight one does
+    const bool judge = done % kLatestEvery == 0;
+    if (judge || done == cfg.iterations || interrupted) {
+      if (judge && best.improved()) {  // best first: a crash between the two leaves latest behind it
+        write_checkpoint_as("best");
         best.save(dir + "/checkpoints/best.json", done);
       }
+      write_checkpoint_as("latest");
+      last_checkpoint = done;
     }
-    if (cfg.checkpoint_every > 0 && done % cfg.checkpoint_every == 0)
-      write_checkpoint_to(dir, iteration_stem(done), trainer, cfg.task);
+    if (cfg.checkpoint_every > 0 && done % cfg.checkpoint_every == 0) write_checkpoint_as(iteration_stem(done));
     if (interrupted) break;
-  }
-  std::signal(SIGINT, SIG_DFL);
+  }  std::signal(SIGINT, SIG_DFL);
   status.finish();
   write_curves_png(dir + "/curves.png", read_curve(dir + "/progress.csv"), cfg.train.cost_limit);
   if (interrupted) {
