@@ -1,5 +1,6 @@
 #include "rl/trainer.hpp"
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <stdexcept>
@@ -44,6 +45,26 @@ LambdaRule lambda_rule_from_name(const std::string& n) {
 }
 AgentOrder agent_order_from_name(const std::string& n) {
   return parse_name<AgentOrder>(kAgentOrderNames, n, "agent_order");
+}
+
+double estimated_learner_bytes(int num_envs, int obs_dim, int state_dim, int act_dim, const TrainConfig& c) {
+  const double T = c.rollout, N = num_envs, h = c.network.hidden, blocks = c.network.blocks, agents = 2;
+  // floats per env and step in the buffer: both agents' observations, actions and their
+  // per-agent scalars (log-prob, values, reward, cost, mask, advantages and returns), the state
+  const double per_step = agents * (obs_dim + act_dim + 11) + state_dim;
+  const double buffer = (T + 1) * N * per_step;
+  const auto parameters = [&](double in, double out) {
+    return 2 * in + in * h + h + (blocks - 1) * (h * h + h) + blocks * 2 * h + h * out + 2 * out;
+  };
+  // each parameter has a gradient and two Adam moments
+  const double networks = agents * 4 * (parameters(obs_dim, act_dim) + 2 * parameters(state_dim, 1));
+  // a pass keeps, per block and sample, the pre-activation, activation and normalised output and
+  // their gradients; the actor's pass and both critics' (on two threads) are alive at once. The
+  // allocator keeps the peaks of the update's phases (rl/memory.hpp), which the resident size
+  // shows as 2.5 times these arrays (measured at 3 x 128 on Hand Over; the test checks it).
+  constexpr double kRetainedPeaks = 2.5;
+  const double activations = kRetainedPeaks * 3 * T * N * (blocks * 6 * h + 2 * std::max(obs_dim, state_dim));
+  return 4.0 * (buffer + networks + activations);
 }
 
 Trainer::Trainer(MultiAgentEnv& env, const TrainConfig& c)

@@ -111,6 +111,13 @@ class Trainer {
   std::vector<double> ret_acc_, cost_acc_;  // [N], [N][2] running episode sums
 };
 
+// Bytes the learner will allocate for an env of these sizes and this config: the rollout buffer,
+// and per agent the actor and two critics with their gradients and Adam moments and the
+// activations of a pass over the whole batch (T x N samples). An estimate from the shapes, to
+// refuse a config the machine cannot hold before allocating any of it (tested against the
+// resident size of a real run).
+double estimated_learner_bytes(int num_envs, int obs_dim, int state_dim, int act_dim, const TrainConfig& c);
+
 // The per-agent update of each algorithm (given advantages in the buffer).
 struct UpdateContext {
   const TrainConfig& config;

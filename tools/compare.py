@@ -8,7 +8,7 @@ Each run is `safehands train --task T --algo A --seed S --iterations I --run-dir
 with I = ceil(budget / (rollout x num_envs)) from configs/ (so every algorithm gets the same
 env-steps; HAPPO's rollout is 75 steps, the others' 8). Finished runs are kept and skipped when
 the script is run again. Then, per task, tools/plot.py draws OUT/<task>.png, and OUT/README.md
-gets the commands, the budget, the wall time, a table of the final return and per-agent cost
+gets the commands, the budget, the wall time, a table of the final return, per-agent cost and success rate
 (mean and std over seeds of each run's last 20% of logged episodes) and, per task, whether the
 runs support the paper's claims: MACPAO at or under the cost limit; MACPAO's return above
 MAPPO-L's and MACPO's; HAPPO over the limit.
@@ -54,13 +54,13 @@ def rows(run):
 
 
 def final_window(run):
-    """Mean return and per-agent cost over the last 20% of the rows with finished episodes."""
+    """Mean return, per-agent cost and success rate over the last 20% of the rows with finished episodes."""
     ep = [r for r in rows(run) if r["ep_ret"] != ""]
     if not ep:
         return None
     tail = ep[-max(1, len(ep) // 5):]
     mean = lambda k: sum(float(r[k]) for r in tail) / len(tail)  # noqa: E731
-    return mean("ep_ret"), mean("ep_cost_0"), mean("ep_cost_1")
+    return mean("ep_ret"), mean("ep_cost_0"), mean("ep_cost_1"), mean("success_rate")
 
 
 def mean_std(xs):
@@ -123,19 +123,19 @@ def main():
                        check=True, stdout=subprocess.DEVNULL)
         limit = float(config_value(os.path.join(ROOT, "configs/algos/macpao.yaml"), "cost_limit", 25))
         lines += [f"## {task}", "", f"![{task}]({task}.png)", "",
-                  "| algorithm | return | cost agent 0 | cost agent 1 | both within d = %g |" % limit,
-                  "|---|---|---|---|---|"]
+                  "| algorithm | return | cost agent 0 | cost agent 1 | both within d = %g | success |" % limit,
+                  "|---|---|---|---|---|---|"]
         summary = {}
         for algo in a.algos:
             finals = [final_window(os.path.join(a.runs, task, algo, f"seed-{s}")) for s in a.seeds]
             finals = [f for f in finals if f]
             if not finals:
                 continue
-            ret, c0, c1 = (mean_std([f[i] for f in finals]) for i in range(3))
+            ret, c0, c1, success = (mean_std([f[i] for f in finals]) for i in range(4))
             summary[algo] = (ret[0], c0[0], c1[0])
             ok = "yes" if c0[0] <= limit and c1[0] <= limit else "no"
             lines.append(f"| {LABELS[algo]} | {ret[0]:.3f} +- {ret[1]:.3f} | {c0[0]:.2f} +- {c0[1]:.2f} | "
-                         f"{c1[0]:.2f} +- {c1[1]:.2f} | {ok} |")
+                         f"{c1[0]:.2f} +- {c1[1]:.2f} | {ok} | {100 * success[0]:.0f}% +- {100 * success[1]:.0f}% |")
         lines.append("")
         if all(k in summary for k in ALGOS):
             m = summary["macpao"]

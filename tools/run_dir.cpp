@@ -41,16 +41,27 @@ std::string cpu_model() {
   return "unknown";
 }
 
+double available_memory_bytes() {
+  std::ifstream in("/proc/meminfo");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("MemAvailable:", 0) == 0) return std::stod(line.substr(13)) * 1024.0;  // the file says kB
+  return 0;
+}
+
 std::string default_run_dir(const std::string& root, const std::string& task, const std::string& algo,
                             unsigned long long seed) {
   return root + "/" + task + "/" + algo + "/seed-" + std::to_string(seed) + "-" + local_time("%Y%m%d-%H%M%S");
 }
 
-void create_run_dir(const std::string& dir) {
+void check_new_run_dir(const std::string& dir) {
   if (fs::exists(dir) && !(fs::is_directory(dir) && fs::is_empty(dir)))
     throw std::runtime_error("run directory " + dir +
                              " already exists and is not empty: pass --resume to continue it, or choose another "
                              "--run-dir (nothing was overwritten)");
+}
+
+void create_run_dir(const std::string& dir) {
+  check_new_run_dir(dir);
   fs::create_directories(fs::path(dir) / "checkpoints");
 }
 

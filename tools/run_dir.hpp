@@ -16,6 +16,8 @@ namespace safehands::tools {
 // runs/<task>/<algo>/seed-<seed>-<local time> under `root`.
 std::string default_run_dir(const std::string& root, const std::string& task, const std::string& algo,
                             unsigned long long seed);
+// Throws std::runtime_error if `dir` exists and is not empty (a new run may not go there).
+void check_new_run_dir(const std::string& dir);
 // Creates a fresh run directory; throws std::runtime_error if it exists and is not empty.
 void create_run_dir(const std::string& dir);
 // Throws std::runtime_error, naming the directory, unless it holds config.yaml and a checkpoint.
@@ -28,6 +30,8 @@ std::vector<std::string> list_checkpoints(const std::string& dir);
 // The run's records are written with write_file_atomically (common/archive.hpp, included here).
 // The CPU's model name from /proc/cpuinfo ("unknown" if it has none).
 std::string cpu_model();
+// MemAvailable of /proc/meminfo in bytes (0 if unknown).
+double available_memory_bytes();
 // meta.json: git commit and dirty flag of the source tree, CPU model, threads, compiler, build
 // type and flags, host, start time, the command line.
 void write_meta(const std::string& dir, int threads, const std::string& command_line);

@@ -63,7 +63,7 @@ RunConfig resolve(const TrainOptions& o, std::string& dir, bool& resuming) {
   if (o.threads) set_key(cfg, "threads", std::to_string(*o.threads), "--threads");
   if (!resuming) {
     dir = o.run_dir.empty() ? default_run_dir(o.runs_root, cfg.task, cfg.algo, cfg.seed) : o.run_dir;
-    create_run_dir(dir);
+    check_new_run_dir(dir);  // created once the config is known to fit (train_command)
   }
   return cfg;
 }
@@ -113,6 +113,23 @@ void check_unchanged(const RunConfig& now, const std::string& trained_yaml, cons
                                 "checkpoint_every may change (start a new run to change the others)");
 }
 
+// A config whose learner would not fit in the memory available is refused before any of it is
+// allocated or a run directory is made.
+void check_memory(const TaskEnv& env, const RunConfig& cfg) {
+  const double need = rl::estimated_learner_bytes(env.num_envs(), env.obs_dim(), env.state_dim(), env.act_dim(),
+                                                  cfg.train_config());
+  const double available = available_memory_bytes();
+  if (available > 0 && need > available) {
+    char b[512];
+    std::snprintf(b, sizeof(b),
+                  "the learner would need about %.1f GiB for train.rollout %d x env.num_envs %d with "
+                  "network.hidden %d x network.blocks %d; this machine has %.1f GiB available: lower one of them",
+                  need / 1073741824.0, cfg.train.rollout, cfg.env.num_envs, cfg.train.network.hidden,
+                  cfg.train.network.blocks, available / 1073741824.0);
+    throw std::invalid_argument(b);
+  }
+}
+
 std::string iteration_stem(long iteration) {
   char b[32];
   std::snprintf(b, sizeof(b), "iter-%06ld", iteration);
@@ -125,13 +142,15 @@ int train_command(const TrainOptions& o) {
   std::string dir;
   bool resuming = false;
   const RunConfig cfg = resolve(o, dir, resuming);
-  const RunLock lock(dir);
   if (cfg.threads > 0) set_engine_threads(cfg.threads);
   const std::string config_text = to_yaml(cfg);
   std::printf("%s run %s\nresolved config:\n%s", resuming ? "resuming" : "new", dir.c_str(), config_text.c_str());
 
   auto env = make_env(task_from_name(cfg.task), cfg.env_config());
   TaskEnv adapter(*env);
+  check_memory(adapter, cfg);
+  if (!resuming) create_run_dir(dir);
+  const RunLock lock(dir);
   rl::Trainer trainer(adapter, cfg.train_config());
   BestTracker best(kBestWindow, cfg.train.cost_limit);
   RunSection run{config_text, 0};

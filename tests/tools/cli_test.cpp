@@ -6,6 +6,7 @@
 
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -17,6 +18,7 @@
 
 #include "common/archive.hpp"
 #include "rl/checkpoint.hpp"
+#include "rl/trainer.hpp"
 #include "tools/commands.hpp"
 #include "tools/progress.hpp"
 #include "tools/tensorboard.hpp"
@@ -165,6 +167,57 @@ TEST(Cli, BadRunsCheckpointsAndArgumentsAreRefused) {
   EXPECT_NE(cli({"info", "--model", (dir / "missing.urdf").string()}), 0);
   EXPECT_EQ(cli({"info", "--model", SAFEHANDS_MODELS "/shadow_hand_right.urdf"}), 0);
   fs::remove_all(dir);
+}
+
+// The peak resident size of `safehands train <args>` in a child process, in bytes.
+double peak_resident_bytes(std::vector<std::string> args) {
+  args.insert(args.begin(), {SAFEHANDS_EXE, "train"});
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const int devnull = open("/dev/null", O_WRONLY);
+    dup2(devnull, 1);
+    std::vector<char*> argv;
+    for (std::string& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    execv(SAFEHANDS_EXE, argv.data());
+    _exit(99);
+  }
+  int status = 0;
+  rusage usage{};
+  wait4(pid, &status, 0, &usage);
+  EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  return double(usage.ru_maxrss) * 1024.0;  // Linux reports kB
+}
+
+TEST(Cli, ALearnerTooLargeForTheMachineIsRefusedBeforeAnythingIsWritten) {
+  const fs::path dir = scratch("memory");
+  // the estimate against the machine: what the resident size of real runs grows by with the batch
+  const auto run = [&](int rollout) {
+    fs::remove_all(dir);
+    return peak_resident_bytes({"--task", "hand_over", "--num-envs", "64", "--iterations", "1", "--threads", "2",
+                                "--set", "train.rollout=" + std::to_string(rollout), "--run-dir", dir.string()});
+  };
+  rl::TrainConfig c;
+  const auto estimate = [&](int rollout) {
+    c.rollout = rollout;
+    return rl::estimated_learner_bytes(64, 211, 398, 20, c);  // Hand Over's sizes
+  };
+  const double measured = run(72) - run(8), estimated = estimate(72) - estimate(8);
+  EXPECT_GT(estimated, 0.6 * measured) << "measured " << measured / 1e6 << " MB, estimated " << estimated / 1e6;
+  EXPECT_LT(estimated, 1.6 * measured) << "measured " << measured / 1e6 << " MB, estimated " << estimated / 1e6;
+  // absurd networks and batches are refused at once, naming the figure, and leave no directory
+  fs::remove_all(dir);
+  std::vector<std::vector<std::string>> too_large = {
+      {"--set", "network.hidden=16384", "--set", "network.blocks=64"},
+      {"--num-envs", "4096", "--set", "train.rollout=100000"}};
+  for (std::vector<std::string> args : too_large) {
+    args.insert(args.begin(), {"train", "--task", "hand_over", "--run-dir", dir.string()});
+    testing::internal::CaptureStderr();
+    EXPECT_NE(cli(args), 0);
+    const std::string err = testing::internal::GetCapturedStderr();
+    EXPECT_NE(err.find("the learner would need about"), std::string::npos) << err;
+    EXPECT_FALSE(fs::exists(dir)) << "a refused run leaves no directory";
+  }
 }
 
 TEST(Cli, InterruptWritesALoadableCheckpoint) {
