@@ -24,7 +24,10 @@ namespace {
 
 constexpr int kObs = 211, kState = 398, kAct = 20, kRollout = 8, kEnvs = 256;
 
-rl::GemmBackend backend_of(int64_t arg) { return arg == 0 ? rl::GemmBackend::kOneDnn : rl::GemmBackend::kEigen; }
+// the "gemm" argument: 0 oneDNN float, 1 Eigen, 2 oneDNN with bfloat16 operands
+rl::GemmBackend backend_of(int64_t arg) {
+  return arg == 0 ? rl::GemmBackend::kOneDnn : arg == 1 ? rl::GemmBackend::kEigen : rl::GemmBackend::kOneDnnBf16;
+}
 
 // A 1024^3 float GEMM on a backend at the current thread count (the engine's), measured once
 // per backend and count.
@@ -53,7 +56,7 @@ void BM_GemmPeak(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(peak_gflops(backend));
   state.counters["gflops"] = peak_gflops(backend);
 }
-BENCHMARK(BM_GemmPeak)->ArgName("onednn0_eigen1")->Arg(0)->Arg(1)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_GemmPeak)->ArgName("gemm")->Arg(0)->Arg(1)->Arg(2)->Iterations(1)->Unit(benchmark::kMillisecond);
 
 long linear_macs(const rl::Mlp<float>& net) {
   long macs = 0;
@@ -104,7 +107,7 @@ void BM_MlpPass(benchmark::State& state) {
       benchmark::Counter(flops * 1e-9 / peak_gflops(backend), benchmark::Counter::kIsRate);
   state.counters["samples_per_s"] = benchmark::Counter(double(batch) * state.iterations(), benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_MlpPass)->ArgNames({"hidden", "onednn0_eigen1"})->ArgsProduct({{128, 512}, {0, 1}})->UseRealTime()
+BENCHMARK(BM_MlpPass)->ArgNames({"hidden", "gemm"})->ArgsProduct({{128, 512}, {0, 1, 2}})->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 
 // An env that only has the Hand Over sizes, for filling the buffer without physics.
@@ -153,7 +156,7 @@ void BM_Update(benchmark::State& state, const char* algorithm) {
   state.counters["samples_per_s_per_agent"] = samples / (update_seconds / 2);
   state.counters["update_ms"] = 1e3 * update_seconds / double(state.iterations());
 }
-BENCHMARK_CAPTURE(BM_Update, macpao, "macpao")->ArgNames({"hidden", "onednn0_eigen1"})->ArgsProduct({{128, 512}, {0, 1}})
+BENCHMARK_CAPTURE(BM_Update, macpao, "macpao")->ArgNames({"hidden", "gemm"})->ArgsProduct({{128, 512}, {0, 1, 2}})
     ->MinTime(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Update, happo, "happo")->Args({128, 0})->MinTime(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Update, mappo_l, "mappo_l")->Args({128, 0})->MinTime(2)->UseRealTime()->Unit(benchmark::kMillisecond);
@@ -198,7 +201,7 @@ void BM_HandOverIteration(benchmark::State& state) {
   state.counters["env_steps_per_s"] = double(kRollout) * kEnvs * double(state.iterations()) / (rollout + update);
   state.counters["threads"] = threads;
 }
-BENCHMARK(BM_HandOverIteration)->ArgNames({"threads", "onednn0_eigen1"})->ArgsProduct({{1, 2}, {0, 1}})->MinTime(3)
+BENCHMARK(BM_HandOverIteration)->ArgNames({"threads", "gemm"})->ArgsProduct({{1, 2}, {0, 1, 2}})->MinTime(3)
     ->UseRealTime()->Unit(benchmark::kMillisecond);
 
 }  // namespace

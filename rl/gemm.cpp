@@ -3,6 +3,7 @@
 #include <oneapi/dnnl/dnnl.hpp>
 
 #include <cstdint>
+#include <cstring>
 #include <map>
 #include <mutex>
 #include <stdexcept>
@@ -13,12 +14,19 @@
 
 namespace safehands::rl {
 
-const char* gemm_backend_name(GemmBackend b) { return b == GemmBackend::kOneDnn ? "onednn" : "eigen"; }
+const char* gemm_backend_name(GemmBackend b) {
+  switch (b) {
+    case GemmBackend::kOneDnn: return "onednn";
+    case GemmBackend::kOneDnnBf16: return "onednn_bf16";
+    case GemmBackend::kEigen: return "eigen";
+  }
+  return "?";
+}
 
 GemmBackend gemm_backend_from_name(const std::string& name) {
-  if (name == "onednn") return GemmBackend::kOneDnn;
-  if (name == "eigen") return GemmBackend::kEigen;
-  throw std::invalid_argument("unknown GEMM backend '" + name + "' (onednn, eigen)");
+  for (GemmBackend b : {GemmBackend::kOneDnn, GemmBackend::kOneDnnBf16, GemmBackend::kEigen})
+    if (name == gemm_backend_name(b)) return b;
+  throw std::invalid_argument("unknown GEMM backend '" + name + "' (onednn, onednn_bf16, eigen)");
 }
 
 namespace {
@@ -31,7 +39,8 @@ void eigen_gemm(const GemmOperand& A, const GemmOperand& B, float* C, bool accum
   const int m = A.transposed ? A.cols : A.rows, n = B.transposed ? B.rows : B.cols;
   Map c(C, m, n);
   // the bias first, then the product accumulates onto it (no zero fill, no second pass)
-  if (bias) c.colwise() = Eigen::Map<const Eigen::VectorXf>(bias, m);
+  if (bias && accumulate) c.colwise() += Eigen::Map<const Eigen::VectorXf>(bias, m);
+  else if (bias) c.colwise() = Eigen::Map<const Eigen::VectorXf>(bias, m);
   else if (!accumulate) c.setZero();
   if (A.transposed && B.transposed) c.noalias() += a.transpose() * b.transpose();
   else if (A.transposed) c.noalias() += a.transpose() * b;
@@ -45,8 +54,8 @@ void eigen_gemm(const GemmOperand& A, const GemmOperand& B, float* C, bool accum
 // stored column-major matrix, so a transpose is a different stride and not a copy.
 struct Key {
   int m, n, k;
-  bool ta, tb, accumulate, bias;
-  auto tie() const { return std::tie(m, n, k, ta, tb, accumulate, bias); }
+  bool ta, tb, accumulate, bias, bf16;
+  auto tie() const { return std::tie(m, n, k, ta, tb, accumulate, bias, bf16); }
   bool operator<(const Key& o) const { return tie() < o.tie(); }
 };
 
@@ -61,8 +70,9 @@ struct OneDnn {
   std::map<Key, Primitive> primitives;  // node-based: references stay valid as it grows
 
   static dnnl::memory::desc desc(dnnl::memory::dim rows, dnnl::memory::dim cols, dnnl::memory::dim row_stride,
-                                 dnnl::memory::dim col_stride) {
-    return dnnl::memory::desc({rows, cols}, dnnl::memory::data_type::f32, dnnl::memory::dims{row_stride, col_stride});
+                                 dnnl::memory::dim col_stride,
+                                 dnnl::memory::data_type type = dnnl::memory::data_type::f32) {
+    return dnnl::memory::desc({rows, cols}, type, dnnl::memory::dims{row_stride, col_stride});
   }
 
   const Primitive& get(const Key& key) {
@@ -72,9 +82,10 @@ struct OneDnn {
     const dnnl::memory::dim m = key.m, n = key.n, k = key.k;
     // src op(B)^T [n x k]: B stored k x n (row stride k, col stride 1 as seen transposed) or,
     // when B is transposed, stored n x k column-major (row stride 1, col stride n)
-    const dnnl::memory::desc src = key.tb ? desc(n, k, 1, n) : desc(n, k, k, 1);
+    const auto in = key.bf16 ? dnnl::memory::data_type::bf16 : dnnl::memory::data_type::f32;
+    const dnnl::memory::desc src = key.tb ? desc(n, k, 1, n, in) : desc(n, k, k, 1, in);
     // wei op(A)^T [k x m]: A stored m x k (strides m, 1) or, transposed, stored k x m (1, k)
-    const dnnl::memory::desc wei = key.ta ? desc(k, m, 1, k) : desc(k, m, m, 1);
+    const dnnl::memory::desc wei = key.ta ? desc(k, m, 1, k, in) : desc(k, m, m, 1, in);
     const dnnl::memory::desc dst = desc(n, m, m, 1);
     dnnl::primitive_attr attr;
     // Our scratchpad, not the library's: Debian's oneDNN keeps one library scratchpad for all
@@ -87,10 +98,15 @@ struct OneDnn {
       ops.append_sum(1.0f);
       attr.set_post_ops(ops);
     }
-    dnnl::matmul::primitive_desc pd =
-        key.bias ? dnnl::matmul::primitive_desc(
-                       dnnl::matmul::desc(src, wei, desc(1, m, m, 1), dst), attr, engine)
-                 : dnnl::matmul::primitive_desc(dnnl::matmul::desc(src, wei, dst), attr, engine);
+    dnnl::matmul::primitive_desc pd;
+    try {
+      pd = key.bias ? dnnl::matmul::primitive_desc(dnnl::matmul::desc(src, wei, desc(1, m, m, 1), dst), attr, engine)
+                    : dnnl::matmul::primitive_desc(dnnl::matmul::desc(src, wei, dst), attr, engine);
+    } catch (const dnnl::error& e) {
+      throw std::runtime_error(std::string("oneDNN has no matmul for ") + (key.bf16 ? "bfloat16" : "float") +
+                               " operands on this CPU (" + e.what() + ")" +
+                               (key.bf16 ? "; network.gemm onednn_bf16 needs AVX512_BF16 or AVX512 (use onednn)" : ""));
+    }
     return primitives.emplace(key, Primitive{pd, dnnl::matmul(pd)}).first->second;
   }
 };
@@ -100,11 +116,28 @@ OneDnn& onednn() {
   return instance;
 }
 
-void onednn_gemm(const GemmOperand& A, const GemmOperand& B, float* C, bool accumulate, const float* bias) {
+// float to bfloat16, rounding to nearest even (a NaN stays a NaN). Element by element, so the
+// result does not depend on how the loop is split over threads; a batch of activations is
+// large enough to split (outside the critics' sections, where regions do not nest).
+void to_bf16(const float* x, size_t n, std::vector<std::uint16_t>& out) {
+  out.resize(n);
+  std::uint16_t* y = out.data();
+  const auto count = std::ptrdiff_t(n);
+#pragma omp parallel for simd schedule(static) if (count >= 65536)
+  for (std::ptrdiff_t i = 0; i < count; ++i) {
+    std::uint32_t u;
+    std::memcpy(&u, x + i, 4);
+    const bool nan = (u & 0x7fffffffu) > 0x7f800000u;
+    y[i] = nan ? std::uint16_t((u >> 16) | 0x40) : std::uint16_t((u + 0x7fffu + ((u >> 16) & 1u)) >> 16);
+  }
+}
+
+void onednn_gemm(const GemmOperand& A, const GemmOperand& B, float* C, bool accumulate, const float* bias,
+                 bool bf16) {
   const int m = A.transposed ? A.cols : A.rows, k = A.transposed ? A.rows : A.cols;
   const int n = B.transposed ? B.rows : B.cols;
   OneDnn& dnn = onednn();
-  const Key key{m, n, k, A.transposed, B.transposed, accumulate, bias != nullptr};
+  const Key key{m, n, k, A.transposed, B.transposed, accumulate, bias != nullptr, bf16};
   const Primitive& p = dnn.get(key);
   const dnnl::matmul::primitive_desc& pd = p.pd;
   const dnnl::matmul& mm = p.matmul;
@@ -114,8 +147,17 @@ void onednn_gemm(const GemmOperand& A, const GemmOperand& B, float* C, bool accu
   constexpr size_t kAlign = 64;
   if (scratch.size() < scratch_desc.get_size() + kAlign) scratch.resize(scratch_desc.get_size() + kAlign);
   void* aligned = scratch.data() + (kAlign - reinterpret_cast<std::uintptr_t>(scratch.data()) % kAlign) % kAlign;
-  dnnl::memory src(pd.src_desc(), dnn.engine, const_cast<float*>(B.data));
-  dnnl::memory wei(pd.weights_desc(), dnn.engine, const_cast<float*>(A.data));
+  void* b_data = const_cast<float*>(B.data);
+  void* a_data = const_cast<float*>(A.data);
+  thread_local std::vector<std::uint16_t> a_bf16, b_bf16;  // this thread's rounded operands
+  if (bf16) {
+    to_bf16(A.data, size_t(A.rows) * A.cols, a_bf16);
+    to_bf16(B.data, size_t(B.rows) * B.cols, b_bf16);
+    a_data = a_bf16.data();
+    b_data = b_bf16.data();
+  }
+  dnnl::memory src(pd.src_desc(), dnn.engine, b_data);
+  dnnl::memory wei(pd.weights_desc(), dnn.engine, a_data);
   dnnl::memory dst(pd.dst_desc(), dnn.engine, C);
   dnnl::memory pad(scratch_desc, dnn.engine, aligned);
   std::unordered_map<int, dnnl::memory> args = {
@@ -132,7 +174,7 @@ void gemm(GemmBackend backend, const GemmOperand& A, const GemmOperand& B, float
   const int k_a = A.transposed ? A.rows : A.cols, k_b = B.transposed ? B.cols : B.rows;
   if (k_a != k_b) throw std::invalid_argument("gemm: inner dimensions differ");
   if (backend == GemmBackend::kEigen) eigen_gemm(A, B, C, accumulate, bias);
-  else onednn_gemm(A, B, C, accumulate, bias);
+  else onednn_gemm(A, B, C, accumulate, bias, backend == GemmBackend::kOneDnnBf16);
 }
 
 }  // namespace safehands::rl

@@ -35,10 +35,11 @@ def name_part(i):
 
 
 def learner_name(b):
-    """The benchmark's name with its GEMM backend argument spelled out (0 oneDNN, 1 Eigen)."""
+    """The benchmark's name with its GEMM backend argument spelled out (0 oneDNN, 1 Eigen, 2 oneDNN bf16)."""
     name = re.sub(r"/min_time:[0-9.]+|/iterations:1|/real_time", "", b["name"])
-    name = re.sub(r"onednn0_eigen1:0|(?<=/)0$", "oneDNN", name)
-    name = re.sub(r"onednn0_eigen1:1|(?<=/)1$", "Eigen", name)
+    name = re.sub(r"(onednn0_eigen1|gemm):0|(?<=/)0$", "oneDNN", name)
+    name = re.sub(r"(onednn0_eigen1|gemm):1|(?<=/)1$", "Eigen", name)
+    name = re.sub(r"gemm:2|(?<=/)2$", "oneDNN bf16", name)
     return name.replace("/128/", "/hidden:128/")
 
 

@@ -207,8 +207,10 @@ std::vector<ConfigKey> build_keys() {
                                 [](C& c) -> float& { return c.train.network.value_clip; }));
   k.push_back(number_key<float>("network.huber_delta", "Huber threshold of the value loss", 0, 1e9,
                                 [](C& c) -> float& { return c.train.network.huber_delta; }));
-  k.push_back(enum_key("network.gemm", "the networks' matrix products: oneDNN's matmul or Eigen's GEMM",
-                       {"onednn", "eigen"}, rl::gemm_backend_from_name, rl::gemm_backend_name,
+  k.push_back(enum_key("network.gemm",
+                       "the networks' matrix products: oneDNN's matmul in float, or with bfloat16 operands "
+                       "(float accumulation; docs/design.md §6.9), or Eigen's GEMM",
+                       {"onednn", "onednn_bf16", "eigen"}, rl::gemm_backend_from_name, rl::gemm_backend_name,
                        [](C& c) -> rl::GemmBackend& { return c.train.network.gemm; }));
   k.push_back(bool_key("network.reference_huber", "the reference's Huber (zero below -delta; docs/design.md §6.2)",
                        [](C& c) -> bool& { return c.train.network.reference_huber; }));
