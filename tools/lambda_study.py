@@ -140,8 +140,8 @@ def main():
 
     commands_file = os.path.join(a.out, "runs", "commands.json")
     commands = {}
-    if compact and os.path.exists(commands_file):
-        commands = json.load(open(commands_file))
+    if os.path.exists(os.path.join(a.runs, "commands.json")):  # compact copies carry their commands
+        commands = json.load(open(os.path.join(a.runs, "commands.json")))
 
     def load(rel):
         path = os.path.join(a.runs, rel)
@@ -224,7 +224,7 @@ def main():
                   "| run | commit | command |", "|---|---|---|"]
         lines += [f"| {rel} | {c['commit'][:12]} | `{c['command']}` |" for rel, c in sorted(commands.items())]
         lines.append("")
-        if not compact:
+        if not compact:  # written beside the compact copies
             os.makedirs(os.path.dirname(commands_file), exist_ok=True)
             with open(commands_file, "w") as f:
                 json.dump(commands, f, indent=1, sort_keys=True)
