@@ -151,10 +151,12 @@ def main():
               "asymptotic results; a claim marked supported here is weak evidence, one marked not supported "
               "is not a refutation. Where every algorithm is over the limit (Hand Over starts at about 74 "
               "cost-steps of 75, docs/design.md §5.5), \"HAPPO violates\" says nothing about HAPPO; where every "
-              "algorithm is under it, the constraint is not yet binding. A longer run shows more: the README's "
-              "main job (MACPAO on Hand Over, 2.46 M env-steps; its figure and numbers in the README, "
-              "[figure](" + os.path.relpath(os.path.join(ROOT, "docs/results/main_job_hand_over_macpao.png"), a.out) +
-              ")) brings both agents' cost from about 70 to under the limit.", ""]
+              "algorithm is under it, the constraint is not yet binding. Longer runs: the README's main job "
+              "(MACPAO on Hand Over, 2.46 M env-steps, [figure](" +
+              os.path.relpath(os.path.join(ROOT, "docs/results/main_job_hand_over_macpao.png"), a.out) +
+              ")) and the runs of [the multiplier study](" +
+              os.path.relpath(os.path.join(ROOT, "docs/results/lambda/README.md"), a.out) +
+              ") (MACPAO and MAPPO-L on Hand Over and Close the Door, 2.5 M env-steps each).", ""]
     with open(os.path.join(a.out, "README.md"), "w") as f:
         f.write("\n".join(lines))
     print(f"wrote {a.out}/README.md and the figures")
