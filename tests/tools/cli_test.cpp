@@ -19,6 +19,7 @@
 #include "common/archive.hpp"
 #include "rl/checkpoint.hpp"
 #include "rl/trainer.hpp"
+#include "tests/tools/cli_harness.hpp"
 #include "tools/commands.hpp"
 #include "tools/progress.hpp"
 #include "tools/tensorboard.hpp"
@@ -27,13 +28,6 @@ namespace safehands::tools {
 namespace {
 
 namespace fs = std::filesystem;
-
-int cli(std::vector<std::string> args) {
-  args.insert(args.begin(), "safehands");
-  std::vector<char*> argv;
-  for (std::string& a : args) argv.push_back(a.data());
-  return run_cli(int(argv.size()), argv.data());
-}
 
 std::vector<std::string> lines(const std::string& path) {
   std::ifstream in(path);

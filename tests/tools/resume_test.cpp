@@ -18,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "rl/checkpoint.hpp"
+#include "tests/tools/cli_harness.hpp"
 #include "tools/commands.hpp"
 #include "tools/progress.hpp"
 
@@ -25,13 +26,6 @@ namespace safehands::tools {
 namespace {
 
 namespace fs = std::filesystem;
-
-int cli(std::vector<std::string> args) {
-  args.insert(args.begin(), "safehands");
-  std::vector<char*> argv;
-  for (std::string& a : args) argv.push_back(a.data());
-  return run_cli(int(argv.size()), argv.data());
-}
 
 fs::path scratch(const std::string& name) {
   const fs::path d = fs::temp_directory_path() / ("safehands_resume_" + name + "_" + std::to_string(::getpid()));
