@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <span>
 #include <stdexcept>
 #include <string>
@@ -142,6 +143,28 @@ inline void write_file_atomically(const std::string& path, const void* data, siz
 
 inline void write_file_atomically(const std::string& path, const std::string& text) {
   write_file_atomically(path, text.data(), text.size());
+}
+
+// The bytes of a regular file of at most `max_bytes`: a device (/dev/zero), a FIFO or a
+// directory would be read until memory runs out or forever. Throws std::runtime_error naming
+// the file, what it was expected to be (`kind`, "a URDF file") and why it is refused.
+inline std::string read_regular_file(const std::string& path, std::uintmax_t max_bytes, const std::string& kind) {
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (ec || !std::filesystem::exists(status)) throw std::runtime_error(path + ": no such file (" + kind + ")");
+  if (!std::filesystem::is_regular_file(status))
+    throw std::runtime_error(path + ": not a regular file (" + kind + " was expected)");
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  if (ec || size > max_bytes)
+    throw std::runtime_error(path + ": " + std::to_string(size) + " bytes, more than the " + std::to_string(max_bytes) +
+                             " bytes " + kind + " may have");
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) throw std::runtime_error(path + ": cannot open it: " + std::strerror(errno));
+  std::string bytes(size, '\0');
+  const size_t got = std::fread(bytes.data(), 1, size, f);
+  std::fclose(f);
+  if (got != size) throw std::runtime_error(path + ": read " + std::to_string(got) + " of " + std::to_string(size) + " bytes");
+  return bytes;
 }
 
 }  // namespace safehands

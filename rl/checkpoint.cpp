@@ -45,14 +45,19 @@ void write_checkpoint(const std::string& path, Trainer& trainer, const std::stri
   try {
     write_file_atomically(path, file.bytes.data(), file.bytes.size());
   } catch (const std::runtime_error& e) {
-    fail(path, e.what());
+    throw std::runtime_error(std::string("checkpoint ") + e.what());
   }
 }
 
 Checkpoint read_checkpoint(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) fail(path, "cannot open it (missing?)");
-  const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  constexpr std::uintmax_t kMaxCheckpointBytes = 1ull << 36;
+  std::vector<std::uint8_t> bytes;
+  try {
+    const std::string file = read_regular_file(path, kMaxCheckpointBytes, "a checkpoint");
+    bytes.assign(file.begin(), file.end());
+  } catch (const std::runtime_error& e) {
+    fail(path, e.what());
+  }
   if (bytes.size() < kHeaderBytes || std::memcmp(bytes.data(), kMagic, sizeof(kMagic)) != 0)
     fail(path, "not a safehands checkpoint (bad magic or shorter than its header)");
   ArchiveReader header(bytes, "checkpoint " + path);

@@ -1,5 +1,7 @@
 #include "robots/mesh_loader.hpp"
 
+#include "common/archive.hpp"
+
 #include <algorithm>
 #include <cstdint>
 #include <cstring>
@@ -82,9 +84,13 @@ void load_stl(const std::string& bytes, const std::string& path, MeshData& mesh)
 }  // namespace
 
 MeshData load_mesh(const std::string& path, const Vec3d& scale) {
-  std::ifstream f(path, std::ios::binary);
-  if (!f) fail(path, "file not found or unreadable");
-  std::string bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  constexpr std::uintmax_t kMaxMeshBytes = 1ull << 30;
+  std::string bytes;
+  try {
+    bytes = read_regular_file(path, kMaxMeshBytes, "a mesh file");
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(std::string("mesh ") + e.what());
+  }
   MeshData mesh;
   mesh.file = path;
   std::string ext = path.substr(path.find_last_of('.') + 1);

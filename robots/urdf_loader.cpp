@@ -1,5 +1,7 @@
 #include "robots/urdf_loader.hpp"
 
+#include "common/archive.hpp"
+
 #include <console_bridge/console.h>
 #include <tinyxml2.h>
 #include <urdf_parser/urdf_parser.h>
@@ -590,11 +592,14 @@ int add_urdf_string(ModelBuilder& builder, const std::string& xml, const std::st
 }
 
 int add_urdf_file(ModelBuilder& builder, const std::string& path, const UrdfOptions& options) {
-  std::ifstream f(path);
-  if (!f) throw UrdfError(path + ": cannot open file");
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return add_urdf_string(builder, ss.str(), path, fs::path(path).parent_path().string(), options);
+  constexpr std::uintmax_t kMaxUrdfBytes = 64 << 20;
+  std::string xml;
+  try {
+    xml = read_regular_file(path, kMaxUrdfBytes, "a URDF file");
+  } catch (const std::runtime_error& e) {
+    throw UrdfError(e.what());
+  }
+  return add_urdf_string(builder, xml, path, fs::path(path).parent_path().string(), options);
 }
 
 Model load_urdf(const std::string& path, const UrdfOptions& options) {

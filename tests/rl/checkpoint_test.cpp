@@ -105,6 +105,15 @@ std::string load_error(const std::string& path, Trainer& t, const std::string& t
   return "";
 }
 
+TEST(Checkpoint, ADeviceIsNotReadAsACheckpoint) {
+  try {
+    read_checkpoint("/dev/zero");
+    ADD_FAILURE() << "/dev/zero was read as a checkpoint";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("not a regular file"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Checkpoint, BadCheckpointsAreRefusedWithTheReason) {
   const fs::path dir = temp_dir("bad");
   const std::string good = (dir / "good.ckpt").string();

@@ -2,9 +2,13 @@
 // each of which must fail with a message naming the file, the line and the problem.
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <filesystem>
 #include <fstream>
 
+#include "robots/mesh_loader.hpp"
 #include "robots/urdf_loader.hpp"
 
 namespace safehands {
@@ -196,6 +200,28 @@ INSTANTIATE_TEST_SUITE_P(
 
 TEST(UrdfLoader, MissingFileIsAnError) {
   EXPECT_THROW(load_urdf("/nonexistent/robot.urdf"), UrdfError);
+}
+
+// A device, a FIFO or a directory given as a model or mesh is refused at once, never read until
+// memory runs out (/dev/zero) or forever (a FIFO with no writer).
+TEST(UrdfLoader, FilesThatAreNotRegularAreRefused) {
+  const std::string fifo = ::testing::TempDir() + "safehands_fifo_" + std::to_string(::getpid());
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  for (const std::string& path : {std::string("/dev/zero"), fifo, ::testing::TempDir()}) {
+    try {
+      load_urdf(path);
+      ADD_FAILURE() << path << " was accepted as a URDF";
+    } catch (const UrdfError& e) {
+      EXPECT_NE(std::string(e.what()).find("not a regular file"), std::string::npos) << e.what();
+    }
+    try {
+      load_mesh(path, Vec3d{1, 1, 1});
+      ADD_FAILURE() << path << " was accepted as a mesh";
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("not a regular file"), std::string::npos) << e.what();
+    }
+  }
+  std::remove(fifo.c_str());
 }
 
 }  // namespace
