@@ -196,9 +196,14 @@ TEST(Cli, ALearnerTooLargeForTheMachineIsRefusedBeforeAnythingIsWritten) {
     c.rollout = rollout;
     return rl::estimated_learner_bytes(64, 211, 398, 20, c);  // Hand Over's sizes
   };
+#ifndef __SANITIZE_ADDRESS__  // AddressSanitizer's redzones and quarantine change the resident size
   const double measured = run(72) - run(8), estimated = estimate(72) - estimate(8);
   EXPECT_GT(estimated, 0.6 * measured) << "measured " << measured / 1e6 << " MB, estimated " << estimated / 1e6;
   EXPECT_LT(estimated, 1.6 * measured) << "measured " << measured / 1e6 << " MB, estimated " << estimated / 1e6;
+#else
+  (void)run;
+  (void)estimate;
+#endif
   // absurd networks and batches are refused at once, naming the figure, and leave no directory
   fs::remove_all(dir);
   std::vector<std::vector<std::string>> too_large = {
