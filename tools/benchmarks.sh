@@ -18,6 +18,12 @@ tools/setup.sh > /dev/null
 out=docs/performance
 mkdir -p "$out"
 cpu=$(grep -m1 "model name" /proc/cpuinfo | cut -d: -f2 | sed 's/^ *//')
+# the model name alone does not tell machines apart ("AMD EPYC"): name the vector extensions too
+flags=$(grep -m1 "^flags" /proc/cpuinfo)
+simd=AVX2
+case "$flags" in *avx512f*) simd=AVX-512 ;; esac
+case "$flags" in *avx512_bf16*) simd="$simd, AVX512_BF16" ;; esac
+cpu="$cpu ($simd)"
 build=$(build/tools/safehands --version | sed -n 's/^  build //p; s/^  commit /commit /p' | paste -sd ';' -)
 run() {  # suite binary min_time [filter]
   local suite=$1 bin=$2 min=$3 filter=${4:-.}
