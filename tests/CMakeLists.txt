@@ -95,6 +95,10 @@ if(TARGET _core)
     "PYTHONPATH=${SAFEHANDS_PYTHON_DIR};SAFEHANDS_EXE=$<TARGET_FILE:safehands>;SAFEHANDS_REFERENCE_ROLLOUT=$<TARGET_FILE:reference_rollout>")
 endif()
 
+# the plotting scripts under an interpreter without matplotlib
+add_test(NAME Scripts.NameTheInterpreterWhenMatplotlibIsMissing
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/scripts_test.py)
+
 # replay pages in headless Chromium
 find_program(CHROMIUM_EXECUTABLE chromium)
 if(CHROMIUM_EXECUTABLE)

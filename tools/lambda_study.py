@@ -23,11 +23,16 @@ import os
 import re
 import sys
 
-import matplotlib
+try:
+    import matplotlib
+    import numpy as np
+except ImportError as missing:  # another python3 first on PATH (a pyenv or venv without them)
+    sys.exit(f"{os.path.basename(__file__)}: {missing.name} is missing for {sys.executable}; run it as "
+             f"tools/{os.path.basename(__file__)} or with /usr/bin/python3 (Debian's python3-matplotlib and "
+             f"python3-numpy, which tools/setup.sh installs)")
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
 
 TASKS = ["hand_over", "close_door"]
 ALGOS = {"macpao": ("MACPAO", "tab:red"), "mappo_l": ("MAPPO-L", "tab:blue")}

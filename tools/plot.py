@@ -15,11 +15,16 @@ import csv
 import os
 import sys
 
-import matplotlib
+try:
+    import matplotlib
+    import numpy as np
+except ImportError as missing:  # another python3 first on PATH (a pyenv or venv without them)
+    sys.exit(f"{os.path.basename(__file__)}: {missing.name} is missing for {sys.executable}; run it as "
+             f"tools/{os.path.basename(__file__)} or with /usr/bin/python3 (Debian's python3-matplotlib and "
+             f"python3-numpy, which tools/setup.sh installs)")
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
 
 COLORS = {"macpao": "tab:red", "mappo_l": "tab:blue", "macpo": "tab:green", "happo": "tab:gray"}
 LABELS = {"macpao": "MACPAO", "mappo_l": "MAPPO-L", "macpo": "MACPO", "happo": "HAPPO"}
