@@ -151,7 +151,7 @@ inline void write_file_atomically(const std::string& path, const std::string& te
 inline std::string read_regular_file(const std::string& path, std::uintmax_t max_bytes, const std::string& kind) {
   std::error_code ec;
   const auto status = std::filesystem::status(path, ec);
-  if (ec || !std::filesystem::exists(status)) throw std::runtime_error(path + ": no such file (" + kind + ")");
+  if (ec || !std::filesystem::exists(status)) throw std::runtime_error(path + ": cannot open " + kind + ": no such file");
   if (!std::filesystem::is_regular_file(status))
     throw std::runtime_error(path + ": not a regular file (" + kind + " was expected)");
   const std::uintmax_t size = std::filesystem::file_size(path, ec);

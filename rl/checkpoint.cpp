@@ -1,8 +1,7 @@
 #include "rl/checkpoint.hpp"
 
 #include <cstring>
-#include <fstream>
-#include <iterator>
+#include <span>
 #include <stdexcept>
 
 namespace safehands::rl {
@@ -45,19 +44,19 @@ void write_checkpoint(const std::string& path, Trainer& trainer, const std::stri
   try {
     write_file_atomically(path, file.bytes.data(), file.bytes.size());
   } catch (const std::runtime_error& e) {
-    throw std::runtime_error(std::string("checkpoint ") + e.what());
+    fail(path, e.what());
   }
 }
 
 Checkpoint read_checkpoint(const std::string& path) {
   constexpr std::uintmax_t kMaxCheckpointBytes = 1ull << 36;
-  std::vector<std::uint8_t> bytes;
+  std::string file;
   try {
-    const std::string file = read_regular_file(path, kMaxCheckpointBytes, "a checkpoint");
-    bytes.assign(file.begin(), file.end());
+    file = read_regular_file(path, kMaxCheckpointBytes, "a checkpoint");
   } catch (const std::runtime_error& e) {
-    fail(path, e.what());
+    throw std::runtime_error(std::string("checkpoint ") + e.what());  // the message starts with the path
   }
+  const std::span<const std::uint8_t> bytes(reinterpret_cast<const std::uint8_t*>(file.data()), file.size());
   if (bytes.size() < kHeaderBytes || std::memcmp(bytes.data(), kMagic, sizeof(kMagic)) != 0)
     fail(path, "not a safehands checkpoint (bad magic or shorter than its header)");
   ArchiveReader header(bytes, "checkpoint " + path);

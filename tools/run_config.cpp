@@ -1,5 +1,6 @@
 #include "tools/run_config.hpp"
 
+#include "common/archive.hpp"
 #include "robots/paths.hpp"
 
 #include <yaml-cpp/yaml.h>
@@ -307,20 +308,13 @@ void apply_yaml_text(RunConfig& c, const std::string& text, const std::string& n
 }
 
 void apply_yaml_file(RunConfig& c, const std::string& path) {
-  // a regular file of bounded size: /dev/zero or a FIFO would be read until memory runs out or forever
-  constexpr std::uintmax_t kMaxConfigBytes = 1 << 20;
-  std::error_code ec;
-  const auto status = std::filesystem::status(path, ec);
-  if (!ec && std::filesystem::exists(status) && !std::filesystem::is_regular_file(status))
-    throw std::invalid_argument(path + ": not a regular file (a config is a YAML file)");
-  if (!ec && std::filesystem::exists(status) && std::filesystem::file_size(path, ec) > kMaxConfigBytes)
-    throw std::invalid_argument(path + ": larger than 1 MiB; a config is a short YAML file");
-  std::FILE* f = std::fopen(path.c_str(), "rb");
-  if (!f) throw std::invalid_argument(path + ": cannot open the config file");
+  constexpr std::uintmax_t kMaxConfigBytes = 1 << 20;  // a config is a short YAML file
   std::string text;
-  char buf[4096];
-  for (size_t n; (n = std::fread(buf, 1, sizeof(buf), f)) > 0;) text.append(buf, n);
-  std::fclose(f);
+  try {
+    text = read_regular_file(path, kMaxConfigBytes, "a YAML config");
+  } catch (const std::runtime_error& e) {
+    throw std::invalid_argument(e.what());
+  }
   apply_yaml_text(c, text, path);
 }
 

@@ -35,6 +35,15 @@ void bytes_field(std::vector<std::uint8_t>& out, int field, const void* data, si
   varint(out, n);
   append(out, data, n);
 }
+// an Event's wall_time and step, the fields every event starts with
+std::vector<std::uint8_t> event_header(double wall_time, std::int64_t step) {
+  std::vector<std::uint8_t> event;
+  key(event, 1, 1);  // double, fixed 64
+  fixed(event, wall_time);
+  key(event, 2, 0);
+  varint(event, std::uint64_t(step));
+  return event;
+}
 double now_seconds() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
 }
@@ -65,23 +74,16 @@ std::vector<std::uint8_t> scalar_event(double wall_time, std::int64_t step,
     fixed(value, v);
     bytes_field(summary, 1, value.data(), value.size());
   }
-  std::vector<std::uint8_t> event;
-  key(event, 1, 1);  // double, fixed 64
-  fixed(event, wall_time);
-  key(event, 2, 0);
-  varint(event, std::uint64_t(step));
+  std::vector<std::uint8_t> event = event_header(wall_time, step);
   bytes_field(event, 5, summary.data(), summary.size());
   return event;
 }
 
 std::vector<std::uint8_t> session_start_event(double wall_time, std::int64_t step) {
-  std::vector<std::uint8_t> session_log, event;
+  std::vector<std::uint8_t> session_log;
   key(session_log, 1, 0);
   varint(session_log, 1);  // START
-  key(event, 1, 1);
-  fixed(event, wall_time);
-  key(event, 2, 0);
-  varint(event, std::uint64_t(step));
+  std::vector<std::uint8_t> event = event_header(wall_time, step);
   bytes_field(event, 7, session_log.data(), session_log.size());
   return event;
 }

@@ -217,7 +217,8 @@ int train_command(const TrainOptions& o) {
     }
     if (cfg.checkpoint_every > 0 && done % cfg.checkpoint_every == 0) write_checkpoint_as(iteration_stem(done));
     if (interrupted) break;
-  }  std::signal(SIGINT, SIG_DFL);
+  }
+  std::signal(SIGINT, SIG_DFL);
   status.finish();
   write_curves_png(dir + "/curves.png", read_curve(dir + "/progress.csv"), cfg.train.cost_limit);
   if (interrupted) {
