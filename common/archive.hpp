@@ -88,6 +88,7 @@ class ArchiveReader {
   void raw(void* out, size_t n, const char* field) {
     if (n > remaining()) fail(std::string(field) + ": truncated (" + std::to_string(remaining()) + " bytes left, " +
                               std::to_string(n) + " needed)");
+    if (n == 0) return;  // an empty vector's data() may be null, which memcpy does not allow
     std::memcpy(out, bytes_.data() + pos_, n);
     pos_ += n;
   }

@@ -289,12 +289,8 @@ class ModelBuilder {
   std::vector<double> contact_pair_friction_;
 };
 
-// Checks that a body's mass properties are physical; throws ModelError naming `where`.
-void validate_mass_properties(const std::string& where, double mass,
-                              const std::array<double, 6>& inertia);
-
-// Checks that a mesh is non-empty and convex; throws ModelError naming `where`.
-void validate_convex_mesh(const std::string& where, const MeshData& mesh);
+// The ranges a model's numbers must lie in, and the checks of mass properties and meshes:
+// engine/model_limits.hpp.
 
 // Rotation helpers on double quaternions (w, x, y, z).
 std::array<double, 9> quat_to_matrix(const Quatd& q);

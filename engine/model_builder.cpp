@@ -1,9 +1,10 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <sstream>
 
-#include "engine/model.hpp"
+#include "engine/model_limits.hpp"
 
 namespace safehands {
 
@@ -54,11 +55,32 @@ Quatd rpy_to_quat(double roll, double pitch, double yaw) {
   return quat_multiply(qz, quat_multiply(qy, qx));
 }
 
+namespace {
+bool in_range(double x, double lo, double hi) { return x >= lo && x <= hi; }  // false for NaN
+void require_length(const std::string& where, const Vec3d& v) {
+  for (double x : v)
+    if (!(std::abs(x) <= kMaxModelLength))
+      throw ModelError(where + ": coordinate " + std::to_string(x) + " outside +-" + std::to_string(kMaxModelLength) + " m");
+}
+// Whether a direction can be normalised: finite and not zero. The norm is taken of the vector
+// scaled by its largest component, so 1e308 components do not overflow it.
+bool direction_norm(const Vec3d& a) {
+  const double s = std::max({std::abs(a[0]), std::abs(a[1]), std::abs(a[2])});
+  if (!std::isfinite(s)) return false;
+  return s > 0 && std::sqrt((a[0] / s) * (a[0] / s) + (a[1] / s) * (a[1] / s) + (a[2] / s) * (a[2] / s)) * s > 1e-9;
+}
+}  // namespace
+
 void validate_mass_properties(const std::string& where, double mass,
                               const std::array<double, 6>& inertia) {
   auto fail = [&](const std::string& what) { throw ModelError(where + ": " + what); };
   if (!std::isfinite(mass)) fail("mass is not finite");
   if (mass < 0) fail("negative mass " + std::to_string(mass));
+  if (mass != 0 && !(mass >= kMinBodyMass && mass <= kMaxBodyMass)) {
+    std::ostringstream os;
+    os << "mass " << mass << " kg outside [" << kMinBodyMass << ", " << kMaxBodyMass << "] (or 0 for a massless frame)";
+    fail(os.str());
+  }
   for (double v : inertia)
     if (!std::isfinite(v)) fail("inertia has a non-finite entry");
   Eigen::Matrix3d I;
@@ -74,6 +96,12 @@ void validate_mass_properties(const std::string& where, double mass,
     std::ostringstream os;
     os << "inertia is not positive definite (eigenvalues " << ev(0) << ", " << ev(1) << ", "
        << ev(2) << ")";
+    fail(os.str());
+  }
+  if (!(ev.minCoeff() >= kMinPrincipalInertia && ev.maxCoeff() <= kMaxPrincipalInertia)) {
+    std::ostringstream os;
+    os << "principal moments of inertia " << ev(0) << ", " << ev(1) << ", " << ev(2) << " kg m^2 outside ["
+       << kMinPrincipalInertia << ", " << kMaxPrincipalInertia << "]";
     fail(os.str());
   }
   // principal moments of a rigid body satisfy the triangle inequality a + b >= c
@@ -114,24 +142,29 @@ int ModelBuilder::add_body(const BodySpec& spec) {
     throw ModelError(where + ": parent index " + std::to_string(spec.parent) +
                      " does not name an already added body");
   validate_mass_properties(where, spec.mass, spec.inertia);
+  require_length(where + " position", spec.pos);
+  require_length(where + " centre of mass", spec.com);
   const JointSpec& j = spec.joint;
   const std::string jwhere = "joint '" + j.name + "' of " + where;
-  if (j.type != JointType::kFixed && j.type != JointType::kFree) {
-    const double n = std::sqrt(j.axis[0] * j.axis[0] + j.axis[1] * j.axis[1] + j.axis[2] * j.axis[2]);
-    if (!(n > 1e-9)) throw ModelError(jwhere + ": zero joint axis");
-  }
+  if (j.type != JointType::kFixed && j.type != JointType::kFree && !direction_norm(j.axis))
+    throw ModelError(jwhere + ": zero or non-finite joint axis");
   if (j.type == JointType::kFree && spec.parent != 0)
     throw ModelError(jwhere + ": a free joint must attach its body to the world");
   if (j.limited && !(j.lower <= j.upper))
     throw ModelError(jwhere + ": limit lower " + std::to_string(j.lower) + " > upper " +
                      std::to_string(j.upper));
-  if (j.damping < 0 || j.armature < 0 || j.friction < 0)
-    throw ModelError(jwhere + ": damping, armature and friction must be non-negative");
-  if (spec.linear_damping < 0 || spec.angular_damping < 0)
-    throw ModelError(where + ": linear and angular damping must be non-negative");
+  if (j.limited && !(std::abs(j.lower) <= kMaxModelLength && std::abs(j.upper) <= kMaxModelLength))
+    throw ModelError(jwhere + ": limits must lie within +-" + std::to_string(kMaxModelLength));
+  if (!in_range(j.damping, 0, kMaxJointCoefficient) || !in_range(j.armature, 0, kMaxJointCoefficient) ||
+      !in_range(j.friction, 0, kMaxJointCoefficient))
+    throw ModelError(jwhere + ": damping, armature and friction must lie in [0, " + std::to_string(kMaxJointCoefficient) + "]");
+  if (!(j.effort_limit > 0) || !(j.velocity_limit > 0))
+    throw ModelError(jwhere + ": effort and velocity limits must be positive (infinite: no limit)");
+  if (!in_range(spec.linear_damping, 0, kMaxJointCoefficient) || !in_range(spec.angular_damping, 0, kMaxJointCoefficient))
+    throw ModelError(where + ": linear and angular damping must lie in [0, " + std::to_string(kMaxJointCoefficient) + "] 1/s");
   const double qn = std::sqrt(spec.quat[0] * spec.quat[0] + spec.quat[1] * spec.quat[1] +
                               spec.quat[2] * spec.quat[2] + spec.quat[3] * spec.quat[3]);
-  if (!(qn > 1e-9)) throw ModelError(where + ": zero quaternion");
+  if (!(qn > 1e-9) || !std::isfinite(qn)) throw ModelError(where + ": zero or non-finite quaternion");
   bodies_.push_back(spec);
   int art;
   if (spec.parent == 0) {
@@ -146,15 +179,26 @@ int ModelBuilder::add_body(const BodySpec& spec) {
 }
 
 void ModelBuilder::add_actuator(const ActuatorSpec& spec) {
-  if (spec.kp < 0 || spec.kd < 0 || !(spec.effort_limit > 0))
-    throw ModelError("actuator '" + spec.name + "': kp, kd must be >= 0 and effort limit > 0");
+  if (!in_range(spec.kp, 0, kMaxActuatorGain) || !in_range(spec.kd, 0, kMaxActuatorGain) || !(spec.effort_limit > 0))
+    throw ModelError("actuator '" + spec.name + "': kp, kd must lie in [0, " + std::to_string(kMaxActuatorGain) +
+                     "] and the effort limit must be positive");
+  for (const ActuatorSpec& a : actuators_)
+    if (a.name == spec.name) throw ModelError("actuator '" + spec.name + "': duplicate actuator name");
   if (!(spec.ctrl_lower <= spec.ctrl_upper))
     throw ModelError("actuator '" + spec.name + "': ctrl range lower > upper");
   actuators_.push_back(spec);
 }
 void ModelBuilder::add_coupling(const CouplingSpec& spec) {
+  const std::string where = "coupling of '" + spec.follower + "'";
+  if (spec.follower == spec.leader) throw ModelError(where + ": a joint cannot be coupled to itself");
+  if (!in_range(std::abs(spec.follower_coef), 0, kMaxCouplingCoefficient) ||
+      !in_range(std::abs(spec.leader_coef), 0, kMaxCouplingCoefficient) || spec.follower_coef == 0)
+    throw ModelError(where + ": coefficients must be finite, at most " + std::to_string(kMaxCouplingCoefficient) +
+                     " in size, the follower's nonzero");
+  if (!(std::abs(spec.lower) <= kMaxModelLength && std::abs(spec.upper) <= kMaxModelLength))
+    throw ModelError(where + ": band limits must lie within +-" + std::to_string(kMaxModelLength));
   if (!(spec.lower <= spec.upper))
-    throw ModelError("coupling of '" + spec.follower + "': band lower > upper");
+    throw ModelError(where + ": band lower > upper");
   couplings_.push_back(spec);
 }
 int ModelBuilder::add_mesh(MeshData mesh) {
@@ -170,6 +214,16 @@ void ModelBuilder::add_geom(const GeomSpec& spec) {
                     : spec.type == GeomType::kPlane ? 0 : 3;
   for (int i = 0; i < nsize; ++i)
     if (!(spec.size[i] > 0)) throw ModelError(where + ": size must be positive");
+  for (int i = 0; i < nsize; ++i)
+    if (!in_range(spec.size[i], kMinGeomSize, kMaxModelLength))
+      throw ModelError(where + ": size " + std::to_string(spec.size[i]) + " m outside [" + std::to_string(kMinGeomSize) +
+                       ", " + std::to_string(kMaxModelLength) + "]");
+  require_length(where + " position", spec.pos);
+  {
+    const double qn = std::sqrt(spec.quat[0] * spec.quat[0] + spec.quat[1] * spec.quat[1] +
+                                spec.quat[2] * spec.quat[2] + spec.quat[3] * spec.quat[3]);
+    if (!(qn > 1e-9) || !std::isfinite(qn)) throw ModelError(where + ": zero or non-finite quaternion");
+  }
   if (spec.type == GeomType::kMesh) {
     if (spec.mesh < 0 || spec.mesh >= static_cast<int>(meshes_.size()))
       throw ModelError(where + ": mesh index out of range");
@@ -193,11 +247,30 @@ void ModelBuilder::add_contact_exclude(const std::string& body_a, const std::str
 void validate_convex_mesh(const std::string& where, const MeshData& mesh) {
   if (mesh.vertices.size() < 4 || mesh.faces.empty())
     throw ModelError(where + ": empty mesh (a convex collision mesh needs at least 4 vertices and a face)");
-  for (const auto& f : mesh.faces)
-    for (int k : f)
+  if (mesh.vertices.size() > size_t(kMaxMeshVertices) || mesh.faces.size() > size_t(kMaxMeshFaces))
+    throw ModelError(where + ": " + std::to_string(mesh.vertices.size()) + " vertices and " +
+                     std::to_string(mesh.faces.size()) + " triangles; a collision hull may have at most " +
+                     std::to_string(kMaxMeshVertices) + " and " + std::to_string(kMaxMeshFaces));
+  std::vector<char> on_a_face(mesh.vertices.size(), 0);
+  std::map<std::pair<int, int>, int> edge_faces;  // undirected edge -> number of triangles on it
+  for (const auto& f : mesh.faces) {
+    for (int k : f) {
       if (k < 0 || k >= static_cast<int>(mesh.vertices.size()))
         throw ModelError(where + ": face refers to vertex " + std::to_string(k) + " of " +
                          std::to_string(mesh.vertices.size()));
+      on_a_face[k] = 1;
+    }
+    for (int e = 0; e < 3; ++e) {
+      const int a = f[e], b = f[(e + 1) % 3];
+      ++edge_faces[{std::min(a, b), std::max(a, b)}];
+    }
+  }
+  for (size_t v = 0; v < mesh.vertices.size(); ++v)
+    if (!on_a_face[v]) throw ModelError(where + ": vertex " + std::to_string(v) + " is on no face; a collision hull is a closed surface");
+  for (const auto& [edge, n] : edge_faces)
+    if (n != 2)
+      throw ModelError(where + ": edge " + std::to_string(edge.first) + "-" + std::to_string(edge.second) + " is on " +
+                       std::to_string(n) + " triangle(s), not 2: a collision hull is a closed surface");
   Vec3d lo = mesh.vertices[0], hi = mesh.vertices[0];
   for (const Vec3d& v : mesh.vertices)
     for (int i = 0; i < 3; ++i) lo[i] = std::min(lo[i], v[i]), hi[i] = std::max(hi[i], v[i]);
@@ -230,7 +303,10 @@ void validate_convex_mesh(const std::string& where, const MeshData& mesh) {
 namespace {
 Vec3d normalized(const Vec3d& a) {
   const double n = std::sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
-  return {a[0] / n, a[1] / n, a[2] / n};
+  if (std::isfinite(n) && n > 1e-150) return {a[0] / n, a[1] / n, a[2] / n};
+  // components so large or small that their squares overflow or underflow: scale first
+  const double s = std::max({std::abs(a[0]), std::abs(a[1]), std::abs(a[2])});
+  return normalized(Vec3d{a[0] / s, a[1] / s, a[2] / s});
 }
 Quatd normalized(const Quatd& q) {
   const double n = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);

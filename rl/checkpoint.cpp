@@ -56,7 +56,11 @@ Checkpoint read_checkpoint(const std::string& path) {
   } catch (const std::runtime_error& e) {
     throw std::runtime_error(std::string("checkpoint ") + e.what());  // the message starts with the path
   }
-  const std::span<const std::uint8_t> bytes(reinterpret_cast<const std::uint8_t*>(file.data()), file.size());
+  return parse_checkpoint(std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(file.data()), file.size()),
+                          path);
+}
+
+Checkpoint parse_checkpoint(std::span<const std::uint8_t> bytes, const std::string& path) {
   if (bytes.size() < kHeaderBytes || std::memcmp(bytes.data(), kMagic, sizeof(kMagic)) != 0)
     fail(path, "not a safehands checkpoint (bad magic or shorter than its header)");
   ArchiveReader header(bytes, "checkpoint " + path);

@@ -40,6 +40,28 @@ class CapturedLog : public console_bridge::OutputHandler {
 
 bool is_extension(const XMLElement* e) { return std::string(e->Name()).rfind(kExt, 0) == 0; }
 
+// Where each extension element may appear, and the attributes it takes.
+const std::map<std::string, std::set<std::string>> kExtensionParents = {
+    {"safehands:actuator", {"robot"}},     {"safehands:coupling", {"robot"}},
+    {"safehands:contact_pair", {"robot"}}, {"safehands:contact_exclude", {"robot"}},
+    {"safehands:capsule", {"link"}},       {"safehands:ellipsoid", {"link"}},
+    {"safehands:armature", {"joint"}}};
+const std::map<std::string, std::set<std::string>> kExtensionAttributes = {
+    {"safehands:actuator", {"name", "joint", "kp", "kd", "effort", "ctrl_lower", "ctrl_upper"}},
+    {"safehands:coupling", {"follower", "leader", "follower_coef", "leader_coef", "lower", "upper"}},
+    {"safehands:contact_pair", {"geom1", "geom2", "friction"}},
+    {"safehands:contact_exclude", {"body1", "body2"}},
+    {"safehands:capsule", {"radius", "length", "xyz", "rpy", "name", "tag", "friction", "contype", "conaffinity"}},
+    {"safehands:ellipsoid", {"radii", "xyz", "rpy", "name", "tag", "friction", "contype", "conaffinity"}},
+    {"safehands:armature", {"value"}}};
+// safehands: attributes on standard URDF elements
+const std::map<std::string, std::set<std::string>> kExtensionAttributesOn = {
+    {"collision", {"safehands:tag", "safehands:friction", "safehands:contype", "safehands:conaffinity"}}};
+
+// Sizes past which a file is refused before its model is built (a Shadow Hand has 25 links).
+constexpr size_t kMaxUrdfLinks = 1024;
+constexpr size_t kMaxUrdfElements = 1 << 16;
+
 class Loader {
  public:
   Loader(ModelBuilder& builder, std::string source, std::string base_dir, const UrdfOptions& opt)
@@ -109,23 +131,59 @@ class Loader {
   }
 
   // ---- stage 2: our own checks, with line numbers ----
+  // Every safehands: element where it belongs with known attributes, every safehands: attribute
+  // on an element that takes it; and the document within its size limits.
+  void validate_extensions() {
+    size_t elements = 0;
+    std::vector<const XMLElement*> stack{robot_};
+    while (!stack.empty()) {
+      const XMLElement* e = stack.back();
+      stack.pop_back();
+      if (++elements > kMaxUrdfElements)
+        fail(e, "more than " + std::to_string(kMaxUrdfElements) + " XML elements: not a robot description");
+      const std::string tag = e->Name();
+      if (is_extension(e)) {
+        const auto parents = kExtensionParents.find(tag);
+        if (parents == kExtensionParents.end()) fail(e, "unknown extension element <" + tag + ">");
+        const std::string parent = e->Parent()->ToElement() ? e->Parent()->ToElement()->Name() : "";
+        if (!parents->second.count(parent))
+          fail(e, "<" + tag + "> belongs in <" + *parents->second.begin() + ">, not in <" + parent + ">");
+        if (e->FirstChildElement()) fail(e, "<" + tag + "> takes no child elements");
+        const std::set<std::string>& known = kExtensionAttributes.at(tag);
+        for (const tinyxml2::XMLAttribute* a = e->FirstAttribute(); a; a = a->Next())
+          if (!known.count(a->Name())) fail(e, "<" + tag + "> has no attribute '" + a->Name() + "'");
+      } else {
+        const auto on = kExtensionAttributesOn.find(tag);
+        for (const tinyxml2::XMLAttribute* a = e->FirstAttribute(); a; a = a->Next())
+          if (std::string(a->Name()).rfind(kExt, 0) == 0 && (on == kExtensionAttributesOn.end() || !on->second.count(a->Name())))
+            fail(e, "<" + tag + "> has no attribute '" + a->Name() + "'");
+      }
+      for (const XMLElement* c = e->FirstChildElement(); c; c = c->NextSiblingElement()) stack.push_back(c);
+    }
+  }
+
+  std::string name_of(const XMLElement* e, const std::string& what) const {
+    const std::string name = attr(e, "name", what);
+    if (name.empty()) fail(e, what + ": empty name");
+    return name;
+  }
+
   void validate() {
+    validate_extensions();
     for (const XMLElement* e = robot_->FirstChildElement(); e; e = e->NextSiblingElement()) {
       const std::string tag = e->Name();
       if (tag == "link") {
-        const std::string name = attr(e, "name", "link");
+        const std::string name = name_of(e, "link");
         if (links_.count(name)) fail(e, "duplicate link '" + name + "'");
+        if (links_.size() == kMaxUrdfLinks) fail(e, "more than " + std::to_string(kMaxUrdfLinks) + " links");
         links_[name] = e;
         link_order_.push_back(name);
         validate_link(e, name);
       } else if (tag == "joint") {
-        const std::string name = attr(e, "name", "joint");
+        const std::string name = name_of(e, "joint");
         if (joint_el_.count(name)) fail(e, "duplicate joint '" + name + "'");
         joint_el_[name] = e;
         joint_order_.push_back(name);
-      } else if (is_extension(e) && tag != "safehands:actuator" && tag != "safehands:coupling" &&
-                 tag != "safehands:contact_pair" && tag != "safehands:contact_exclude") {
-        fail(e, "unknown extension element <" + tag + ">");
       }
     }
     if (links_.empty()) fail(robot_, "robot has no links");
@@ -179,6 +237,9 @@ class Loader {
       std::array<double, 6> inertia;
       const char* names[6] = {"ixx", "iyy", "izz", "ixy", "ixz", "iyz"};
       for (int k = 0; k < 6; ++k) inertia[k] = number(I, names[k], where, NAN, true);
+      const XMLElement* origin = in->FirstChildElement("origin");
+      xyz(origin, where + " inertial origin");  // refuses what is not 3 finite numbers
+      rpy_quat(origin, where + " inertial origin");
       try {
         validate_mass_properties(where, mv, inertia);
       } catch (const ModelError& err) {
@@ -191,28 +252,34 @@ class Loader {
       if (!shape) fail(c, where + ": <collision> without a shape in <geometry>");
       if (std::string(shape->Name()) == "mesh") resolve_mesh(shape, where);
     }
-    for (const XMLElement* x = e->FirstChildElement(); x; x = x->NextSiblingElement())
-      if (is_extension(x) && std::string(x->Name()) != "safehands:capsule" &&
-          std::string(x->Name()) != "safehands:ellipsoid")
-        fail(x, where + ": unknown extension element <" + x->Name() + ">");
   }
 
   std::string resolve_mesh(const XMLElement* mesh, const std::string& where) const {
     std::string file = attr(mesh, "filename", where + " mesh");
+    if (file.empty()) fail(mesh, where + ": empty mesh filename");
     std::vector<fs::path> candidates;
     if (file.rfind("file://", 0) == 0) file = file.substr(7);
+    const fs::path base = base_dir_.empty() ? fs::path(".") : fs::path(base_dir_);
     if (file.rfind("package://", 0) == 0) {
       // package://pkg/rest: look for rest beside the URDF and in its parents
-      const std::string rest = file.substr(file.find('/', 10) + 1);
-      for (fs::path dir = fs::absolute(base_dir_); ; dir = dir.parent_path()) {
+      const size_t slash = file.find('/', 10);
+      if (slash == std::string::npos || slash + 1 == file.size())
+        fail(mesh, where + ": mesh '" + file + "' names a package but no file in it (package://pkg/path)");
+      const std::string rest = file.substr(slash + 1);
+      std::error_code ec;
+      fs::path dir = fs::absolute(base, ec);
+      if (ec) fail(mesh, where + ": cannot resolve the URDF's folder '" + base.string() + "': " + ec.message());
+      for (;; dir = dir.parent_path()) {
         candidates.push_back(dir / rest);
         if (dir == dir.parent_path()) break;
       }
     } else {
-      candidates.push_back(fs::path(file).is_absolute() ? fs::path(file) : fs::path(base_dir_) / file);
+      candidates.push_back(fs::path(file).is_absolute() ? fs::path(file) : base / file);
     }
-    for (const fs::path& p : candidates)
-      if (fs::is_regular_file(p)) return p.string();
+    for (const fs::path& p : candidates) {
+      std::error_code ec;  // a name too long for the file system is a file that is not there
+      if (fs::is_regular_file(p, ec)) return p.string();
+    }
     fail(mesh, where + ": mesh file '" + file + "' not found (looked at " + candidates.front().string() + ")");
   }
 
@@ -240,9 +307,9 @@ class Loader {
       if (lo > hi) fail(limit, where + ": limit lower " + std::to_string(lo) + " > upper " + std::to_string(hi));
       if (number(limit, "effort", where, 0) < 0) fail(limit, where + ": negative effort limit");
     }
-    for (const XMLElement* x = e->FirstChildElement(); x; x = x->NextSiblingElement())
-      if (is_extension(x) && std::string(x->Name()) != "safehands:armature")
-        fail(x, where + ": unknown extension element <" + x->Name() + ">");
+    const XMLElement* origin = e->FirstChildElement("origin");
+    xyz(origin, where + " origin");  // refuses what is not 3 finite numbers
+    rpy_quat(origin, where + " origin");
   }
 
   // ---- stage 3: urdfdom ----
@@ -269,7 +336,11 @@ class Loader {
         root.joint.name = P + root_ + "_free";
       }
       b_.begin_articulation(P + root_);
-      root_body = body_of_[root_] = b_.add_body(root);
+      try {
+        root_body = body_of_[root_] = b_.add_body(root);
+      } catch (const ModelError& err) {
+        fail(links_.at(root_), err.what());
+      }
       add_geoms(root_, root_body);
     }
     // depth-first, children in file order
@@ -522,6 +593,10 @@ class Loader {
     }
   }
 
+  static bool one_dof(const urdf::Joint& j) {
+    return j.type == urdf::Joint::REVOLUTE || j.type == urdf::Joint::CONTINUOUS || j.type == urdf::Joint::PRISMATIC;
+  }
+
   void add_actuators_and_couplings() {
     const std::string& P = opt_.prefix;
     for (const XMLElement* e = robot_->FirstChildElement("safehands:actuator"); e;
@@ -533,6 +608,7 @@ class Loader {
       const std::string where = "actuator '" + a.name + "'";
       const urdf::JointConstSharedPtr j = urdf_->getJoint(joint);
       if (!j) fail(e, where + ": unknown joint '" + joint + "'");
+      if (!one_dof(*j)) fail(e, where + ": joint '" + joint + "' is not 1-DoF (revolute, continuous or prismatic)");
       a.kp = number(e, "kp", where, NAN, true);
       a.kd = number(e, "kd", where, NAN, true);
       const double joint_effort = j->limits && j->limits->effort > 0 ? j->limits->effort : kInf;
@@ -559,8 +635,11 @@ class Loader {
       mimics_.push_back({e, c});
     }
     for (const auto& [e, c] : mimics_) {
-      if (!joint_el_.count(c.leader.substr(P.size())))
-        fail(e, "coupling of '" + c.follower + "': unknown leader joint '" + c.leader + "'");
+      for (const std::string& j : {c.follower, c.leader})
+        if (!joint_el_.count(j.substr(P.size())))
+          fail(e, "coupling of '" + c.follower + "': unknown joint '" + j + "'");
+        else if (!one_dof(*urdf_->getJoint(j.substr(P.size()))))
+          fail(e, "coupling of '" + c.follower + "': joint '" + j + "' is not 1-DoF (revolute, continuous or prismatic)");
       try {
         b_.add_coupling(c);
       } catch (const ModelError& err) {

@@ -107,3 +107,6 @@ if(CHROMIUM_EXECUTABLE)
 else()
   message(WARNING "chromium not found: the replay browser test is not registered (tools/setup.sh installs it)")
 endif()
+
+# the fuzz targets' seed corpora and regression inputs, replayed without libFuzzer
+add_subdirectory(fuzz)

@@ -107,6 +107,19 @@ std::string checkpoint_path(const std::string& dir, const std::string& which) {
   return p.string();
 }
 
+std::string resume_checkpoint_path(const std::string& dir, long latest_iteration) {
+  long newest = latest_iteration;
+  std::string path = latest_iteration >= 0 ? (fs::path(dir) / "checkpoints" / "latest.ckpt").string() : "";
+  for (const std::string& stem : list_checkpoints(dir)) {
+    if (stem.rfind("iter-", 0) != 0 || stem.size() > 5 + 9 || stem.find_first_not_of("0123456789", 5) != std::string::npos)
+      continue;
+    const long n = std::stol(stem.substr(5));
+    if (n > newest) newest = n, path = (fs::path(dir) / "checkpoints" / (stem + ".ckpt")).string();
+  }
+  if (path.empty()) throw std::runtime_error(dir + " holds no checkpoint to resume from (checkpoints/latest.ckpt)");
+  return path;
+}
+
 void write_meta(const std::string& dir, int threads, const std::string& command_line) {
   const BuildInfo build = build_info();
   bool dirty = false;

@@ -26,6 +26,10 @@ void check_run_dir(const std::string& dir);
 // checkpoints there, if it does not exist.
 std::string checkpoint_path(const std::string& dir, const std::string& which);
 std::vector<std::string> list_checkpoints(const std::string& dir);
+// The checkpoint a resume continues from: checkpoints/latest.ckpt, unless a numbered one of a
+// later iteration exists (written at checkpoint_every, between two rewrites of latest, before
+// the process was killed). `latest_iteration` is latest's iteration (-1 if it does not exist).
+std::string resume_checkpoint_path(const std::string& dir, long latest_iteration);
 
 // The run's records are written with write_file_atomically (common/archive.hpp, included here).
 // The CPU's model name from /proc/cpuinfo ("unknown" if it has none).

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Installs the Debian 12 packages safehands needs (only those missing), configures and builds.
-#   tools/setup.sh [--debug] [--sanitize] [--no-native] [--build-dir DIR] [--target T]
+#   tools/setup.sh [--debug] [--sanitize] [--fuzz] [--no-native] [--build-dir DIR] [--target T]
 # --sanitize: a separate build-asan/ (RelWithDebInfo, AddressSanitizer + UndefinedBehaviorSanitizer).
+# --fuzz: a separate build-fuzz/ of the libFuzzer targets only, with clang 14 (tools/fuzz.sh).
 # Idempotent and non-interactive; uses sudo when not root.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -11,10 +12,12 @@ native=ON
 build_dir=build
 target=all
 sanitize=OFF
+fuzz=OFF
 while [ $# -gt 0 ]; do
   case "$1" in
     --debug) build_type=Debug; build_dir=build-debug ;;
     --sanitize) build_type=RelWithDebInfo; build_dir=build-asan; sanitize=ON ;;
+    --fuzz) build_type=RelWithDebInfo; build_dir=build-fuzz; fuzz=ON; target=fuzz_targets ;;
     --no-native) native=OFF ;;
     --build-dir) build_dir="$2"; shift ;;
     --target) target="$2"; shift ;;
@@ -31,6 +34,8 @@ packages=(build-essential cmake ccache pkg-config python3
   libcli11-dev libyaml-cpp-dev nlohmann-json3-dev python3-matplotlib libdnnl-dev ocl-icd-opencl-dev
   pybind11-dev python3-pybind11 python3-dev python3-numpy python3-pytest python3-torch
   libjs-three chromium ffmpeg)
+# the fuzz build: clang with libFuzzer and the sanitizers' runtimes, and LLVM's OpenMP runtime
+[ "$fuzz" = ON ] && packages+=(clang-14 libclang-rt-14-dev libomp-14-dev)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -44,8 +49,10 @@ if [ ${#missing[@]} -gt 0 ]; then
   $sudo_cmd apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
 
+compiler=()
+[ "$fuzz" = ON ] && compiler=(-DCMAKE_CXX_COMPILER=clang++-14)
 cmake -S . -B "$build_dir" -DCMAKE_BUILD_TYPE="$build_type" -DSAFEHANDS_NATIVE="$native" \
-  -DSAFEHANDS_SANITIZE="$sanitize" >/dev/null
+  -DSAFEHANDS_SANITIZE="$sanitize" -DSAFEHANDS_FUZZ="$fuzz" "${compiler[@]}" >/dev/null
 cmake --build "$build_dir" --target "$target" -j "$(nproc)"
 
 # the Python module, for Debian's /usr/bin/python3: a .pth file puts build/python on its path

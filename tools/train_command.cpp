@@ -5,6 +5,7 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <filesystem>
 #include <stdexcept>
 #include <tuple>
 
@@ -22,6 +23,8 @@
 namespace safehands::tools {
 
 namespace {
+
+namespace fs = std::filesystem;
 
 volatile std::sig_atomic_t g_interrupted = 0;
 extern "C" void on_interrupt(int) {
@@ -155,7 +158,12 @@ int train_command(const TrainOptions& o) {
   BestTracker best(kBestWindow, cfg.train.cost_limit);
   RunSection run{config_text, 0};
   if (resuming) {
-    const std::string path = checkpoint_path(dir, "latest");
+    const std::string latest = (fs::path(dir) / "checkpoints" / "latest.ckpt").string();
+    const long latest_iteration = fs::exists(latest) ? rl::read_checkpoint(latest).info.iteration : -1;
+    const std::string path = resume_checkpoint_path(dir, latest_iteration);
+    if (path != latest)
+      std::printf("%s is newer than checkpoints/latest.ckpt (%s): resuming from it\n", path.c_str(),
+                  latest_iteration >= 0 ? ("iteration " + std::to_string(latest_iteration)).c_str() : "missing");
     const rl::Checkpoint ckpt = rl::read_checkpoint(path);
     const RunSection trained = load_run_section(ckpt, path, best);
     check_unchanged(cfg, trained.config, dir);

@@ -5,6 +5,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
@@ -190,13 +191,92 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"negative_armature", robot(link("a") + link("b") + revolute("j", "a", "b", "<safehands:armature value=\"-1\"/>")), "negative armature", 0},
         BadCase{"actuator_unknown_joint", robot(link("a") + "<safehands:actuator joint=\"nope\" kp=\"1\" kd=\"0\"/>\n"), "unknown joint 'nope'", 3},
         BadCase{"actuator_missing_kp", robot(link("a") + link("b") + revolute("j", "a", "b") + "<safehands:actuator joint=\"j\" kd=\"0\"/>\n"), "lacks attribute 'kp'", 5},
-        BadCase{"mimic_unknown", robot(link("a") + link("b") + revolute("j", "a", "b", "<mimic joint=\"ghost\"/>")), "unknown leader joint", 0},
+        BadCase{"mimic_unknown", robot(link("a") + link("b") + revolute("j", "a", "b", "<mimic joint=\"ghost\"/>")), "unknown joint 'ghost'", 0},
         BadCase{"pair_unknown_geom", robot(link("a") + "<safehands:contact_pair geom1=\"x\" geom2=\"y\"/>\n"), "unknown collision geom 'x'", 3},
         BadCase{"exclude_unknown_link", robot(link("a") + "<safehands:contact_exclude body1=\"a\" body2=\"zz\"/>\n"), "unknown link 'zz'", 3},
         BadCase{"bad_contype", robot("<link name=\"a\">" + kInertial + "\n<safehands:capsule radius=\"0.1\" length=\"0.1\" contype=\"-1\"/></link>\n"), "contype must be a non-negative integer", 3},
         BadCase{"zero_radius_capsule", robot("<link name=\"a\">" + kInertial + "\n<safehands:capsule radius=\"0\" length=\"0.1\"/></link>\n"), "size must be positive", 3},
+        // numbers a parser accepts but physics cannot use (engine/model.hpp's ranges), with the line
+        BadCase{"huge_mass", robot("<link name=\"a\"><inertial>\n<mass value=\"1e308\"/><inertia ixx=\"1\" iyy=\"1\" izz=\"1\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial></link>\n"), "outside [1e-06, 1e+06]", 3},
+        BadCase{"tiny_mass", robot("<link name=\"a\"><inertial>\n<mass value=\"1e-300\"/><inertia ixx=\"1e-300\" iyy=\"1e-300\" izz=\"1e-300\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial></link>\n"), "outside [1e-06, 1e+06]", 3},
+        BadCase{"huge_inertia", robot("<link name=\"a\"><inertial><mass value=\"1\"/>\n<inertia ixx=\"1e308\" iyy=\"1e308\" izz=\"1e308\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial></link>\n"), "principal moments of inertia", 3},
+        BadCase{"huge_origin", robot(link("a") + link("b") + "<joint name=\"j\" type=\"continuous\"><parent link=\"a\"/><child link=\"b\"/><origin xyz=\"1e308 0 0\"/></joint>\n"), "outside +-1000", 4},
+        BadCase{"nan_inertial_origin", robot("<link name=\"a\"><inertial>\n<origin xyz=\"nan 0 0\"/><mass value=\"1\"/><inertia ixx=\"1\" iyy=\"1\" izz=\"1\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial></link>\n"), "inertial origin", 3},
+        BadCase{"huge_gain", robot(link("a") + link("b") + revolute("j", "a", "b") + "<safehands:actuator joint=\"j\" kp=\"1e308\" kd=\"0\"/>\n"), "kp, kd must lie in [0, 1000000000", 5},
+        BadCase{"huge_capsule", robot("<link name=\"a\">" + kInertial + "\n<safehands:capsule radius=\"1e308\" length=\"0.1\"/></link>\n"), "outside [0.000001, 1000", 3},
+        BadCase{"tiny_capsule", robot("<link name=\"a\">" + kInertial + "\n<safehands:capsule radius=\"1e-300\" length=\"0.1\"/></link>\n"), "outside [0.000001, 1000", 3},
+        BadCase{"mimic_itself", robot(link("a") + link("b") + revolute("j", "a", "b", "<mimic joint=\"j\"/>")), "coupled to itself", 0},
+        BadCase{"coupling_itself", robot(link("a") + link("b") + revolute("j", "a", "b") + "<safehands:coupling follower=\"j\" leader=\"j\" follower_coef=\"1\" leader_coef=\"1\" lower=\"0\" upper=\"0\"/>\n"), "coupled to itself", 5},
+        BadCase{"coupling_unknown_follower", robot(link("a") + link("b") + revolute("j", "a", "b") + "<safehands:coupling follower=\"ghost\" leader=\"j\" follower_coef=\"1\" leader_coef=\"1\" lower=\"0\" upper=\"0\"/>\n"), "unknown joint 'ghost'", 5},
+        BadCase{"duplicate_actuator", robot(link("a") + link("b") + revolute("j", "a", "b") + "<safehands:actuator joint=\"j\" kp=\"1\" kd=\"0\"/>\n<safehands:actuator joint=\"j\" kp=\"1\" kd=\"0\"/>\n"), "duplicate actuator name", 6},
+        BadCase{"actuator_on_fixed_joint", robot(link("a") + link("b") + "<joint name=\"j\" type=\"fixed\"><parent link=\"a\"/><child link=\"b\"/></joint>\n<safehands:actuator joint=\"j\" kp=\"1\" kd=\"0\"/>\n"), "is not 1-DoF", 5},
+        BadCase{"empty_link_name", robot("<link name=\"\">" + kInertial + "</link>\n"), "empty name", 2},
+        // extensions where they do not belong, and misspelt extension attributes
+        BadCase{"extension_in_collision", robot("<link name=\"a\">" + kInertial + "<collision><geometry><sphere radius=\"0.1\"/></geometry>\n<safehands:frction value=\"1\"/></collision></link>\n"), "unknown extension element <safehands:frction>", 3},
+        BadCase{"extension_in_inertial", robot("<link name=\"a\"><inertial><mass value=\"1\"/><inertia ixx=\"1\" iyy=\"1\" izz=\"1\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/>\n<safehands:armature value=\"1\"/></inertial></link>\n"), "belongs in <joint>, not in <inertial>", 3},
+        BadCase{"misspelt_collision_attribute", robot("<link name=\"a\">" + kInertial + "\n<collision safehands:frction=\"1\"><geometry><sphere radius=\"0.1\"/></geometry></collision></link>\n"), "has no attribute 'safehands:frction'", 3},
+        BadCase{"misspelt_capsule_attribute", robot("<link name=\"a\">" + kInertial + "\n<safehands:capsule radius=\"0.1\" lenght=\"0.1\"/></link>\n"), "<safehands:capsule> has no attribute 'lenght'", 3},
+        BadCase{"package_without_file", robot("<link name=\"a\">" + kInertial + "\n<collision><geometry><mesh filename=\"package://only\"/></geometry></collision></link>\n"), "names a package but no file", 3},
         BadCase{"floating_below_root", robot(link("a") + link("b") + link("c") + revolute("j", "a", "b") + "<joint name=\"f\" type=\"floating\"><parent link=\"b\"/><child link=\"c\"/></joint>\n"), "floating joint must attach", 6}),
     [](const ::testing::TestParamInfo<BadCase>& info) { return std::string(info.param.name); });
+
+// An axis of huge components is a direction like any other: normalised without overflow.
+TEST(UrdfLoader, HugeAxisComponentsGiveTheirDirection) {
+  ModelBuilder b;
+  add_urdf_string(b, robot(link("a") + link("b") + "<joint name=\"j\" type=\"continuous\"><parent link=\"a\"/><child link=\"b\"/><axis xyz=\"1e308 1e308 0\"/></joint>\n"), "axis.urdf", ".");
+  const Model m = b.compile();
+  const int j = m.joint_id("j");
+  ASSERT_GE(j, 0);
+  EXPECT_NEAR(m.jnt_axis[j][0], std::sqrt(0.5), 1e-15);
+  EXPECT_NEAR(m.jnt_axis[j][1], std::sqrt(0.5), 1e-15);
+  EXPECT_EQ(m.jnt_axis[j][2], 0.0);
+}
+
+// A package:// mesh of a URDF given without a folder (base "") is looked for from the working
+// directory up, and a miss is the loader's own error, not a file system exception.
+TEST(UrdfLoader, PackageMeshWithoutAFolderIsLookedForFromHere) {
+  ModelBuilder b;
+  try {
+    add_urdf_string(b, robot("<link name=\"a\">" + kInertial + "<collision><geometry><mesh filename=\"package://p/no/such.obj\"/></geometry></collision></link>\n"), "here.urdf", "");
+    FAIL() << "no error";
+  } catch (const UrdfError& e) {
+    EXPECT_NE(std::string(e.what()).find("not found"), std::string::npos) << e.what();
+  }
+}
+
+// OBJ indices are whole integers; a collision mesh is a closed surface within the size limits.
+TEST(MeshLoader, BadObjIndicesOpenSurfacesAndHugeMeshesAreRefused) {
+  const std::string tetra_vertices = "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\n";
+  auto refused = [](const std::string& obj, const std::string& expect) {
+    try {
+      const MeshData mesh = parse_mesh(obj, "bad.obj", {1, 1, 1});
+      validate_convex_mesh("bad.obj", mesh);
+      ADD_FAILURE() << "accepted; expected '" << expect << "'";
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find(expect), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("bad.obj"), std::string::npos) << e.what();
+    }
+  };
+  refused(tetra_vertices + "f 1abc 2 3\n", "face corner '1abc' does not start with a vertex index");
+  refused(tetra_vertices + "f 1 2 36893488147419103232\n", "does not start with a vertex index");
+  refused(tetra_vertices + "f 1 3 2\nf 1 2 4\nf 1 4 3\n", "is on 1 triangle(s), not 2");  // one face missing
+  refused(tetra_vertices + "v 0.1 0.1 0.1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n", "vertex 4 is on no face");
+  std::string big;
+  for (int i = 0; i <= kMaxMeshVertices; ++i) big += "v " + std::to_string(i) + " 0 0\n";
+  refused(big, "more than 4096 vertices");
+  MeshData many;  // built in memory: the engine's own check, before its vertices x faces work
+  many.file = "bad.obj";
+  many.vertices.assign(kMaxMeshVertices + 1, Vec3d{0, 0, 0});
+  many.faces.push_back({0, 1, 2});
+  try {
+    validate_convex_mesh("bad.obj", many);
+    ADD_FAILURE() << "accepted a mesh over the vertex limit";
+  } catch (const ModelError& e) {
+    EXPECT_NE(std::string(e.what()).find("at most 4096"), std::string::npos) << e.what();
+  }
+  // the closed tetrahedron passes
+  EXPECT_NO_THROW(validate_convex_mesh("tetra.obj", parse_mesh(tetra_vertices + "f 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n", "tetra.obj", {1, 1, 1})));
+}
 
 TEST(UrdfLoader, MissingFileIsAnError) {
   EXPECT_THROW(load_urdf("/nonexistent/robot.urdf"), UrdfError);

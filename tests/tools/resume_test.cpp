@@ -182,15 +182,21 @@ TEST(Resume, AStoppedAndAKilledRunEndAsTheStraightRun) {
   ASSERT_EQ(meta.at("resumes").size(), 1u);
   EXPECT_EQ(meta.at("resumes")[0].at("from_iteration"), 66);
 
-  // killed at 67 after its checkpoint at 60: progress.csv, TensorBoard and a half-written
-  // checkpoint hold iterations the resumed run does again; a cut-short last progress row too
-  ASSERT_EQ(cli(train_args(killed, 67)), 0);
+  // killed at 67 with latest.ckpt at 60 and a numbered checkpoint at 65 (checkpoint_every 5):
+  // progress.csv, TensorBoard and a half-written checkpoint hold iterations the resumed run does
+  // again; a cut-short last progress row too. The resume starts from the newer iter-65.
+  std::vector<std::string> every_5 = train_args(killed, 67);
+  every_5.insert(every_5.end(), {"--set", "checkpoint_every=5"});
+  ASSERT_EQ(cli(every_5), 0);
   fs::copy_file(killed / "checkpoints" / "iter-000060.ckpt", killed / "checkpoints" / "latest.ckpt",
                 fs::copy_options::overwrite_existing);
   std::ofstream(killed / "checkpoints" / "latest.ckpt.tmp") << "half a checkpoint";
   std::ofstream(killed / "progress.csv", std::ios::app) << "67,2176,0,,,";
   ASSERT_EQ(cli({"train", "--resume", killed.string(), "--iterations", "70"}), 0);
   EXPECT_FALSE(fs::exists(killed / "checkpoints" / "latest.ckpt.tmp"));
+  const nlohmann::json killed_meta = nlohmann::json::parse(read_text(killed / "meta.json"));
+  ASSERT_EQ(killed_meta.at("resumes").size(), 1u);
+  EXPECT_EQ(killed_meta.at("resumes")[0].at("from_iteration"), 65) << "resumed from latest (60), not the newer iter-65";
   expect_same_run(straight, killed);
   fs::remove_all(root);
 }

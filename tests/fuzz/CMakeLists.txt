@@ -1,0 +1,27 @@
+# Fuzz targets (tools/fuzz.sh): the URDF loader, the OBJ reader, the run configuration and the
+# checkpoint reader. With SAFEHANDS_FUZZ (clang, libFuzzer) each is a fuzzer; in every build
+# each is also a replay program that runs the seed corpus and the regression inputs as a test.
+set(_fuzz_targets urdf obj config checkpoint)
+set(_fuzz_libs_urdf safehands_robots safehands_constraint)
+set(_fuzz_libs_obj safehands_robots)
+set(_fuzz_libs_config safehands_cli)
+set(_fuzz_libs_checkpoint safehands_tasks safehands_rl)
+if(SAFEHANDS_FUZZ)
+  add_custom_target(fuzz_targets)
+endif()
+foreach(_t ${_fuzz_targets})
+  if(SAFEHANDS_FUZZ)
+    add_executable(${_t}_fuzz ${_t}_fuzz.cpp)
+    target_link_options(${_t}_fuzz PRIVATE -fsanitize=fuzzer)
+    set(_exe ${_t}_fuzz)
+    add_dependencies(fuzz_targets ${_t}_fuzz)
+  else()
+    add_executable(${_t}_replay ${_t}_fuzz.cpp replay_main.cpp)
+    set(_exe ${_t}_replay)
+    add_test(NAME Fuzz.${_t}.SeedsAndRegressionsRunClean
+             COMMAND ${_t}_replay ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${_t} ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${_t})
+  endif()
+  target_include_directories(${_exe} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(${_exe} PRIVATE ${_fuzz_libs_${_t}})
+  target_compile_definitions(${_exe} PRIVATE SAFEHANDS_MODELS="${PROJECT_SOURCE_DIR}/robots/models")
+endforeach()
