@@ -52,6 +52,8 @@ if(SAFEHANDS_FUZZ)
   endif()
   # the libraries are instrumented for coverage; the fuzz targets link libFuzzer's main
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  # the instrumentation keeps `omp simd` loops from vectorizing, which clang reports as a warning
+  add_compile_options(-Wno-pass-failed)
   add_link_options(-fsanitize=address,undefined)
   set(SAFEHANDS_BUILD_TESTS OFF)
   set(SAFEHANDS_BUILD_BENCH OFF)

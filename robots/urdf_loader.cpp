@@ -7,6 +7,7 @@
 #include <urdf_parser/urdf_parser.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -142,6 +143,12 @@ class Loader {
       if (++elements > kMaxUrdfElements)
         fail(e, "more than " + std::to_string(kMaxUrdfElements) + " XML elements: not a robot description");
       const std::string tag = e->Name();
+      // urdfdom hands some parse errors, which quote the attribute's text, to printf as the
+      // format: a '%' there reads or writes memory (a crash found by tests/fuzz/urdf_fuzz.cpp)
+      for (const tinyxml2::XMLAttribute* a = e->FirstAttribute(); a; a = a->Next())
+        if (std::strchr(a->Value(), '%'))
+          fail(e, "<" + tag + "> attribute '" + a->Name() + "' contains '%', which a URDF read through urdfdom may not "
+                  "hold (urdfdom passes parse errors that quote it to printf as the format)");
       if (is_extension(e)) {
         const auto parents = kExtensionParents.find(tag);
         if (parents == kExtensionParents.end()) fail(e, "unknown extension element <" + tag + ">");

@@ -44,12 +44,12 @@ target_include_directories(constraint_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(constraint_tests PRIVATE safehands_constraint GTest::gtest_main)
 gtest_discover_tests(constraint_tests DISCOVERY_TIMEOUT 60)
 
-add_executable(tasks_tests tasks/scenes_test.cpp tasks/hand_over_test.cpp tasks/floating_tasks_test.cpp)
+add_executable(tasks_tests tasks/scenes_test.cpp tasks/hand_over_test.cpp tasks/floating_tasks_test.cpp tasks/layout_test.cpp)
 target_include_directories(tasks_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tasks_tests PRIVATE safehands_tasks GTest::gtest_main)
 gtest_discover_tests(tasks_tests DISCOVERY_TIMEOUT 60)
 
-add_executable(tools_tests tools/renderer_test.cpp tools/config_test.cpp tools/cli_test.cpp tools/replay_test.cpp
+add_executable(tools_tests tools/renderer_test.cpp tools/curves_test.cpp tools/config_test.cpp tools/cli_test.cpp tools/replay_test.cpp
   tools/resume_test.cpp)
 target_include_directories(tools_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tools_tests PRIVATE safehands_cli GTest::gtest_main)

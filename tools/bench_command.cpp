@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <thread>
+#include <vector>
 #include <unistd.h>
 
 #include "tools/commands.hpp"
@@ -64,12 +65,67 @@ nlohmann::json run_suite(const Suite& s, bool quick) {
 
 double number(const nlohmann::json& b, const char* key) { return b.contains(key) ? b[key].get<double>() : -1; }
 
+// The rate a row reports and its unit.
+struct Rate {
+  double value;
+  const char* unit;
+};
+Rate rate_of(const nlohmann::json& r) {
+  const std::string suite = r["suite"];
+  if (r.contains("gflops")) return {number(r, "gflops"), "GFLOP/s"};
+  if (r.contains("env_steps_per_s")) return {number(r, "env_steps_per_s"), "env-steps/s"};
+  if (r.contains("samples_per_s")) return {number(r, "samples_per_s"), "samples/s"};
+  if (suite == "env_bench") return {number(r, "items_per_second"), "env-steps/s"};
+  if (suite == "learner_bench") return {number(r, "items_per_second"), "samples/s"};
+  return {number(r, "items_per_second"), "env physics steps/s"};
+}
+
+// The name without its thread-count part (the last "threads:N" or "/N" component equal to N).
+std::string without_threads(const std::string& name, int threads) {
+  std::vector<std::string> parts;
+  for (size_t a = 0, b; a <= name.size(); a = b + 1) {
+    b = name.find('/', a);
+    if (b == std::string::npos) b = name.size();
+    parts.push_back(name.substr(a, b - a));
+  }
+  const std::string n = std::to_string(threads);
+  for (size_t i = parts.size(); i-- > 1;)
+    if (parts[i] == n || parts[i] == "threads:" + n) {
+      parts.erase(parts.begin() + long(i));
+      break;
+    }
+  std::string out;
+  for (const std::string& p : parts) out += (out.empty() ? "" : "/") + p;
+  return out;
+}
+
 }  // namespace
+
+std::vector<std::string> thread_scaling_warnings(const std::vector<BenchRate>& rows) {
+  std::vector<std::string> out;
+  for (size_t i = 0; i < rows.size(); ++i)
+    for (size_t j = 0; j < rows.size(); ++j) {
+      const BenchRate &few = rows[i], &more = rows[j];
+      if (few.threads >= more.threads || without_threads(few.name, few.threads) != without_threads(more.name, more.threads))
+        continue;
+      if (more.rate < few.rate) {
+        char b[512];
+        std::snprintf(b, sizeof b, "%s: %d threads ran slower than %d (%.4g against %.4g per second): the machine was "
+                      "busy during the run, do not quote these figures", without_threads(few.name, few.threads).c_str(),
+                      more.threads, few.threads, more.rate, few.rate);
+        out.push_back(b);
+      }
+    }
+  return out;
+}
 
 int bench_command(const BenchOptions& o) {
   nlohmann::json table = nlohmann::json::array();
   std::printf("machine: %s, %u cores\n", cpu_model().c_str(), std::thread::hardware_concurrency());
-  for (const Suite& s : kSuites) {
+  const int suites = int(std::size(kSuites));
+  for (int k = 0; k < suites; ++k) {
+    const Suite& s = kSuites[k];
+    std::printf("[%d/%d] ", k + 1, suites);
     const nlohmann::json result = run_suite(s, o.quick);
     for (const auto& b : result["benchmarks"]) {
       nlohmann::json row;
@@ -81,22 +137,25 @@ int bench_command(const BenchOptions& o) {
       table.push_back(row);
     }
   }
-  std::printf("\n%-44s %14s %10s %8s %s\n", "benchmark", "per second", "vs MuJoCo", "threads", "notes");
+  std::printf("\n%-56s %10s %-20s %9s %7s  %s\n", "benchmark", "rate", "unit", "vs MuJoCo", "threads", "notes");
+  std::vector<BenchRate> scaling;
   for (const auto& r : table) {
-    const double rate = r.contains("items_per_second")  ? number(r, "items_per_second")
-                        : r.contains("env_steps_per_s") ? number(r, "env_steps_per_s")
-                                                        : number(r, "gflops") * 1e9;
+    const Rate rate = rate_of(r);
     char notes[128] = "";
     if (r.contains("learner_share")) std::snprintf(notes, sizeof(notes), "learner %.0f%% of the wall time", 100 * number(r, "learner_share"));
-    else if (r.contains("fraction_of_peak")) std::snprintf(notes, sizeof(notes), "%.0f%% of Eigen's peak (flop/s)", 100 * number(r, "fraction_of_peak"));
-    else if (r.contains("gflops")) std::snprintf(notes, sizeof(notes), "Eigen peak (flop/s)");
+    else if (r.contains("fraction_of_peak")) std::snprintf(notes, sizeof(notes), "%.0f%% of the GEMM peak", 100 * number(r, "fraction_of_peak"));
     else if (r.contains("physics_share")) std::snprintf(notes, sizeof(notes), "physics %.0f%%", 100 * number(r, "physics_share"));
     char ratio[32] = "";
     if (r.contains("ratio_vs_mujoco")) std::snprintf(ratio, sizeof(ratio), "%.2fx", number(r, "ratio_vs_mujoco"));
     char threads[16] = "";
-    if (r.contains("threads")) std::snprintf(threads, sizeof(threads), "%.0f", number(r, "threads"));
-    std::printf("%-44s %14.4g %10s %8s %s\n", r["name"].get<std::string>().c_str(), rate, ratio, threads, notes);
+    if (r.contains("threads")) {
+      std::snprintf(threads, sizeof(threads), "%.0f", number(r, "threads"));
+      scaling.push_back({r["name"].get<std::string>(), int(number(r, "threads")), rate.value});
+    }
+    std::printf("%-56s %10.4g %-20s %9s %7s  %s\n", r["name"].get<std::string>().c_str(), rate.value, rate.unit, ratio,
+                threads, notes);
   }
+  for (const std::string& w : thread_scaling_warnings(scaling)) std::printf("warning: %s\n", w.c_str());
   if (!o.json_out.empty()) {
     nlohmann::json j;
     j["machine"] = {{"cpu", cpu_model()}, {"cores", std::thread::hardware_concurrency()}};

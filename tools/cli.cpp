@@ -74,9 +74,13 @@ int run_cli(int argc, char** argv) {
   b->add_option("--json", bench.json_out, "also write the table to this JSON file");
   b->add_flag("--quick", bench.quick, "short measurements (a smoke test, not figures to quote)");
 
-  std::string model;
-  CLI::App* info = app.add_subcommand("info", "list the bodies, joints, actuators and geoms of a URDF");
-  info->add_option("--model", model, "the URDF file")->required();
+  std::string model, info_task;
+  CLI::App* info = app.add_subcommand("info", "what a task's observation, state and action hold, or what a URDF becomes");
+  auto* info_model = info->add_option("--model", model, "a URDF file: its bodies, joints, actuators and geoms");
+  info->add_option("--task", info_task, "a task: named slices of its observation, state and action; reward, cost, "
+                   "episode end, success")->check(CLI::IsMember(tasks))->excludes(info_model);
+  info->require_option(1);
+  info->footer("examples:\n  safehands info --task hand_over\n  safehands info --model robots/models/shadow_hand_right.urdf");
 
   RenderOptions render;
   CLI::App* r = app.add_subcommand("render", "draw a task scene to a PNG, or episodes to an MP4 or GIF video");
@@ -127,7 +131,7 @@ int run_cli(int argc, char** argv) {
     if (*e) return eval_command(eval);
     if (*x) return export_command(exp);
     if (*b) return bench_command(bench);
-    if (*info) return info_command(model);
+    if (*info) return info_task.empty() ? info_command(model) : task_info_command(info_task);
     if (*r) return render_command(render);
     if (*rp) return replay_command(rep);
     return simulate_command(sim);

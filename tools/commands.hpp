@@ -39,8 +39,18 @@ struct BenchOptions {
   bool quick = false;  // shorter measurements (for smoke tests)
 };
 int bench_command(const BenchOptions& o);
+// A benchmark row measured at some thread count; the rows of one benchmark differ only in it.
+struct BenchRate {
+  std::string name;  // Google Benchmark's name, with the thread count as a "/N/" or "threads:N" part
+  int threads = 1;
+  double rate = 0;
+};
+// One warning per benchmark whose rate with more threads is below its rate with fewer: the
+// machine was busy while it ran (or the work does not scale), and its figures are not to quote.
+std::vector<std::string> thread_scaling_warnings(const std::vector<BenchRate>& rows);
 
 int info_command(const std::string& model_path);
+int task_info_command(const std::string& task);
 
 // A still of a task's scene after `steps` physics steps (--out FILE.png), or a video of recorded
 // episodes (--video FILE.mp4|.gif) from a run's policy or a task with a zero or random policy.

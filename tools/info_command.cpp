@@ -1,11 +1,44 @@
 // safehands info --model FILE: what a URDF becomes in our Model: bodies, joints, actuators,
 // couplings and collision geoms, with the sizes a user checks first.
+// safehands info --task T: what the task's observation, state and action hold (named slices),
+// its reward, cost, episode end and success, its length and env counts.
 #include <cstdio>
 
+#include "robots/shadow_hand.hpp"
 #include "robots/urdf_loader.hpp"
+#include "tasks/layout.hpp"
+#include "tasks/vec_env.hpp"
 #include "tools/commands.hpp"
+#include "tools/run_config.hpp"
 
 namespace safehands::tools {
+
+namespace {
+void print_slices(const char* title, const std::vector<Slice>& slices) {
+  const int total = slices.empty() ? 0 : slices.back().begin + slices.back().size;
+  std::printf("\n%s (%d values):\n", title, total);
+  for (const Slice& s : slices) std::printf("  %3d-%-3d  %s\n", s.begin, s.begin + s.size - 1, s.name.c_str());
+}
+}  // namespace
+
+int task_info_command(const std::string& task_name) {
+  const Task task = task_from_name(task_name);
+  const TaskLayout t = task_layout(task);
+  const RunConfig defaults = default_config(task_name, "macpao");
+  std::printf("%s: two agents, one per hand; episodes of %d control steps at 60 Hz (2 physics substeps each);\n"
+              "%d envs by default (configs/tasks/%s.yaml), the reference runs %d\n",
+              task_name.c_str(), t.episode_steps, defaults.env.num_envs, task_name.c_str(), t.reference_num_envs);
+  print_slices("observation per agent", t.obs);
+  print_slices("state (the critics' input)", t.state);
+  print_slices("action per agent, each in [-1, 1]", t.action);
+  std::printf("\njoints, DoF order:");
+  for (const char* j : shadow_hand::kJointNames) std::printf(" %s", j);
+  std::printf("\nactuators, action order:");
+  for (int d : shadow_hand::kActuatedDofs) std::printf(" %s", shadow_hand::kJointNames[d]);
+  std::printf("\n\nreward:  %s\ncost:    %s\nends:    %s\nsuccess: %s\n", t.reward.c_str(), t.cost.c_str(),
+              t.ends.c_str(), t.success.c_str());
+  return 0;
+}
 
 int info_command(const std::string& path) {
   const Model m = load_urdf(path);

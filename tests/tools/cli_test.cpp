@@ -251,3 +251,24 @@ TEST(Cli, InterruptWritesALoadableCheckpoint) {
 
 }  // namespace
 }  // namespace safehands::tools
+
+namespace safehands::tools {
+namespace {
+
+// safehands bench warns when a benchmark ran slower on 2 threads than on 1 (a busy machine),
+// matching rows by their names without the thread-count part, in both naming styles.
+TEST(Bench, TwoThreadsSlowerThanOneIsAWarning) {
+  const std::vector<BenchRate> rows = {
+      {"BM_Env/hand_over/1024/1/real_time", 1, 30000}, {"BM_Env/hand_over/1024/2/real_time", 2, 25000},
+      {"BM_Env/close_door/256/1/real_time", 1, 10000}, {"BM_Env/close_door/256/2/real_time", 2, 19000},
+      {"BM_HandOverIteration/threads:1/gemm:0/real_time", 1, 6000},
+      {"BM_HandOverIteration/threads:2/gemm:0/real_time", 2, 5000},
+      {"BM_HandOverIteration/threads:2/gemm:1/real_time", 2, 100}};  // another benchmark: gemm:1
+  const std::vector<std::string> w = thread_scaling_warnings(rows);
+  ASSERT_EQ(w.size(), 2u);
+  EXPECT_NE(w[0].find("BM_Env/hand_over/1024/real_time: 2 threads ran slower than 1"), std::string::npos) << w[0];
+  EXPECT_NE(w[1].find("BM_HandOverIteration/gemm:0/real_time"), std::string::npos) << w[1];
+}
+
+}  // namespace
+}  // namespace safehands::tools

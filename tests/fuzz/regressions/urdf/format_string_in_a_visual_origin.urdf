@@ -1,0 +1,1 @@
+<robot name="r"><link name="a"><visual><origin xyz="1 %s%s%s%s%s%s%s%n 0"/><geometry><box size="1 1 1"/></geometry></visual></link></robot>
