@@ -177,4 +177,9 @@ void gemm(GemmBackend backend, const GemmOperand& A, const GemmOperand& B, float
   else onednn_gemm(A, B, C, accumulate, bias, backend == GemmBackend::kOneDnnBf16);
 }
 
+std::string onednn_version() {
+  const dnnl_version_t* v = dnnl_version();
+  return "oneDNN " + std::to_string(v->major) + "." + std::to_string(v->minor) + "." + std::to_string(v->patch);
+}
+
 }  // namespace safehands::rl

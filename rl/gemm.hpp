@@ -18,6 +18,8 @@ namespace safehands::rl {
 enum class GemmBackend { kOneDnn, kOneDnnBf16, kEigen };
 const char* gemm_backend_name(GemmBackend b);
 GemmBackend gemm_backend_from_name(const std::string& name);  // throws std::invalid_argument
+// "oneDNN 2.6.x", the version of the library the learner runs on (for --version and meta.json).
+std::string onednn_version();
 
 struct GemmOperand {
   const float* data;

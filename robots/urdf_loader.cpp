@@ -324,6 +324,19 @@ class Loader {
     CapturedLog log;
     urdf_ = urdf::parseURDF(xml);
     if (!urdf_) throw UrdfError(source_ + ": urdfdom rejected the file: " + log.messages());
+    // urdfdom reads the text with its own XML parser; where the two decode a name differently
+    // (a stray '&', say), the tree we checked is not the one urdfdom built
+    for (const auto& [name, e] : links_) {
+      const urdf::LinkConstSharedPtr l = urdf_->getLink(name);
+      if (!l || bool(l->parent_joint) != (name != root_))
+        fail(e, "link '" + name + "' reads differently through urdfdom (an XML entity or character it decodes otherwise)");
+    }
+    for (const auto& [name, e] : joint_el_) {
+      const urdf::JointConstSharedPtr j = urdf_->getJoint(name);
+      if (!j || j->child_link_name != e->FirstChildElement("child")->Attribute("link") ||
+          j->parent_link_name != e->FirstChildElement("parent")->Attribute("link"))
+        fail(e, "joint '" + name + "' reads differently through urdfdom (an XML entity or character it decodes otherwise)");
+    }
   }
 
   // ---- stage 4: bodies, geoms, actuators, couplings ----

@@ -30,6 +30,7 @@ for t in "${targets[@]}"; do
   work=build-fuzz/corpus/$t
   artifacts=build-fuzz/artifacts/$t
   mkdir -p "$work" "$artifacts"
+  rm -f "$artifacts"/*  # what is reported below is this run's finding
   regressions=()
   [ -d "tests/fuzz/regressions/$t" ] && regressions=("tests/fuzz/regressions/$t")
   dict=()

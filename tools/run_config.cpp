@@ -3,6 +3,7 @@
 #include "common/archive.hpp"
 #include "robots/paths.hpp"
 
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -246,7 +247,8 @@ void walk(RunConfig& c, const YAML::Node& node, const std::string& prefix, const
     const std::string where = file + ":" + std::to_string(line);
     refuse_tag(kv.first, where);
     refuse_tag(kv.second, where);
-    const std::string key = prefix + kv.first.as<std::string>();
+    if (!kv.first.IsScalar()) throw std::invalid_argument(where + ": a key must be a plain name, not a list or a map");
+    const std::string key = prefix + kv.first.Scalar();
     if (const auto [it, fresh] = seen.emplace(key, line); !fresh)
       throw std::invalid_argument(where + ": key '" + key + "' is set twice (first at line " +
                                   std::to_string(it->second) + ")");
@@ -267,14 +269,16 @@ void set_key(RunConfig& c, const std::string& key, const std::string& value, con
   const auto& keys = config_keys();
   const auto it = std::find_if(keys.begin(), keys.end(), [&](const ConfigKey& k) { return k.name == key; });
   if (it == keys.end()) {
-    std::vector<const ConfigKey*> sorted;
-    for (const ConfigKey& k : keys) sorted.push_back(&k);
-    std::stable_sort(sorted.begin(), sorted.end(), [&](const ConfigKey* a, const ConfigKey* b) {
-      return edit_distance(key, a->name) < edit_distance(key, b->name);
-    });
+    // each key's distance once (a long unknown key costs its length times each name's)
+    constexpr size_t kShown = 80;  // characters of an unknown key quoted back
+    const std::string compared = key.substr(0, 4 * kShown);
+    std::vector<std::pair<size_t, const ConfigKey*>> sorted;
+    for (const ConfigKey& k : keys) sorted.emplace_back(edit_distance(compared, k.name), &k);
+    std::stable_sort(sorted.begin(), sorted.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
     std::string list;
-    for (const ConfigKey* k : sorted) list += (list.empty() ? "" : ", ") + k->name;
-    throw std::invalid_argument(where + ": unknown key '" + key + "'; valid keys, nearest first: " + list);
+    for (const auto& [d, k] : sorted) list += (list.empty() ? "" : ", ") + k->name;
+    const std::string shown = key.size() > kShown ? key.substr(0, kShown) + "..." : key;
+    throw std::invalid_argument(where + ": unknown key '" + shown + "'; valid keys, nearest first: " + list);
   }
   try {
     it->set(c, value);
@@ -290,18 +294,42 @@ void apply_override(RunConfig& c, const std::string& assignment) {
   set_key(c, assignment.substr(0, eq), assignment.substr(eq + 1), "--set " + assignment);
 }
 
+namespace {
+// Counts a text's documents through yaml-cpp's event parser, stopping at the second: yaml-cpp
+// 0.7's LoadAll loops for ever, allocating, on text it cannot read after a first document (its
+// issue 1319, fixed after 0.7; found by tests/fuzz/config_fuzz.cpp).
+class DocumentCounter : public YAML::EventHandler {
+ public:
+  void OnDocumentStart(const YAML::Mark& mark) override { marks.push_back(mark); }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnAlias(const YAML::Mark&, YAML::anchor_t) override {}
+  void OnScalar(const YAML::Mark&, const std::string&, YAML::anchor_t, const std::string&) override {}
+  void OnSequenceStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark&, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {}
+  void OnMapEnd() override {}
+  std::vector<YAML::Mark> marks;
+};
+}  // namespace
+
 void apply_yaml_text(RunConfig& c, const std::string& text, const std::string& name) {
-  std::vector<YAML::Node> documents;
+  YAML::Node root;
   try {
-    documents = YAML::LoadAll(text);
+    std::istringstream in(text);
+    YAML::Parser parser(in);
+    DocumentCounter counter;
+    while (counter.marks.size() < 2 && parser.HandleNextDocument(counter)) {
+    }
+    if (counter.marks.size() > 1)
+      throw std::invalid_argument(name + ":" + std::to_string(counter.marks[1].line + 1) +
+                                  ": a second YAML document, or text after the first that is not YAML; a config file "
+                                  "holds one document");
+    root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     throw std::invalid_argument(name + ":" + std::to_string(e.mark.line + 1) + ": malformed YAML: " + e.msg);
   }
-  if (documents.size() > 1)
-    throw std::invalid_argument(name + ":" + std::to_string(documents[1].Mark().line + 1) +
-                                ": a second YAML document; a config file holds one");
-  if (documents.empty() || documents[0].IsNull()) return;  // an empty file sets nothing
-  const YAML::Node& root = documents[0];
+  if (root.IsNull()) return;  // an empty file sets nothing
   refuse_tag(root, name + ":" + std::to_string(root.Mark().line + 1));
   if (!root.IsMap()) throw std::invalid_argument(name + ": expected a map of keys at the top level");
   walk(c, root, "", name);

@@ -218,6 +218,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"misspelt_capsule_attribute", robot("<link name=\"a\">" + kInertial + "\n<safehands:capsule radius=\"0.1\" lenght=\"0.1\"/></link>\n"), "<safehands:capsule> has no attribute 'lenght'", 3},
         BadCase{"package_without_file", robot("<link name=\"a\">" + kInertial + "\n<collision><geometry><mesh filename=\"package://only\"/></geometry></collision></link>\n"), "names a package but no file", 3},
         BadCase{"percent_in_an_attribute", robot("<link name=\"a\">\n<visual><origin xyz=\"1 %s%n 0\"/><geometry><box size=\"1 1 1\"/></geometry></visual></link>\n"), "contains '%'", 3},
+        BadCase{"name_decoded_otherwise", robot(link("a") + link("b") + revolute("j&3", "a", "b")), "reads differently through urdfdom", 4},
         BadCase{"floating_below_root", robot(link("a") + link("b") + link("c") + revolute("j", "a", "b") + "<joint name=\"f\" type=\"floating\"><parent link=\"b\"/><child link=\"c\"/></joint>\n"), "floating joint must attach", 6}),
     [](const ::testing::TestParamInfo<BadCase>& info) { return std::string(info.param.name); });
 

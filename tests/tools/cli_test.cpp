@@ -82,6 +82,11 @@ TEST(Cli, TrainEvalResumeEval) {
   bool events = false;
   for (const auto& e : fs::directory_iterator(dir)) events |= e.path().filename().string().rfind("events.out.tfevents.", 0) == 0;
   EXPECT_TRUE(events);
+  // meta.json names the flags the build used and every library's version
+  std::string meta;
+  for (const std::string& l : lines((dir / "meta.json").string())) meta += l + "\n";
+  for (const char* part : {"-ffp-contract=off", "Eigen 3.4", "FCL 0.7", "libccd", "urdfdom 3", "oneDNN 2."})
+    EXPECT_NE(meta.find(part), std::string::npos) << part << " missing from meta.json:\n" << meta;
   std::vector<std::string> rows = lines((dir / "progress.csv").string());
   ASSERT_EQ(rows.size(), 3u);
   std::string header;

@@ -96,7 +96,11 @@ TEST(Config, BadInputNamesTheSourceAndWhatIsAllowed) {
        {"twice.yaml:4", "'train.clip' is set twice (first at line 2)"}},
       {[&] { apply_yaml_text(c, "train:\n  clip: 0.2\ntrain:\n  gamma: 0.9\n", "twice.yaml"); },
        {"twice.yaml:3", "'train' is set twice"}},
-      {[&] { apply_yaml_text(c, "seed: 1\n---\nseed: 2\n", "two.yaml"); }, {"two.yaml:3", "a second YAML document"}},
+      {[&] { apply_yaml_text(c, "seed: 1\n---\nseed: 2\n", "two.yaml"); }, {"two.yaml:2", "a second YAML document"}},
+      // yaml-cpp 0.7's LoadAll loops for ever, allocating, on this (found by the config fuzz target)
+      {[&] { apply_yaml_text(c, "seed: 1\n,\n", "comma.yaml"); }, {"comma.yaml:2", "malformed YAML"}},
+      {[&] { apply_yaml_text(c, "? [a, b]\n: 1\n", "complex.yaml"); }, {"complex.yaml:1", "a key must be a plain name"}},
+      {[&] { apply_override(c, std::string(100000, 'k') + "=1"); }, {"--set", "unknown key 'kkkk", "k...'"}},
       {[&] { apply_yaml_text(c, "seed: !big 1\n", "tag.yaml"); }, {"tag.yaml:1", "tag '!big' is not allowed"}},
       {[&] { apply_yaml_text(c, "seed: !!str 1\n", "tag.yaml"); }, {"tag.yaml:1", "is not allowed"}},
       {[&] { apply_yaml_file(c, "/dev/zero"); }, {"/dev/zero", "not a regular file"}},
