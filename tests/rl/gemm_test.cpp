@@ -108,7 +108,9 @@ TEST(Gemm, WithinFloatRoundingAndBfloat16sBound) {
       largest = std::max(largest, run(b, c, draw, 0.0).max_ratio);
     }
     // onednn_bf16 really rounds its operands: its error exceeds what float's rounding allows
-    if (bf16) EXPECT_GT(largest, 1.0) << "onednn_bf16 computed in float";
+    if (bf16) {
+      EXPECT_GT(largest, 1.0) << "onednn_bf16 computed in float";
+    }
   }
 }
 
