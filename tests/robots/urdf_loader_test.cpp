@@ -280,6 +280,26 @@ TEST(MeshLoader, BadObjIndicesOpenSurfacesAndHugeMeshesAreRefused) {
   EXPECT_NO_THROW(validate_convex_mesh("tetra.obj", parse_mesh(tetra_vertices + "f 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n", "tetra.obj", {1, 1, 1})));
 }
 
+// Absurd sizes are refused with a message, before a model is built: deep nesting (which a
+// recursive parser would overflow the stack on) and more links than a robot has.
+TEST(UrdfLoader, AbsurdSizesAreRefusedBeforeBuilding) {
+  auto refused = [](const std::string& xml, const std::string& expect) {
+    ModelBuilder b;
+    try {
+      add_urdf_string(b, xml, "huge.urdf", ".");
+      ADD_FAILURE() << "accepted; expected '" << expect << "'";
+    } catch (const UrdfError& e) {
+      EXPECT_NE(std::string(e.what()).find(expect), std::string::npos) << e.what();
+    }
+  };
+  std::string deep;
+  for (int i = 0; i < 100000; ++i) deep += "<a>";
+  refused("<robot name=\"r\">" + deep, "malformed XML");
+  std::string links;
+  for (int i = 0; i < 2000; ++i) links += link("l" + std::to_string(i));
+  refused(robot(links), "more than 1024 links");
+}
+
 TEST(UrdfLoader, MissingFileIsAnError) {
   EXPECT_THROW(load_urdf("/nonexistent/robot.urdf"), UrdfError);
 }
