@@ -2,6 +2,7 @@
 // arguments (an unknown option, a value of the wrong type, an unknown task) are reported by
 // CLI11 with the valid choices; errors found later (a bad config key, a missing checkpoint)
 // arrive as exceptions whose message names the file or key.
+#include <algorithm>
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
@@ -121,6 +122,26 @@ int run_cli(int argc, char** argv) {
   s->add_option("--steps", sim.steps, "control steps")->check(CLI::Range(1, 100000000))->capture_default_str();
   s->add_option("--threads", sim.threads, "threads (0: all cores)")->check(CLI::Range(0, 1024))->capture_default_str();
 
+  t->footer("examples:\n  safehands train --task hand_over --algo macpao\n"
+            "  safehands train --task close_door --algo mappo_l --seed 2 --set train.cost_limit=10\n"
+            "  safehands train --resume runs/close_door/mappo_l/seed-2-20261214-233000 --iterations 2000");
+  e->footer("example:\n  safehands eval --run runs/close_door/mappo_l/seed-2-20261214-233000 --checkpoint best --episodes 100");
+  x->footer("example:\n  safehands export --run runs/hand_over/macpao/seed-1-20261216-120000 --out policy.npz");
+  b->footer("example:\n  safehands bench --json bench.json   (on quiet cores: no training or build beside it)");
+  s->footer("example:\n  safehands simulate --task hand_over --num-envs 4096 --steps 500");
+
+  // an unknown subcommand is named with the valid ones (CLI11 would only say one is required)
+  const std::vector<const CLI::App*> subcommands = {t, e, x, b, info, r, rp, s};
+  const auto known = [&](const std::string& name) {
+    return std::any_of(subcommands.begin(), subcommands.end(), [&](const CLI::App* c) { return c->get_name() == name; });
+  };
+  if (argc > 1 && argv[1][0] != '-' && !known(argv[1])) {
+    std::string names;
+    for (const CLI::App* sub : subcommands) names += (names.empty() ? "" : ", ") + sub->get_name();
+    std::fprintf(stderr, "safehands: unknown subcommand '%s'; the subcommands are %s (safehands --help)\n", argv[1],
+                 names.c_str());
+    return 2;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& err) {

@@ -260,6 +260,15 @@ TEST(Cli, InterruptWritesALoadableCheckpoint) {
 namespace safehands::tools {
 namespace {
 
+// An unknown subcommand is named, with the valid ones.
+TEST(Cli, AnUnknownSubcommandListsTheValidOnes) {
+  testing::internal::CaptureStderr();
+  EXPECT_EQ(cli({"trian", "--task", "hand_over"}), 2);
+  const std::string err = testing::internal::GetCapturedStderr();
+  EXPECT_NE(err.find("unknown subcommand 'trian'"), std::string::npos) << err;
+  EXPECT_NE(err.find("train, eval, export, bench, info, render, replay, simulate"), std::string::npos) << err;
+}
+
 // safehands bench warns when a benchmark ran slower on 2 threads than on 1 (a busy machine),
 // matching rows by their names without the thread-count part, in both naming styles.
 TEST(Bench, TwoThreadsSlowerThanOneIsAWarning) {
