@@ -62,6 +62,11 @@ void require_length(const std::string& where, const Vec3d& v) {
     if (!(std::abs(x) <= kMaxModelLength))
       throw ModelError(where + ": coordinate " + std::to_string(x) + " outside +-" + std::to_string(kMaxModelLength) + " m");
 }
+// A rotation quaternion must be finite and normalisable.
+void require_rotation(const std::string& where, const Quatd& q) {
+  const double n = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+  if (!(n > 1e-9) || !std::isfinite(n)) throw ModelError(where + ": zero or non-finite quaternion");
+}
 // Whether a direction can be normalised: finite and not zero. The norm is taken of the vector
 // scaled by its largest component, so 1e308 components do not overflow it.
 bool direction_norm(const Vec3d& a) {
@@ -162,9 +167,7 @@ int ModelBuilder::add_body(const BodySpec& spec) {
     throw ModelError(jwhere + ": effort and velocity limits must be positive (infinite: no limit)");
   if (!in_range(spec.linear_damping, 0, kMaxJointCoefficient) || !in_range(spec.angular_damping, 0, kMaxJointCoefficient))
     throw ModelError(where + ": linear and angular damping must lie in [0, " + std::to_string(kMaxJointCoefficient) + "] 1/s");
-  const double qn = std::sqrt(spec.quat[0] * spec.quat[0] + spec.quat[1] * spec.quat[1] +
-                              spec.quat[2] * spec.quat[2] + spec.quat[3] * spec.quat[3]);
-  if (!(qn > 1e-9) || !std::isfinite(qn)) throw ModelError(where + ": zero or non-finite quaternion");
+  require_rotation(where, spec.quat);
   bodies_.push_back(spec);
   int art;
   if (spec.parent == 0) {
@@ -219,11 +222,7 @@ void ModelBuilder::add_geom(const GeomSpec& spec) {
       throw ModelError(where + ": size " + std::to_string(spec.size[i]) + " m outside [" + std::to_string(kMinGeomSize) +
                        ", " + std::to_string(kMaxModelLength) + "]");
   require_length(where + " position", spec.pos);
-  {
-    const double qn = std::sqrt(spec.quat[0] * spec.quat[0] + spec.quat[1] * spec.quat[1] +
-                                spec.quat[2] * spec.quat[2] + spec.quat[3] * spec.quat[3]);
-    if (!(qn > 1e-9) || !std::isfinite(qn)) throw ModelError(where + ": zero or non-finite quaternion");
-  }
+  require_rotation(where, spec.quat);
   if (spec.type == GeomType::kMesh) {
     if (spec.mesh < 0 || spec.mesh >= static_cast<int>(meshes_.size()))
       throw ModelError(where + ": mesh index out of range");

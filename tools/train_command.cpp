@@ -159,12 +159,19 @@ int train_command(const TrainOptions& o) {
   RunSection run{config_text, 0};
   if (resuming) {
     const std::string latest = (fs::path(dir) / "checkpoints" / "latest.ckpt").string();
-    const long latest_iteration = fs::exists(latest) ? rl::read_checkpoint(latest).info.iteration : -1;
+    // latest is read once: it is what a resume continues from unless a numbered one is newer
+    rl::Checkpoint ckpt;
+    long latest_iteration = -1;
+    if (fs::exists(latest)) {
+      ckpt = rl::read_checkpoint(latest);
+      latest_iteration = ckpt.info.iteration;
+    }
     const std::string path = resume_checkpoint_path(dir, latest_iteration);
-    if (path != latest)
+    if (path != latest) {
       std::printf("%s is newer than checkpoints/latest.ckpt (%s): resuming from it\n", path.c_str(),
                   latest_iteration >= 0 ? ("iteration " + std::to_string(latest_iteration)).c_str() : "missing");
-    const rl::Checkpoint ckpt = rl::read_checkpoint(path);
+      ckpt = rl::read_checkpoint(path);
+    }
     const RunSection trained = load_run_section(ckpt, path, best);
     check_unchanged(cfg, trained.config, dir);
     rl::restore_trainer(ckpt, path, trainer, cfg.task);
