@@ -6,7 +6,7 @@ if(NOT dnnl_FOUND)
   message(FATAL_ERROR "oneDNN (Debian's libdnnl-dev) was not found: the learner's GEMMs run on it. "
                       "tools/setup.sh installs it; or apt-get install libdnnl-dev")
 endif()
-add_library(safehands_rl gemm.cpp mlp.cpp rollout_buffer.cpp agent.cpp trainer.cpp update_common.cpp
+add_library(safehands_rl gemm.cpp mlp.cpp rollout_buffer.cpp agent.cpp trainer.cpp update_common.cpp lagrange.cpp
   happo.cpp mappo_lagrangian.cpp macpao.cpp macpo.cpp checkpoint.cpp evaluate.cpp finite_check.cpp)
 target_include_directories(safehands_rl PUBLIC ${PROJECT_SOURCE_DIR})
 # OpenMP lets Eigen split the learner's GEMMs over the cores (results depend on the thread count,

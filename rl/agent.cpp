@@ -175,9 +175,16 @@ void save_agent(ArchiveWriter& out, Agent& a) {
   save_normalizer(out, a.norm_r);
   save_normalizer(out, a.norm_c);
   out.value(a.lambda);
-  out.value(a.lambda_adam_m);
-  out.value(a.lambda_adam_v);
-  out.value<std::int64_t>(a.lambda_adam_t);
+  const LagrangeMemory& m = a.lambda_memory;
+  out.value(m.adam_m);
+  out.value(m.adam_v);
+  out.value<std::int64_t>(m.adam_t);
+  out.value(m.pid_integral);
+  out.value(m.pid_error_ema);
+  out.value(m.pid_cost_ema);
+  out.value<std::int64_t>(m.pid_updates);
+  out.value<std::int64_t>(std::int64_t(m.pid_cost_history.size()));
+  for (double v : m.pid_cost_history) out.value(v);
 }
 
 void load_agent(ArchiveReader& in, Agent& a) {
@@ -190,9 +197,20 @@ void load_agent(ArchiveReader& in, Agent& a) {
   load_normalizer(in, a.norm_r);
   load_normalizer(in, a.norm_c);
   a.lambda = in.value<double>("lambda");
-  a.lambda_adam_m = in.value<double>("lambda Adam moment");
-  a.lambda_adam_v = in.value<double>("lambda Adam moment");
-  a.lambda_adam_t = in.value<std::int64_t>("lambda Adam step count");
+  LagrangeMemory& m = a.lambda_memory;
+  m.adam_m = in.value<double>("lambda Adam moment");
+  m.adam_v = in.value<double>("lambda Adam moment");
+  m.adam_t = in.value<std::int64_t>("lambda Adam step count");
+  m.pid_integral = in.value<double>("lambda PID integral");
+  m.pid_error_ema = in.value<double>("lambda PID error average");
+  m.pid_cost_ema = in.value<double>("lambda PID cost average");
+  m.pid_updates = in.value<std::int64_t>("lambda PID update count");
+  const auto held = in.value<std::int64_t>("lambda PID history length");
+  if (held < 0 || held > kMaxPidDelay)
+    throw std::runtime_error("lambda PID history length " + std::to_string(held) + " is outside 0.." +
+                             std::to_string(kMaxPidDelay));
+  m.pid_cost_history.resize(size_t(held));
+  for (double& v : m.pid_cost_history) v = in.value<double>("lambda PID history");
 }
 
 }  // namespace safehands::rl

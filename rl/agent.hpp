@@ -14,6 +14,7 @@
 #include "rl/advantage.hpp"
 #include "rl/fisher.hpp"
 #include "rl/gaussian_policy.hpp"
+#include "rl/lagrange.hpp"
 #include "rl/mlp.hpp"
 
 namespace safehands::rl {
@@ -74,9 +75,8 @@ class Agent {
   DiagGaussian<float> dist;
   Adam<float> actor_opt, critic_r_opt, critic_c_opt;
   ValueNormalizer norm_r, norm_c;
-  double lambda = 0.78;  // Lagrange multiplier (MAPPO-L, MACPAO)
-  double lambda_adam_m = 0, lambda_adam_v = 0;  // its Adam moments (lambda_rule: adam)
-  long lambda_adam_t = 0;
+  double lambda = 0.78;           // Lagrange multiplier (MAPPO-L, MACPAO)
+  LagrangeMemory lambda_memory;  // what its rule remembers (Adam moments, PID terms)
 
   // The actor's trainable tensors: the MLP's, then the std parameters (as its Adam sees them).
   // The views are writable, so the pass of the last log_prob() counts as stale after this.

@@ -12,7 +12,7 @@ constexpr char kMagic[8] = {'S', 'H', 'C', 'K', 'P', 'T', '\r', '\n'};
 // 3: nor the block work arrays (cinert, cdof, qH, qfrc_smooth, qfrc_actuator; engine/data.hpp)
 // 4: nor xipos, qM, qfrc_bias and actuator_implicit, now work arrays too
 // 7: the run section
-constexpr std::uint32_t kVersion = 7;
+constexpr std::uint32_t kVersion = 8;
 constexpr size_t kHeaderBytes = sizeof(kMagic) + 4 + 8 + 4;
 
 [[noreturn]] void fail(const std::string& path, const std::string& why) {

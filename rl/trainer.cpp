@@ -25,7 +25,7 @@ E parse_name(const std::array<const char*, N>& names, const std::string& name, c
 constexpr std::array<const char*, 4> kAlgorithmNames = {"happo", "mappo_l", "macpao", "macpo"};
 constexpr std::array<const char*, 2> kMacpaoModeNames = {"paper", "code"};
 constexpr std::array<const char*, 2> kAgentOrderNames = {"advantage", "random"};
-constexpr std::array<const char*, 2> kLambdaRuleNames = {"reference", "adam"};
+constexpr std::array<const char*, 3> kLambdaRuleNames = {"reference", "adam", "pid"};
 
 // The update of each algorithm, in Algorithm's order.
 constexpr std::array<void (*)(UpdateContext&), 4> kUpdates = {update_happo, update_mappo_lagrangian, update_macpao,
@@ -74,6 +74,7 @@ Trainer::Trainer(MultiAgentEnv& env, const TrainConfig& c)
   for (int a = 0; a < 2; ++a) {
     agents.emplace_back(env.obs_dim(), env.state_dim(), env.act_dim(), c.network, c.seed * 2 + a);
     agents.back().lambda = c.lambda_init;
+    agents.back().lambda_memory.pid_integral = c.lambda_init;
   }
   ret_acc_.assign(env.num_envs(), 0.0);
   cost_acc_.assign(size_t(env.num_envs()) * 2, 0.0);
@@ -199,8 +200,8 @@ IterationStats Trainer::iterate() {
   buffer.compute_returns({agents[0].norm_r, agents[1].norm_r}, {agents[0].norm_c, agents[1].norm_c}, config.gamma,
                          config.gae_lambda);
   const bool has_lambda = config.algorithm == Algorithm::kMappoL || config.algorithm == Algorithm::kMacpao;
-  if (has_lambda && config.lambda_rule == LambdaRule::kAdam && stats.episodes > 0)
-    for (int a = 0; a < 2; ++a) lagrange_adam_step(agents[a], config, stats.ep_cost[a]);
+  if (has_lambda && stats.episodes > 0)
+    for (int a = 0; a < 2; ++a) lagrange_iteration_step(agents[a], config, stats.ep_cost[a]);
   UpdateContext ctx{config, agents, buffer, last_ep_cost, iteration_, stats};
   kUpdates[static_cast<size_t>(config.algorithm)](ctx);
   if (stats.episodes > 0)

@@ -24,8 +24,10 @@ enum class AgentOrder { kAdvantage, kRandom };  // MACPAO: by mean reward advant
 //   reference: after every actor step, lambda += lr ((J_c - d)(1 - gamma) + mean(rho A_C)), J_c
 //     the previous iteration's mean episode cost (the reference code);
 //   adam: once per iteration, before the update, an Adam step of size lr on J_c - d with J_c this
-//     iteration's mean episode cost (OmniSafe's Lagrange multiplier); lambda >= 0 in both.
-enum class LambdaRule { kReference, kAdam };
+//     iteration's mean episode cost (OmniSafe's Lagrange multiplier);
+//   pid: once per iteration, before the update, the PID Lagrangian on the same J_c (lagrange.hpp);
+//   lambda >= 0 in all.
+enum class LambdaRule { kReference, kAdam, kPid };
 
 // Names as configs and checkpoints spell them; the parsers throw std::invalid_argument listing
 // the valid names.
@@ -54,6 +56,7 @@ struct TrainConfig {
   float cost_limit = 25.0f;          // d, per episode and agent
   LambdaRule lambda_rule = LambdaRule::kAdam;  // OmniSafe's rule and rate (docs/design.md §6.6)
   float lambda_lr = 0.035f, lambda_init = 0.78f;
+  PidGains lambda_pid;                         // lambda_rule: pid
   float kl_threshold = 0.016f, cpo_fraction = 0.27f;  // MACPO's trust region and first line-search step
   int line_search_steps = 10, cg_iterations = 10;
   std::uint64_t seed = 1;
@@ -183,7 +186,8 @@ void finish_agent_turn(UpdateContext& ctx, int a, const Eigen::MatrixXf& obs, co
 // The reference rule's Lagrange step after an actor step (nothing under the adam rule).
 void lagrange_step(Agent& agent, const TrainConfig& c, double ep_cost, const std::vector<float>& ratio,
                    const std::vector<float>& adv_c);
-// The adam rule's step, once per iteration on this iteration's mean episode cost J_c.
-void lagrange_adam_step(Agent& agent, const TrainConfig& c, double ep_cost);
+// The adam or pid rule's step, once per iteration on this iteration's mean episode cost J_c
+// (nothing under the reference rule).
+void lagrange_iteration_step(Agent& agent, const TrainConfig& c, double ep_cost);
 
 }  // namespace safehands::rl

@@ -113,15 +113,11 @@ void lagrange_step(Agent& agent, const TrainConfig& c, double ep_cost, const std
   agent.lambda = std::max(0.0, agent.lambda + c.lambda_lr * ((ep_cost - c.cost_limit) * (1 - c.gamma) + m));
 }
 
-void lagrange_adam_step(Agent& agent, const TrainConfig& c, double ep_cost) {
-  // Adam on the loss -lambda (J_c - d): its gradient is d - J_c (PyTorch's betas and order)
-  const double g = c.cost_limit - ep_cost, beta1 = 0.9, beta2 = 0.999, eps = 1e-8;
-  ++agent.lambda_adam_t;
-  agent.lambda_adam_m = beta1 * agent.lambda_adam_m + (1 - beta1) * g;
-  agent.lambda_adam_v = beta2 * agent.lambda_adam_v + (1 - beta2) * g * g;
-  const double m_hat = agent.lambda_adam_m / (1 - std::pow(beta1, double(agent.lambda_adam_t)));
-  const double v_hat = agent.lambda_adam_v / (1 - std::pow(beta2, double(agent.lambda_adam_t)));
-  agent.lambda = std::max(0.0, agent.lambda - c.lambda_lr * m_hat / (std::sqrt(v_hat) + eps));
+void lagrange_iteration_step(Agent& agent, const TrainConfig& c, double ep_cost) {
+  if (c.lambda_rule == LambdaRule::kAdam)
+    agent.lambda = adam_lambda_step(agent.lambda, agent.lambda_memory, c.lambda_lr, ep_cost, c.cost_limit);
+  else if (c.lambda_rule == LambdaRule::kPid)
+    agent.lambda = pid_lambda_step(agent.lambda_memory, c.lambda_pid, ep_cost, c.cost_limit);
 }
 
 }  // namespace safehands::rl

@@ -175,13 +175,24 @@ std::vector<ConfigKey> build_keys() {
   k.push_back(number_key<float>("train.cost_limit", "d, the allowed episode cost per agent", 0, 1e9,
                                 [](C& c) -> float& { return c.train.cost_limit; }));
   k.push_back(enum_key("train.lambda_rule",
-                       "how lambda moves: reference (SGD after every actor step) or adam (once per iteration on J_c - d)",
-                       {"reference", "adam"}, rl::lambda_rule_from_name, rl::lambda_rule_name,
+                       "how lambda moves: reference (SGD after every actor step), adam or pid (once per iteration on J_c - d)",
+                       {"reference", "adam", "pid"}, rl::lambda_rule_from_name, rl::lambda_rule_name,
                        [](C& c) -> rl::LambdaRule& { return c.train.lambda_rule; }));
   k.push_back(number_key<float>("train.lambda_lr", "step size of the Lagrange multipliers", 0, 1e3,
                                 [](C& c) -> float& { return c.train.lambda_lr; }));
   k.push_back(number_key<float>("train.lambda_init", "initial Lagrange multiplier", 0, 1e6,
                                 [](C& c) -> float& { return c.train.lambda_init; }));
+  k.push_back(number_key<double>("train.lambda_pid.kp", "PID rule: gain on the smoothed error J_c - d", 0, 1e3,
+                                 [](C& c) -> double& { return c.train.lambda_pid.kp; }));
+  k.push_back(number_key<double>("train.lambda_pid.ki", "PID rule: gain of the integral of J_c - d", 0, 1e3,
+                                 [](C& c) -> double& { return c.train.lambda_pid.ki; }));
+  k.push_back(number_key<double>("train.lambda_pid.kd", "PID rule: gain on the rise of the smoothed cost", 0, 1e3,
+                                 [](C& c) -> double& { return c.train.lambda_pid.kd; }));
+  k.push_back(number_key<double>("train.lambda_pid.ema_alpha",
+                                 "PID rule: weight of the past in the averages of the error and the cost", 0, 0.9999,
+                                 [](C& c) -> double& { return c.train.lambda_pid.ema_alpha; }));
+  k.push_back(integer_key<int>("train.lambda_pid.delay", "PID rule: iterations over which the cost's rise is measured",
+                               1, rl::kMaxPidDelay, [](C& c) -> int& { return c.train.lambda_pid.delay; }));
   k.push_back(number_key<float>("train.kl_threshold", "MACPO: trust region delta (KL)", 1e-9, 10,
                                 [](C& c) -> float& { return c.train.kl_threshold; }));
   k.push_back(number_key<float>("train.cpo_fraction", "MACPO: first line-search step", 1e-6, 1,

@@ -196,12 +196,59 @@ TEST(LagrangeStep, AdamRuleStepsOnTheEpisodeCost) {
   const TrainConfig c = lambda_config(LambdaRule::kAdam, 0.035f);
   Agent agent = tiny_agent();
   agent.lambda = 0.5;
-  lagrange_adam_step(agent, c, 75);
+  lagrange_iteration_step(agent, c, 75);
   EXPECT_NEAR(agent.lambda, 0.535, 1e-7);
   lagrange_step(agent, c, 75, {1, 1}, {5, 5});
   EXPECT_NEAR(agent.lambda, 0.535, 1e-7) << "no per-step update under the adam rule";
-  for (int i = 0; i < 100; ++i) lagrange_adam_step(agent, c, 0);
+  for (int i = 0; i < 100; ++i) lagrange_iteration_step(agent, c, 0);
   EXPECT_EQ(agent.lambda, 0.0) << "under the limit it decays to 0 and stays";
+}
+
+// The PID rule by hand (kp 0.1, ki 0.01, kd 0.5, alpha 0.5, delay 2, lambda_init 0.5, d = 25):
+//   J_c = 35: e = 10, I = 0.6, P = 10 (the EMA starts at its first sample), D = 0: 1 + 0.6 = 1.6
+//   J_c = 45: e = 20, I = 0.8, P = 15, cost EMA 40, D = 40 - 35 = 5: 1.5 + 0.8 + 2.5 = 4.8
+//   J_c = 45: e = 20, I = 1.0, P = 17.5, EMA 42.5, D = 42.5 - 35 (two back) = 7.5: 1.75 + 1 + 3.75 = 6.5
+//   J_c = 5:  e = -20, I = 0.8, P = -1.25, EMA 23.75, D = 0 (falling): -0.125 + 0.8 = 0.675
+// and with the cost far under the limit lambda reaches 0 and stays there (I projected at 0).
+TEST(LagrangeStep, PidRuleCombinesItsThreeTerms) {
+  TrainConfig c = lambda_config(LambdaRule::kPid, 0.0f);
+  c.lambda_pid = PidGains{0.1, 0.01, 0.5, 0.5, 2};
+  Agent agent = tiny_agent();
+  agent.lambda_memory.pid_integral = 0.5;
+  const double costs[] = {35, 45, 45, 5}, expected[] = {1.6, 4.8, 6.5, 0.675};
+  for (int k = 0; k < 4; ++k) {
+    lagrange_iteration_step(agent, c, costs[k]);
+    EXPECT_NEAR(agent.lambda, expected[k], 1e-12) << "update " << k;
+  }
+  EXPECT_NEAR(agent.lambda_memory.pid_integral, 0.8, 1e-12);
+  for (int i = 0; i < 200; ++i) lagrange_iteration_step(agent, c, 0);
+  EXPECT_EQ(agent.lambda, 0.0);
+  EXPECT_EQ(agent.lambda_memory.pid_integral, 0.0) << "the integral is projected at 0, it does not wind down";
+  lagrange_iteration_step(agent, c, 26);
+  EXPECT_GT(agent.lambda, 0.0) << "one iteration over the limit raises lambda at once";
+}
+
+// A step response: the cost jumps from the limit to 10 over it and stays. Dual ascent (ki alone)
+// rises linearly; the proportional and derivative terms lift lambda at once, and their share
+// decays as the error's average settles and the cost stops rising, leaving the integral.
+TEST(LagrangeStep, PidRuleAnswersAStepAtOnceAndThenIntegrates) {
+  TrainConfig c = lambda_config(LambdaRule::kPid, 0.0f);
+  c.lambda_pid = PidGains{0.1, 0.01, 0.1, 0.9, 5};
+  Agent pid = tiny_agent(), integral_only = tiny_agent();
+  TrainConfig ci = c;
+  ci.lambda_pid.kp = ci.lambda_pid.kd = 0;
+  lagrange_iteration_step(pid, c, 25);
+  lagrange_iteration_step(integral_only, ci, 25);
+  lagrange_iteration_step(pid, c, 35);
+  lagrange_iteration_step(integral_only, ci, 35);
+  EXPECT_NEAR(integral_only.lambda, 0.1, 1e-12);
+  EXPECT_NEAR(pid.lambda, 0.1 + 0.1 * 1.0 + 0.1 * 1.0, 1e-12) << "P: EMA of (0, 10) = 1; D: EMA rose by 1";
+  for (int k = 0; k < 200; ++k) {
+    lagrange_iteration_step(pid, c, 35);
+    lagrange_iteration_step(integral_only, ci, 35);
+  }
+  EXPECT_NEAR(integral_only.lambda, 0.1 * 201, 1e-9);
+  EXPECT_NEAR(pid.lambda, integral_only.lambda + 0.1 * 10, 1e-6) << "settled: P = kp e, D = 0";
 }
 
 // GAE over one env and T = 3 with gamma 0.9, lambda 0.8, values V = (1, 2, 3, 4) (normalisers at
