@@ -109,5 +109,34 @@ TEST(Agent, PolicyStepsUseTheLogProbPassOfTheirBatchOrRefuse) {
   EXPECT_THROW(agent.policy_gradient(batch(2, 7, 13), w.data()), std::logic_error) << "another batch size";
 }
 
+// The multiplier and everything its rules remember come back from an archive: a PID memory
+// after rising and falling costs (its integral, both averages, a full history of smoothed
+// costs) and Adam's moments; the next updates of the copy equal the original's.
+TEST(Agent, MultiplierMemoryRoundTripsThroughTheArchive) {
+  NetworkConfig net;
+  net.hidden = 4;
+  net.blocks = 1;
+  Agent original(2, 3, 1, net, 0), copy(2, 3, 1, net, 1);
+  const PidGains gains{0.1, 0.01, 0.5, 0.8, 3};
+  original.lambda_memory.pid_integral = 0.7;
+  for (double cost : {30.0, 40.0, 55.0, 20.0, 45.0}) {
+    original.lambda = pid_lambda_step(original.lambda_memory, gains, cost, 25);
+    adam_lambda_step(original.lambda, original.lambda_memory, 0.035, cost, 25);
+  }
+  ArchiveWriter out;
+  save_agent(out, original);
+  ArchiveReader in(out.bytes, "test archive");
+  load_agent(in, copy);
+  EXPECT_EQ(copy.lambda, original.lambda);
+  EXPECT_EQ(copy.lambda_memory.pid_cost_history, original.lambda_memory.pid_cost_history);
+  ASSERT_EQ(copy.lambda_memory.pid_cost_history.size(), 3u);
+  for (double cost : {60.0, 10.0, 70.0}) {
+    EXPECT_EQ(pid_lambda_step(copy.lambda_memory, gains, cost, 25),
+              pid_lambda_step(original.lambda_memory, gains, cost, 25));
+    EXPECT_EQ(adam_lambda_step(0.5, copy.lambda_memory, 0.035, cost, 25),
+              adam_lambda_step(0.5, original.lambda_memory, 0.035, cost, 25));
+  }
+}
+
 }  // namespace
 }  // namespace safehands::rl

@@ -63,9 +63,13 @@ TEST(Checkpoint, Crc32cKnownValue) {
 
 TEST(Checkpoint, ResumeIsBitExactForEveryAlgorithm) {
   const fs::path dir = temp_dir("resume");
-  for (const char* algo : {"happo", "mappo_l", "macpo", "macpao"}) {
-    const TrainConfig c = config_for(algo);
-    const int n = 3, m = 4;
+  // the four learners with their default multiplier rule (adam), and MACPAO with the PID rule,
+  // whose memory (integral, averages, the last `delay` smoothed costs) must come back too
+  for (const char* variant : {"happo", "mappo_l", "macpo", "macpao", "macpao pid"}) {
+    const std::string name = variant, algo = name.substr(0, name.find(' '));
+    TrainConfig c = config_for(algo);
+    if (name.ends_with(" pid")) c.lambda_rule = LambdaRule::kPid, c.lambda_pid = PidGains{0.1, 0.05, 0.5, 0.5, 3};
+    const int n = name.ends_with(" pid") ? 6 : 3, m = 4;
     testing::PointMasses env_a(6);
     Trainer straight(env_a, c);
     std::vector<IterationStats> all, tail;
@@ -73,7 +77,7 @@ TEST(Checkpoint, ResumeIsBitExactForEveryAlgorithm) {
     tail.assign(all.begin() + n, all.end());
     const std::vector<double> expected = fingerprint(straight, tail);
 
-    const std::string path = (dir / (std::string(algo) + ".ckpt")).string();
+    const std::string path = (dir / (algo + ".ckpt")).string();
     {
       testing::PointMasses env_b(6);
       Trainer first(env_b, c);
@@ -89,7 +93,7 @@ TEST(Checkpoint, ResumeIsBitExactForEveryAlgorithm) {
     EXPECT_EQ(resumed.iteration(), n);
     std::vector<IterationStats> resumed_stats;
     for (int i = 0; i < m; ++i) resumed_stats.push_back(resumed.iterate());
-    EXPECT_EQ(fingerprint(resumed, resumed_stats), expected) << algo;
+    EXPECT_EQ(fingerprint(resumed, resumed_stats), expected) << name;
     EXPECT_FALSE(fs::exists(path + ".tmp"));
   }
   fs::remove_all(dir);
@@ -144,8 +148,8 @@ TEST(Checkpoint, BadCheckpointsAreRefusedWithTheReason) {
   foreign[0] = 'X';
   cases.push_back({"foreign.ckpt", foreign, "not a safehands checkpoint"});
   std::vector<char> version = bytes;
-  version[8] = 9;
-  cases.push_back({"version.ckpt", version, "format version 9"});
+  version[8] = 99;  // another format version (the current one is 9)
+  cases.push_back({"version.ckpt", version, "format version 99"});
   for (const Case& c : cases) {
     const std::string p = write(c.name, c.bytes);
     const std::string err = load_error(p, trainer);
