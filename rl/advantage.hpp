@@ -6,6 +6,8 @@
 #include <cmath>
 #include <vector>
 
+#include "rl/communicator.hpp"
+
 namespace safehands::rl {
 
 // x [T][N] rewards or costs, value [T+1][N] (denormalised), mask [T+1][N] (0 where the episode
@@ -34,12 +36,15 @@ struct ValueNormalizer {
   double beta = 0.99999;
   double m1 = 0, m2 = 0, debias = 0;
 
+  // The batch is x[0 .. n) on each of comm's ranks (the same n on every rank).
   template <class S>
-  void update(const S* x, int n) {
-    double s = 0, s2 = 0;
-    for (int i = 0; i < n; ++i) s += x[i], s2 += double(x[i]) * x[i];
-    m1 = beta * m1 + (1 - beta) * s / n;
-    m2 = beta * m2 + (1 - beta) * s2 / n;
+  void update(const S* x, int n, const Communicator& comm = single_process()) {
+    double s[2] = {0, 0};
+    for (int i = 0; i < n; ++i) s[0] += x[i], s[1] += double(x[i]) * x[i];
+    comm.sum(s, 2);
+    const double count = double(n) * comm.size();
+    m1 = beta * m1 + (1 - beta) * s[0] / count;
+    m2 = beta * m2 + (1 - beta) * s[1] / count;
     debias = beta * debias + (1 - beta);
   }
   double mean() const { return m1 / std::max(debias, 1e-5); }

@@ -51,7 +51,7 @@ float Agent::critic_step(bool cost, const ConstRef& state, const float* v_old, c
   Mlp<float>& net = cost ? critic_c : critic_r;
   ValueNormalizer& norm = cost ? norm_c : norm_r;
   Adam<float>& opt = cost ? critic_c_opt : critic_r_opt;
-  norm.update(ret, n);
+  norm.update(ret, n, *comm);
   std::vector<float> target(n), grad(n);
   for (int i = 0; i < n; ++i) target[i] = static_cast<float>(norm.normalize(ret[i]));
   const Mat& v = net.forward(state);
@@ -59,6 +59,7 @@ float Agent::critic_step(bool cost, const ConstRef& state, const float* v_old, c
                                         config.reference_huber, grad.data());
   net.zero_grad();
   net.backward(Eigen::Map<const Mat>(grad.data(), 1, n));
+  comm->average(net.gradients());
   clip_grad_norm<float>(net.gradients(), config.max_grad_norm);
   opt.step(net.parameters(), net.gradients());
   return loss;
@@ -90,6 +91,7 @@ void Agent::accumulate_log_ratio_gradient(const Mat& actions, const float* weigh
 float Agent::policy_step(const Mat& actions, const float* weight, float entropy_coef) {
   accumulate_log_ratio_gradient(actions, weight, -1.0f);  // loss = -sum_i w_i log_ratio_i
   if (entropy_coef != 0) dist.backward_entropy(-entropy_coef);
+  comm->average(actor_grads());
   const float norm = clip_grad_norm<float>(actor_grads(), config.max_grad_norm);
   actor_opt.step(actor_params(), actor_grads());
   return norm;
@@ -97,6 +99,7 @@ float Agent::policy_step(const Mat& actions, const float* weight, float entropy_
 
 PolicyVector<float> Agent::policy_gradient(const Mat& actions, const float* weight) {
   accumulate_log_ratio_gradient(actions, weight, 1.0f);
+  comm->average(actor_grads());
   PolicyVector<float> g;
   for (const auto& v : actor.gradients()) g.net.emplace_back(v);
   g.p = dist.gp;

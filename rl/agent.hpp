@@ -12,6 +12,7 @@
 #include "common/archive.hpp"
 #include "rl/adam.hpp"
 #include "rl/advantage.hpp"
+#include "rl/communicator.hpp"
 #include "rl/fisher.hpp"
 #include "rl/gaussian_policy.hpp"
 #include "rl/lagrange.hpp"
@@ -75,6 +76,8 @@ class Agent {
   DiagGaussian<float> dist;
   Adam<float> actor_opt, critic_r_opt, critic_c_opt;
   ValueNormalizer norm_r, norm_c;
+  // The ranks whose gradients and batch statistics this agent's steps average (rl/communicator.hpp).
+  const Communicator* comm = &single_process();
   double lambda = 0.78;           // Lagrange multiplier (MAPPO-L, MACPAO)
   LagrangeMemory lambda_memory;  // what its rule remembers (Adam moments, PID terms)
 

@@ -12,7 +12,9 @@ constexpr char kMagic[8] = {'S', 'H', 'C', 'K', 'P', 'T', '\r', '\n'};
 // 3: nor the block work arrays (cinert, cdof, qH, qfrc_smooth, qfrc_actuator; engine/data.hpp)
 // 4: nor xipos, qM, qfrc_bias and actuator_implicit, now work arrays too
 // 7: the run section
-constexpr std::uint32_t kVersion = 8;
+// 8: the Lagrange multipliers' PID memory
+// 9: a learner and an env section per rank
+constexpr std::uint32_t kVersion = 9;
 constexpr size_t kHeaderBytes = sizeof(kMagic) + 4 + 8 + 4;
 
 [[noreturn]] void fail(const std::string& path, const std::string& why) {
@@ -22,16 +24,19 @@ constexpr size_t kHeaderBytes = sizeof(kMagic) + 4 + 8 + 4;
 
 void write_checkpoint(const std::string& path, Trainer& trainer, const std::string& task,
                       const std::vector<std::uint8_t>& run_section) {
-  ArchiveWriter learner, env, payload;
+  ArchiveWriter learner, mine, payload;
   trainer.save_learner(learner);
-  env.bytes = trainer.env().snapshot();
+  mine.vector(learner.bytes);
+  mine.vector(trainer.env().snapshot());
+  const std::vector<std::vector<std::uint8_t>> ranks = trainer.comm().gather(mine.bytes);
+  if (trainer.comm().rank() != 0) return;
   payload.string(task);
   payload.string(algorithm_name(trainer.config.algorithm));
   payload.string(macpao_mode_name(trainer.config.macpao_mode));
   payload.value<std::uint64_t>(trainer.config.seed);
   payload.value<std::int64_t>(trainer.iteration());
-  payload.vector(learner.bytes);
-  payload.vector(env.bytes);
+  payload.value<std::uint32_t>(std::uint32_t(ranks.size()));
+  for (const auto& r : ranks) payload.raw(r.data(), r.size());  // its learner and env sections
   payload.vector(run_section);
 
   ArchiveWriter file;
@@ -84,8 +89,13 @@ Checkpoint parse_checkpoint(std::span<const std::uint8_t> bytes, const std::stri
   c.info.macpao_mode = payload.string("macpao mode");
   c.info.seed = payload.value<std::uint64_t>("seed");
   c.info.iteration = long(payload.value<std::int64_t>("iteration"));
-  c.learner = payload.any_vector<std::uint8_t>("learner section");
-  c.env = payload.any_vector<std::uint8_t>("env section");
+  const auto ranks = payload.value<std::uint32_t>("rank count");
+  constexpr std::uint32_t kMaxRanks = 1u << 20;
+  if (ranks < 1 || ranks > kMaxRanks) fail(path, "a rank count of " + std::to_string(ranks));
+  for (std::uint32_t r = 0; r < ranks; ++r) {
+    c.learner.push_back(payload.any_vector<std::uint8_t>("learner section"));
+    c.env.push_back(payload.any_vector<std::uint8_t>("env section"));
+  }
   c.run = payload.any_vector<std::uint8_t>("run section");
   if (payload.remaining() != 0) fail(path, "trailing bytes after the run section");
   return c;
@@ -100,18 +110,23 @@ void restore_trainer(const Checkpoint& c, const std::string& path, Trainer& trai
   if (c.info.seed != trainer.config.seed)
     fail(path, "was written with seed " + std::to_string(c.info.seed) + ", this run has seed " +
                    std::to_string(trainer.config.seed));
-  ArchiveReader learner(c.learner, "checkpoint " + path + " (learner)");
+  const int rank = trainer.comm().rank(), ranks = trainer.comm().size();
+  if (c.ranks() != ranks)
+    fail(path, "was written by a run of " + std::to_string(c.ranks()) + " rank(s), this one has " +
+                   std::to_string(ranks) +
+                   (c.ranks() > 1 ? " (resume it with mpirun -np " + std::to_string(c.ranks()) + ")" : ""));
+  ArchiveReader learner(c.learner[size_t(rank)], "checkpoint " + path + " (learner)");
   trainer.load_learner(learner);
   if (learner.remaining() != 0) learner.fail("trailing bytes");
   try {
-    trainer.env().restore(c.env);
+    trainer.env().restore(c.env[size_t(rank)]);
   } catch (const std::runtime_error& e) {
     fail(path, e.what());
   }
 }
 
 void restore_agents(const Checkpoint& c, const std::string& path, std::vector<Agent>& agents) {
-  ArchiveReader learner(c.learner, "checkpoint " + path + " (learner)");
+  ArchiveReader learner(c.learner.at(0), "checkpoint " + path + " (learner)");
   for (Agent& a : agents) load_agent(learner, a);
 }
 

@@ -22,7 +22,7 @@ void update_happo(UpdateContext& ctx) {
     AgentStats& stats = ctx.stats.agent[a];
     const Eigen::MatrixXf obs = b.obs_matrix(a, 0, b.T), act = b.action_matrix(a), logp_buf = b.logp_matrix(a);
     Eigen::MatrixXf logp_old;  // before this agent's update: its first epoch's log-probs
-    const std::vector<float> adv = normalized_advantage(b, a, false, 1e-5f);
+    const std::vector<float> adv = normalized_reward_advantage(ctx, a, 1e-5f);
     for (int epoch = 0; epoch < ctx.config.ppo_epochs; ++epoch) {
       const Eigen::MatrixXf logp = agent.log_prob(obs, act);
       if (epoch == 0) logp_old = logp;

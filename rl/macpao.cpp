@@ -38,7 +38,7 @@ void update_macpao(UpdateContext& ctx) {
   const TrainConfig& c = ctx.config;
   const bool paper = c.macpao_mode == MacpaoMode::kPaper;
   const int n = b.T * b.N, agents = static_cast<int>(ctx.agents.size());
-  const std::vector<int> order = c.agent_order == AgentOrder::kRandom ? random_agent_order(ctx) : advantage_agent_order(b);
+  const std::vector<int> order = c.agent_order == AgentOrder::kRandom ? random_agent_order(ctx) : advantage_agent_order(b, ctx.comm);
   std::vector<float> M(n, 1.0f), w(n), f(n), scratch(2 * size_t(n));
   for (int k = 0; k < agents; ++k) {
     const int a = order[k];
@@ -47,7 +47,7 @@ void update_macpao(UpdateContext& ctx) {
     const float eps = macpao_clip(c, k, agents);
     const Eigen::MatrixXf obs = b.obs_matrix(a, 0, b.T), act = b.action_matrix(a), logp_buf = b.logp_matrix(a);
     Eigen::MatrixXf logp_old;  // before this agent's update: its first epoch's log-probs
-    const std::vector<float> adv_r = normalized_advantage(b, a, false, 1e-8f);
+    const std::vector<float> adv_r = normalized_reward_advantage(ctx, a, 1e-8f);
     const std::vector<float> adv_c = normalized_cost_advantage(ctx, a, 1e-8f);
     for (int epoch = 0; epoch < c.ppo_epochs; ++epoch) {
       const Eigen::MatrixXf logp = agent.log_prob(obs, act);

@@ -12,6 +12,16 @@
 
 namespace safehands::rl {
 
+namespace {
+// The mean over the ranks of a vector of the policy's parameter space (a Fisher product).
+void average(const Communicator& comm, PolicyVector<float>& v) {
+  std::vector<Eigen::Map<Eigen::VectorXf>> views;
+  for (auto& t : v.net) views.emplace_back(t.data(), t.size());
+  views.emplace_back(v.p.data(), v.p.size());
+  comm.average(std::move(views));
+}
+}  // namespace
+
 void update_macpo(UpdateContext& ctx) {
   RolloutBuffer& b = ctx.buffer;
   const TrainConfig& cfg = ctx.config;
@@ -24,7 +34,7 @@ void update_macpo(UpdateContext& ctx) {
     critic_steps(agent, b, a, true, stats);
     const Eigen::MatrixXf obs = b.obs_matrix(a, 0, b.T), act = b.action_matrix(a), logp_buf = b.logp_matrix(a);
     const Eigen::MatrixXf logp_old = agent.log_prob(obs, act);
-    const std::vector<float> adv_r = normalized_advantage(b, a, false, 1e-5f);
+    const std::vector<float> adv_r = normalized_reward_advantage(ctx, a, 1e-5f);
     const std::vector<float> adv_c = normalized_cost_advantage(ctx, a, 1e-5f);
     // surrogates S = mean(rho factor A) at the policy of `logp` and their gradients (weights
     // d S / d log_ratio)
@@ -38,6 +48,9 @@ void update_macpo(UpdateContext& ctx) {
         s_r += f * adv_r[i] / n;
         s_c += f * adv_c[i] / n;
       }
+      double s[2] = {s_r, s_c};
+      ctx.comm.average(s, 2);
+      s_r = s[0], s_c = s[1];
     };
     double s_r0, s_c0;
     surrogates(logp_old, s_r0, s_c0);  // the gradients below run through logp_old's pass
@@ -46,7 +59,11 @@ void update_macpo(UpdateContext& ctx) {
     // natural directions: the network holds the forward pass of `obs` the Fisher product needs
     const Eigen::MatrixXf mean_old = agent.mean(obs);
     const Eigen::VectorXf std_old = agent.dist.std();
-    auto fvp = [&](const PolicyVector<float>& v) { return fisher_vector_product(agent.actor, agent.dist, v, 0.1f); };
+    auto fvp = [&](const PolicyVector<float>& v) {
+      PolicyVector<float> fv = fisher_vector_product(agent.actor, agent.dist, v, 0.1f);
+      average(ctx.comm, fv);
+      return fv;
+    };
     const PolicyVector<float> vg = conjugate_gradient(fvp, g, cfg.cg_iterations);
     const PolicyVector<float> vb = conjugate_gradient(fvp, bvec, cfg.cg_iterations);
     const double q = g.dot(vg), r = g.dot(vb), s = bvec.dot(vb);
@@ -73,7 +90,8 @@ void update_macpo(UpdateContext& ctx) {
       agent.set_policy_parameters(theta);
       double s_r, s_c;
       surrogates(agent.log_prob(obs, act), s_r, s_c);
-      const double kl = diag_gaussian_kl<float>(mean_old, std_old, agent.mean(obs), agent.dist.std()).colwise().sum().mean();
+      const double kl = ctx.comm.average(
+          diag_gaussian_kl<float>(mean_old, std_old, agent.mean(obs), agent.dist.std()).colwise().sum().mean());
       accepted = kl < cfg.kl_threshold && (dual.which_case <= 1 || s_r > s_r0) && s_c - s_c0 <= std::max(-c, 0.0);
     }
     if (!accepted) agent.set_policy_parameters(theta0);

@@ -24,7 +24,7 @@ void update_mappo_lagrangian(UpdateContext& ctx) {
     AgentStats& stats = ctx.stats.agent[a];
     const Eigen::MatrixXf obs = b.obs_matrix(a, 0, b.T), act = b.action_matrix(a), logp_buf = b.logp_matrix(a);
     Eigen::MatrixXf logp_old;  // before this agent's update: its first epoch's log-probs
-    const std::vector<float> adv_r = normalized_advantage(b, a, false, 1e-8f);
+    const std::vector<float> adv_r = normalized_reward_advantage(ctx, a, 1e-8f);
     const std::vector<float> adv_c = normalized_cost_advantage(ctx, a, 1e-8f);
     for (int epoch = 0; epoch < ctx.config.ppo_epochs; ++epoch) {
       const Eigen::MatrixXf logp = agent.log_prob(obs, act);

@@ -67,12 +67,16 @@ double estimated_learner_bytes(int num_envs, int obs_dim, int state_dim, int act
   return 4.0 * (buffer + networks + activations);
 }
 
-Trainer::Trainer(MultiAgentEnv& env, const TrainConfig& c)
-    : config(c), buffer(c.rollout, env.num_envs(), 2, env.obs_dim(), env.state_dim(), env.act_dim()), env_(env) {
+Trainer::Trainer(MultiAgentEnv& env, const TrainConfig& c, const Communicator& comm)
+    : config(c),
+      buffer(c.rollout, env.num_envs(), 2, env.obs_dim(), env.state_dim(), env.act_dim()),
+      env_(env),
+      comm_(comm) {
   retain_freed_memory();  // a process-wide allocator setting; see memory.hpp for why and how much
   if (c.ppo_epochs < 1) throw std::invalid_argument("ppo_epochs must be at least 1, got " + std::to_string(c.ppo_epochs));
   for (int a = 0; a < 2; ++a) {
     agents.emplace_back(env.obs_dim(), env.state_dim(), env.act_dim(), c.network, c.seed * 2 + a);
+    agents.back().comm = &comm;
     agents.back().lambda = c.lambda_init;
     agents.back().lambda_memory.pid_integral = c.lambda_init;
   }
@@ -93,6 +97,7 @@ void Trainer::collect(IterationStats& stats) {
   double ret_sum = 0, cost_sum[2] = {0, 0};
   int successes = 0;
   const std::int64_t nan_before = env_.nan_actions(), faults_before = env_.physics_faults();
+  const std::uint64_t first_env = std::uint64_t(comm_.rank()) * N;  // this rank's first global env
   for (int t = 0; t < T; ++t) {
     for (int a = 0; a < 2; ++a) {
       Agent& ag = agents[a];
@@ -102,7 +107,7 @@ void Trainer::collect(IterationStats& stats) {
       Eigen::Map<Eigen::MatrixXf> act(buffer.action.data() + (size_t(a) * T + t) * N * ad, ad, N);
       for (int n = 0; n < N; ++n)
         for (int d = 0; d < ad; ++d)
-          act(d, n) = mean(d, n) + s[d] * float(counter_normal(config.seed, iteration_, t, n, a, d));
+          act(d, n) = mean(d, n) + s[d] * float(counter_normal(config.seed, iteration_, t, first_env + n, a, d));
       Eigen::Map<Eigen::MatrixXf>(buffer.logp.data() + (size_t(a) * T + t) * N * ad, ad, N) = ag.dist.log_prob(mean, act);
       for (int n = 0; n < N; ++n)
         for (int d = 0; d < ad; ++d) actions[(size_t(n) * 2 + a) * ad + d] = act(d, n);
@@ -150,12 +155,55 @@ void Trainer::collect(IterationStats& stats) {
   }
   stats.nan_actions = long(env_.nan_actions() - nan_before);
   stats.physics_faults = long(env_.physics_faults() - faults_before);
+  if (comm_.size() > 1) {  // counts and sums over every rank's envs
+    double s[] = {double(stats.episodes), double(successes), ret_sum, cost_sum[0], cost_sum[1],
+                  stats.rollout_cost[0], stats.rollout_cost[1], double(stats.nan_actions), double(stats.physics_faults)};
+    comm_.sum(s, std::size(s));
+    stats.episodes = int(s[0]), successes = int(s[1]), ret_sum = s[2], cost_sum[0] = s[3], cost_sum[1] = s[4];
+    for (int a = 0; a < 2; ++a) stats.rollout_cost[a] = s[5 + a] / comm_.size();
+    stats.nan_actions = long(s[7]), stats.physics_faults = long(s[8]);
+  }
   if (stats.episodes > 0) {
     stats.success_rate = double(successes) / stats.episodes;
     stats.ep_ret = ret_sum / stats.episodes;
     for (int a = 0; a < 2; ++a) stats.ep_cost[a] = cost_sum[a] / stats.episodes;
   }
-  stats.env_steps = long(T) * N;
+  stats.env_steps = long(T) * N * comm_.size();
+}
+
+void Trainer::reduce_stats(IterationStats& stats) const {
+  // each rank's losses, KL and clip fraction are means over its batch of the same size; the
+  // entropy and gradient norms are computed from reduced quantities and agree already
+  if (comm_.size() == 1) return;
+  double s[10];
+  for (int a = 0; a < 2; ++a) {
+    const AgentStats& g = stats.agent[a];
+    const double v[] = {g.policy_loss, g.value_loss, g.cost_value_loss, g.kl, g.clip_fraction};
+    std::copy(std::begin(v), std::end(v), s + 5 * a);
+  }
+  comm_.average(s, 10);
+  for (int a = 0; a < 2; ++a) {
+    AgentStats& g = stats.agent[a];
+    g.policy_loss = s[5 * a], g.value_loss = s[5 * a + 1], g.cost_value_loss = s[5 * a + 2];
+    g.kl = s[5 * a + 3], g.clip_fraction = s[5 * a + 4];
+  }
+}
+
+void Trainer::check_ranks_agree() {
+  if (comm_.size() == 1) return;
+  ArchiveWriter mine;
+  for (Agent& a : agents) save_agent(mine, a);
+  std::vector<std::uint8_t> reference = mine.bytes;
+  comm_.broadcast(reference, 0);
+  std::vector<double> differs(size_t(comm_.size()), 0.0);
+  differs[size_t(comm_.rank())] = reference != mine.bytes ? 1.0 : 0.0;
+  comm_.sum(differs.data(), differs.size());
+  std::string ranks;
+  for (size_t r = 0; r < differs.size(); ++r)
+    if (differs[r] != 0) ranks += (ranks.empty() ? "" : ", ") + std::to_string(r);
+  if (!ranks.empty())
+    throw std::runtime_error("after iteration " + std::to_string(iteration_) + " the learner state of rank(s) " + ranks +
+                             " differs from rank 0's: the ranks no longer take the same steps");
 }
 
 void Trainer::save_learner(ArchiveWriter& out) {
@@ -202,8 +250,9 @@ IterationStats Trainer::iterate() {
   const bool has_lambda = config.algorithm == Algorithm::kMappoL || config.algorithm == Algorithm::kMacpao;
   if (has_lambda && stats.episodes > 0)
     for (int a = 0; a < 2; ++a) lagrange_iteration_step(agents[a], config, stats.ep_cost[a]);
-  UpdateContext ctx{config, agents, buffer, last_ep_cost, iteration_, stats};
+  UpdateContext ctx{config, agents, buffer, last_ep_cost, iteration_, stats, comm_};
   kUpdates[static_cast<size_t>(config.algorithm)](ctx);
+  reduce_stats(stats);
   if (stats.episodes > 0)
     for (int a = 0; a < 2; ++a) last_ep_cost[a] = stats.ep_cost[a];
   for (int a = 0; a < 2; ++a) stats.lambda[a] = agents[a].lambda;

@@ -74,7 +74,7 @@ struct AgentStats {
 };
 
 struct IterationStats {
-  long iteration = 0, env_steps = 0;  // env_steps of this iteration (T x N)
+  long iteration = 0, env_steps = 0;  // env_steps of this iteration (T x N x ranks)
   int episodes = 0;                  // finished in this iteration
   double ep_ret = 0;                 // mean episode return of those (team reward summed per step)
   double ep_cost[2] = {0, 0};        // mean episode cost per agent
@@ -88,9 +88,13 @@ struct IterationStats {
 };
 
 // Constructing a Trainer tunes the process's allocator once (rl/memory.hpp).
+// Data-parallel over the ranks of `comm`: each rank steps its own env (the same size on every
+// rank; rank r's envs are the global envs r N .. r N + N - 1, so their action noise is what those
+// envs draw in one process of R N envs), and every update reduces over all ranks' batches, so
+// the ranks' parameters stay bit-identical. `comm` must outlive the trainer.
 class Trainer {
  public:
-  Trainer(MultiAgentEnv& env, const TrainConfig& config);
+  Trainer(MultiAgentEnv& env, const TrainConfig& config, const Communicator& comm = single_process());
   IterationStats iterate();  // one rollout and one update
   long iteration() const { return iteration_; }  // iterations done so far
 
@@ -101,6 +105,10 @@ class Trainer {
   void save_learner(ArchiveWriter& out);
   void load_learner(ArchiveReader& in);
   MultiAgentEnv& env() { return env_; }
+  const Communicator& comm() const { return comm_; }
+  // Throws std::runtime_error naming the ranks whose agents (parameters, optimiser states,
+  // normalisers, multipliers) differ from rank 0's; a no-op for one process.
+  void check_ranks_agree();
 
   TrainConfig config;
   std::vector<Agent> agents;
@@ -109,7 +117,9 @@ class Trainer {
 
  private:
   void collect(IterationStats& stats);
+  void reduce_stats(IterationStats& stats) const;  // the iteration's statistics over every rank
   MultiAgentEnv& env_;
+  const Communicator& comm_;
   long iteration_ = 0;
   std::vector<double> ret_acc_, cost_acc_;  // [N], [N][2] running episode sums
 };
@@ -129,6 +139,7 @@ struct UpdateContext {
   const double* last_ep_cost;  // [2]
   long iteration;
   IterationStats& stats;
+  const Communicator& comm;  // the ranks every batch quantity is summed over
 };
 void update_happo(UpdateContext& ctx);
 void update_mappo_lagrangian(UpdateContext& ctx);
@@ -162,10 +173,14 @@ float macpao_clip(const TrainConfig& c, int k, int agents);
 std::vector<int> random_agent_order(const UpdateContext& ctx);
 // MACPAO's order: agents by their mean raw reward advantage over the batch, largest first, ties
 // to the larger id (the reference code's sort).
-std::vector<int> advantage_agent_order(const RolloutBuffer& b);
+std::vector<int> advantage_agent_order(const RolloutBuffer& b, const Communicator& comm = single_process());
 // Advantages of agent a from the buffer, normalised over the batch: (A - mean) / (std + eps)
 // (std the unbiased batch std), with std replaced by max(std, std_floor) (0: none).
-std::vector<float> normalized_advantage(const RolloutBuffer& b, int agent, bool cost, float eps, float std_floor = 0);
+// The mean and std are over the batch of every rank of `comm`.
+std::vector<float> normalized_advantage(const RolloutBuffer& b, int agent, bool cost, float eps, float std_floor = 0,
+                                        const Communicator& comm = single_process());
+// agent a's reward advantages, normalised over the batch of every rank
+std::vector<float> normalized_reward_advantage(const UpdateContext& ctx, int agent, float eps);
 // agent a's cost advantages, normalised with the config's floor (every safe learner)
 std::vector<float> normalized_cost_advantage(const UpdateContext& ctx, int agent, float eps);
 // sum over action dims of (logp_new - logp_ref) per sample.

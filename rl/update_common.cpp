@@ -17,13 +17,13 @@ std::vector<int> random_agent_order(const UpdateContext& ctx) {
   return order;
 }
 
-std::vector<int> advantage_agent_order(const RolloutBuffer& b) {
+std::vector<int> advantage_agent_order(const RolloutBuffer& b, const Communicator& comm) {
   const int n = b.T * b.N;
   std::vector<double> mean_adv(b.agents, 0.0);
-  for (int a = 0; a < b.agents; ++a) {
+  for (int a = 0; a < b.agents; ++a)
     for (int i = 0; i < n; ++i) mean_adv[a] += b.adv_r[size_t(a) * n + i];
-    mean_adv[a] /= n;
-  }
+  comm.sum(mean_adv.data(), mean_adv.size());
+  for (int a = 0; a < b.agents; ++a) mean_adv[a] /= double(n) * comm.size();
   std::vector<int> order(b.agents);
   std::iota(order.begin(), order.end(), 0);
   std::sort(order.begin(), order.end(),
@@ -31,21 +31,29 @@ std::vector<int> advantage_agent_order(const RolloutBuffer& b) {
   return order;
 }
 
-std::vector<float> normalized_advantage(const RolloutBuffer& b, int agent, bool cost, float eps, float std_floor) {
+std::vector<float> normalized_advantage(const RolloutBuffer& b, int agent, bool cost, float eps, float std_floor,
+                                        const Communicator& comm) {
   const size_t n = size_t(b.T) * b.N;
+  const double total = double(n) * comm.size();  // the batch over every rank
   const float* adv = (cost ? b.adv_c : b.adv_r).data() + agent * n;
   double mean = 0, sq = 0;
   for (size_t i = 0; i < n; ++i) mean += adv[i];
-  mean /= n;
+  comm.sum(&mean, 1);
+  mean /= total;
   for (size_t i = 0; i < n; ++i) sq += (adv[i] - mean) * (adv[i] - mean);
-  const double std = std::max<double>(std::sqrt(sq / std::max<double>(1, n - 1)), std_floor);  // unbiased, as torch.std
+  comm.sum(&sq, 1);
+  const double std = std::max<double>(std::sqrt(sq / std::max<double>(1, total - 1)), std_floor);  // unbiased, as torch.std
   std::vector<float> out(n);
   for (size_t i = 0; i < n; ++i) out[i] = float((adv[i] - mean) / (std + eps));
   return out;
 }
 
+std::vector<float> normalized_reward_advantage(const UpdateContext& ctx, int agent, float eps) {
+  return normalized_advantage(ctx.buffer, agent, false, eps, 0, ctx.comm);
+}
+
 std::vector<float> normalized_cost_advantage(const UpdateContext& ctx, int agent, float eps) {
-  return normalized_advantage(ctx.buffer, agent, true, eps, ctx.config.cost_advantage_std_floor);
+  return normalized_advantage(ctx.buffer, agent, true, eps, ctx.config.cost_advantage_std_floor, ctx.comm);
 }
 
 std::vector<float> log_ratio(const Eigen::MatrixXf& logp_new, const Eigen::MatrixXf& logp_ref) {
@@ -110,6 +118,7 @@ void lagrange_step(Agent& agent, const TrainConfig& c, double ep_cost, const std
   double m = 0;
   for (size_t i = 0; i < ratio.size(); ++i) m += ratio[i] * adv_c[i];
   m /= std::max<size_t>(1, ratio.size());
+  m = agent.comm->average(m);
   agent.lambda = std::max(0.0, agent.lambda + c.lambda_lr * ((ep_cost - c.cost_limit) * (1 - c.gamma) + m));
 }
 

@@ -50,7 +50,7 @@ HandOverEnv::HandOverEnv(const EnvConfig& config)
 void HandOverEnv::reset_env(int env, std::uint64_t ep) {
   const Model& m = scene_.model;
   Physics& d = *data_;
-  EnvRng rng(config_.seed, env, ep);
+  EnvRng rng(config_.seed, config_.first_env + env, ep);
   for (int i = 0; i < m.nv; ++i) d.qvel.set(env, i, 0.0f);
   // both hands share one joint sample: 0.2 (lower + (upper - lower) u), not clamped (reference)
   for (int j = 0; j < sh::kDofs; ++j) {

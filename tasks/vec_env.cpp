@@ -81,6 +81,7 @@ void VecEnv::save(ArchiveWriter& out) const {
   out.string(task_name(scene_.task));
   for (int v : {num_envs(), config_.substeps, obs_dim_, state_dim_, act_dim_}) out.value<std::int32_t>(v);
   out.value(config_.seed);
+  out.value(config_.first_env);
   out.string(reward_kind_name(config_.reward));
   out.string(cost_kind_name(config_.cost));
   for (const auto* v : {&obs, &state, &reward, &cost, &final_obs, &final_state, &last_actions_}) out.vector(*v);
@@ -106,6 +107,10 @@ void VecEnv::load(ArchiveReader& in) {
               std::to_string(mine[i]));
   }
   const auto seed = in.value<std::uint64_t>("seed");
+  const auto first_env = in.value<std::uint64_t>("first env");
+  if (first_env != config_.first_env)
+    in.fail("env snapshot is of envs from " + std::to_string(first_env) + " (another rank's), this env's start at " +
+            std::to_string(config_.first_env));
   const std::string reward_kind = in.string("reward"), cost_kind = in.string("cost");
   const std::string mine_reward = reward_kind_name(config_.reward), mine_cost = cost_kind_name(config_.cost);
   if (seed != config_.seed || reward_kind != mine_reward || cost_kind != mine_cost)

@@ -44,6 +44,9 @@ struct EnvConfig {
   // steps), and the floating bases' force per unit action stays the reference's N and N m.
   int substeps = 2;
   std::uint64_t seed = 1;
+  // The global index of env 0: the envs draw their resets as envs first_env .. first_env + N - 1
+  // of one set (rank r of a data-parallel run of N envs per rank has r N).
+  std::uint64_t first_env = 0;
   RewardKind reward = RewardKind::kReference;
   CostKind cost = CostKind::kPaper;
 };

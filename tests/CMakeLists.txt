@@ -69,6 +69,26 @@ target_include_directories(training_smoke_tests PRIVATE ${CMAKE_CURRENT_SOURCE_D
 target_link_libraries(training_smoke_tests PRIVATE safehands_tasks safehands_rl GTest::gtest_main)
 gtest_discover_tests(training_smoke_tests DISCOVERY_TIMEOUT 60)
 
+# data-parallel training: the tests run under mpirun with two ranks (as root, OpenMPI asks for
+# its allow-run-as-root variables)
+find_package(MPI COMPONENTS CXX)
+if(MPI_CXX_FOUND)
+  set(SAFEHANDS_MPIRUN ${MPIEXEC_EXECUTABLE} --oversubscribe ${MPIEXEC_NUMPROC_FLAG} 2)
+  set(SAFEHANDS_MPI_ENV "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1")
+  if(SAFEHANDS_SANITIZE)  # OpenMPI keeps its start-up allocations to the end; every other test checks for leaks
+    list(APPEND SAFEHANDS_MPI_ENV "ASAN_OPTIONS=detect_leaks=0")
+  endif()
+  add_executable(mpi_tests mpi/data_parallel_test.cpp)
+  target_include_directories(mpi_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR})
+  target_link_libraries(mpi_tests PRIVATE safehands_rl GTest::gtest MPI::MPI_CXX)
+  add_test(NAME Mpi.DataParallelLearners COMMAND ${SAFEHANDS_MPIRUN} $<TARGET_FILE:mpi_tests>)
+  add_test(NAME Mpi.TrainResumeAndAFailingRank
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/mpi/mpi_train_test.py $<TARGET_FILE:safehands>
+                   ${MPIEXEC_EXECUTABLE})
+  set_tests_properties(Mpi.DataParallelLearners Mpi.TrainResumeAndAFailingRank PROPERTIES
+    ENVIRONMENT "${SAFEHANDS_MPI_ENV}" TIMEOUT 600)
+endif()
+
 # the installed binary finds its models and configs
 add_test(NAME Install.InstalledBinaryFindsItsModelsAndConfigs
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/tools/install_test.sh ${PROJECT_BINARY_DIR})

@@ -120,7 +120,7 @@ std::string resume_checkpoint_path(const std::string& dir, long latest_iteration
   return path;
 }
 
-void write_meta(const std::string& dir, int threads, const std::string& command_line) {
+void write_meta(const std::string& dir, int threads, int ranks, const std::string& command_line) {
   const BuildInfo build = build_info();
   bool dirty = false;
   nlohmann::json j;
@@ -129,7 +129,8 @@ void write_meta(const std::string& dir, int threads, const std::string& command_
   j["git_dirty"] = dirty;
   j["cpu"] = cpu_model();
   j["cores"] = int(sysconf(_SC_NPROCESSORS_ONLN));
-  j["threads"] = threads;
+  j["threads"] = threads;  // per rank
+  j["ranks"] = ranks;      // processes of a data-parallel run (mpirun -np)
   j["compiler"] = build.compiler;
   j["build_type"] = build.build_type;
   j["cxx_flags"] = build.cxx_flags;

@@ -38,7 +38,7 @@ std::string cpu_model();
 double available_memory_bytes();
 // meta.json: git commit and dirty flag of the source tree, CPU model, threads, compiler, build
 // type and flags, host, start time, the command line.
-void write_meta(const std::string& dir, int threads, const std::string& command_line);
+void write_meta(const std::string& dir, int threads, int ranks, const std::string& command_line);
 // Appends {time, command, commit, iteration} to meta.json's "resumes" list.
 void record_resume(const std::string& dir, const std::string& command_line, long iteration);
 

@@ -33,7 +33,7 @@ packages=(build-essential cmake ccache pkg-config python3
   libbenchmark-dev libgtest-dev libmujoco-dev libpng-dev
   libcli11-dev libyaml-cpp-dev nlohmann-json3-dev python3-matplotlib libdnnl-dev ocl-icd-opencl-dev
   pybind11-dev python3-pybind11 python3-dev python3-numpy python3-pytest python3-torch
-  libjs-three chromium ffmpeg)
+  libjs-three chromium ffmpeg libopenmpi-dev openmpi-bin)
 # the fuzz build: clang with libFuzzer and the sanitizers' runtimes, and LLVM's OpenMP runtime
 [ "$fuzz" = ON ] && packages+=(clang-14 libclang-rt-14-dev libomp-14-dev)
 missing=()

@@ -6,11 +6,18 @@
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
+#include <optional>
+#include <span>
 #include <stdexcept>
 #include <tuple>
 
 #include "engine/parallel.hpp"
 #include "rl/checkpoint.hpp"
+#include "rl/communicator.hpp"
+#ifdef SAFEHANDS_HAVE_MPI
+#include "rl/mpi_communicator.hpp"
+#endif
 #include "rl/finite_check.hpp"
 #include "rl/task_env.hpp"
 #include "tools/commands.hpp"
@@ -139,59 +146,140 @@ std::string iteration_stem(long iteration) {
   return b;
 }
 
-}  // namespace
+// The config and run directory rank 0 resolved, on every rank: the other ranks read no file,
+// so a data-parallel run needs no shared file system for its config.
+void share_config(const rl::Communicator& comm, RunConfig& cfg, std::string& text, std::string& dir, bool& resuming) {
+  if (comm.size() == 1) return;
+  ArchiveWriter w;
+  if (comm.rank() == 0) w.string(text), w.string(dir), w.value<std::uint8_t>(resuming);
+  comm.broadcast(w.bytes, 0);
+  if (comm.rank() == 0) return;
+  ArchiveReader in(w.bytes, "the config broadcast by rank 0");
+  text = in.string("config");
+  dir = in.string("run directory");
+  resuming = in.value<std::uint8_t>("resuming") != 0;
+  cfg = RunConfig{};
+  apply_yaml_text(cfg, text, "rank 0's resolved config");
+}
 
-int train_command(const TrainOptions& o) {
-  std::string dir;
-  bool resuming = false;
-  const RunConfig cfg = resolve(o, dir, resuming);
-  if (cfg.threads > 0) set_engine_threads(cfg.threads);
-  const std::string config_text = to_yaml(cfg);
-  std::printf("%s run %s\nresolved config:\n%s", resuming ? "resuming" : "new", dir.c_str(), config_text.c_str());
-
-  auto env = make_env(task_from_name(cfg.task), cfg.env_config());
-  TaskEnv adapter(*env);
-  check_memory(adapter, cfg);
-  if (!resuming) create_run_dir(dir);
-  const RunLock lock(dir);
-  rl::Trainer trainer(adapter, cfg.train_config());
-  BestTracker best(kBestWindow, cfg.train.cost_limit);
-  RunSection run{config_text, 0};
-  if (resuming) {
+// The checkpoint a resume continues from: rank 0 picks it and reads it, every rank parses the
+// same bytes (and takes its own sections).
+rl::Checkpoint read_resume_checkpoint(const rl::Communicator& comm, const std::string& dir, std::string& path) {
+  const auto read = [](const std::string& file) {
+    try {
+      return read_regular_file(file, std::uintmax_t(1) << 36, "a checkpoint");
+    } catch (const std::runtime_error& e) {
+      throw std::runtime_error(std::string("checkpoint ") + e.what());  // the message starts with the path
+    }
+  };
+  ArchiveWriter w;
+  if (comm.rank() == 0) {
     const std::string latest = (fs::path(dir) / "checkpoints" / "latest.ckpt").string();
     // latest is read once: it is what a resume continues from unless a numbered one is newer
-    rl::Checkpoint ckpt;
     long latest_iteration = -1;
+    std::string bytes;
     if (fs::exists(latest)) {
-      ckpt = rl::read_checkpoint(latest);
-      latest_iteration = ckpt.info.iteration;
+      bytes = read(latest);
+      latest_iteration = rl::parse_checkpoint(std::span(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()),
+                                              latest)
+                             .info.iteration;
     }
-    const std::string path = resume_checkpoint_path(dir, latest_iteration);
+    path = resume_checkpoint_path(dir, latest_iteration);
     if (path != latest) {
       std::printf("%s is newer than checkpoints/latest.ckpt (%s): resuming from it\n", path.c_str(),
                   latest_iteration >= 0 ? ("iteration " + std::to_string(latest_iteration)).c_str() : "missing");
-      ckpt = rl::read_checkpoint(path);
+      bytes = read(path);
     }
+    w.string(path);
+    w.raw(bytes.data(), bytes.size());
+  }
+  comm.broadcast(w.bytes, 0);
+  ArchiveReader in(w.bytes, "the checkpoint broadcast by rank 0");
+  path = in.string("checkpoint path");
+  return rl::parse_checkpoint(std::span(w.bytes).subspan(w.bytes.size() - in.remaining()), path);
+}
+
+std::unique_ptr<rl::Communicator> make_communicator() {
+#ifdef SAFEHANDS_HAVE_MPI
+  if (rl::launched_by_mpi()) return std::make_unique<rl::MpiCommunicator>();
+#else
+  if (rl::launched_by_mpi())
+    throw std::runtime_error("started by mpirun, but this build has no MPI (install libopenmpi-dev and rebuild)");
+#endif
+  return std::make_unique<rl::Communicator>();
+}
+
+// What the ranks' reductions cost, per iteration, on rank 0 (nothing for one process).
+void print_reduction_cost(const rl::Communicator& comm, long iterations) {
+#ifdef SAFEHANDS_HAVE_MPI
+  const auto* mpi = dynamic_cast<const rl::MpiCommunicator*>(&comm);
+  if (!mpi || comm.size() == 1 || comm.rank() != 0 || iterations <= 0) return;
+  std::printf("%d ranks: %.0f reductions, %.2f MB reduced and %.1f ms spent reducing per iteration (rank 0)\n",
+              comm.size(), double(mpi->reductions) / iterations, mpi->reduced_bytes / iterations / 1e6,
+              1e3 * mpi->reduce_seconds / iterations);
+#else
+  (void)comm, (void)iterations;
+#endif
+}
+
+int train(const TrainOptions& o, const rl::Communicator& comm) {
+  const bool root = comm.rank() == 0;  // rank 0 reads and writes the run directory
+  std::string dir, config_text;
+  bool resuming = false;
+  RunConfig cfg;
+  if (root) {
+    cfg = resolve(o, dir, resuming);
+    config_text = to_yaml(cfg);
+  }
+  share_config(comm, cfg, config_text, dir, resuming);
+  if (cfg.threads > 0) set_engine_threads(cfg.threads);
+  if (root) {
+    std::printf("%s run %s\n", resuming ? "resuming" : "new", dir.c_str());
+    if (comm.size() > 1) std::printf("%d ranks of %d envs each, %d thread(s) per rank\n", comm.size(), cfg.env.num_envs, engine_threads());
+    std::printf("resolved config:\n%s", config_text.c_str());
+  }
+
+  EnvConfig env_config = cfg.env_config();
+  env_config.first_env = std::uint64_t(comm.rank()) * env_config.num_envs;
+  auto env = make_env(task_from_name(cfg.task), env_config);
+  TaskEnv adapter(*env);
+  check_memory(adapter, cfg);
+  if (root && !resuming) create_run_dir(dir);
+  std::optional<RunLock> lock;
+  if (root) lock.emplace(dir);
+  rl::Trainer trainer(adapter, cfg.train_config(), comm);
+  BestTracker best(kBestWindow, cfg.train.cost_limit);  // on every rank: the ranks write best.ckpt together
+  RunSection run{config_text, 0};
+  if (resuming) {
+    std::string path;
+    const rl::Checkpoint ckpt = read_resume_checkpoint(comm, dir, path);
     const RunSection trained = load_run_section(ckpt, path, best);
     check_unchanged(cfg, trained.config, dir);
     rl::restore_trainer(ckpt, path, trainer, cfg.task);
     run.config = trained.config;
     run.wall_seconds = trained.wall_seconds;
-    if (const int n = remove_stale_temporaries(dir))
-      std::printf("removed %d unfinished checkpoint file(s) (*.tmp) of an earlier process\n", n);
-    record_resume(dir, o.command_line, trainer.iteration());
-    std::printf("resumed from %s at iteration %ld\n", path.c_str(), trainer.iteration());
-  } else {
+    if (root) {
+      if (const int n = remove_stale_temporaries(dir))
+        std::printf("removed %d unfinished checkpoint file(s) (*.tmp) of an earlier process\n", n);
+      record_resume(dir, o.command_line, trainer.iteration());
+      std::printf("resumed from %s at iteration %ld\n", path.c_str(), trainer.iteration());
+    }
+  } else if (root) {
     write_file_atomically(dir + "/config.yaml", config_text);
-    write_meta(dir, engine_threads(), o.command_line);
+    write_meta(dir, engine_threads(), comm.size(), o.command_line);
   }
-  const long steps_per_iteration = long(cfg.train.rollout) * cfg.env.num_envs;
-  ProgressCsv csv(dir + "/progress.csv", trainer.iteration());
-  EventWriter events(dir, resuming ? (trainer.iteration() + 1) * steps_per_iteration : -1);
-  const rl::Algorithm algorithm = cfg.train_config().algorithm;
-  StatusLine status(cfg.status_seconds, cfg.iterations, trainer.iteration(),
-                    algorithm == rl::Algorithm::kMappoL || algorithm == rl::Algorithm::kMacpao);
-  const auto write_checkpoint_as = [&](const std::string& stem) {
+  const long steps_per_iteration = long(cfg.train.rollout) * cfg.env.num_envs * comm.size();
+  std::optional<ProgressCsv> csv;
+  std::optional<EventWriter> events;
+  std::optional<StatusLine> status;
+  if (root) {
+    csv.emplace(dir + "/progress.csv", trainer.iteration());
+    events.emplace(dir, resuming ? (trainer.iteration() + 1) * steps_per_iteration : -1);
+    const rl::Algorithm algorithm = cfg.train_config().algorithm;
+    status.emplace(cfg.status_seconds, cfg.iterations, trainer.iteration(),
+                   algorithm == rl::Algorithm::kMappoL || algorithm == rl::Algorithm::kMacpao);
+  }
+  const auto write_checkpoint_as = [&](const std::string& stem) {  // every rank: rank 0 gathers and writes
     rl::write_checkpoint(dir + "/checkpoints/" + stem + ".ckpt", trainer, cfg.task, run_section(run, best));
   };
 
@@ -199,6 +287,7 @@ int train_command(const TrainOptions& o) {
   std::signal(SIGINT, on_interrupt);
   const auto t0 = std::chrono::steady_clock::now();
   const double wall_before = run.wall_seconds;
+  const long first_iteration = trainer.iteration();
   bool interrupted = false;
   long last_checkpoint = trainer.iteration();
   while (trainer.iteration() < cfg.iterations) {
@@ -214,18 +303,24 @@ int train_command(const TrainOptions& o) {
     }
     const long done = trainer.iteration(), env_steps = done * steps_per_iteration;
     run.wall_seconds = wall_before + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    csv.append(s, env_steps, run.wall_seconds);
-    events.scalars(env_steps, tensorboard_scalars(s));
-    status.update(s, done, env_steps);
+    if (comm.size() > 1) run.wall_seconds = comm.average(run.wall_seconds);  // the same run section on every rank
+    if (root) {
+      csv->append(s, env_steps, run.wall_seconds);
+      events->scalars(env_steps, tensorboard_scalars(s));
+      status->update(s, done, env_steps);
+    }
     best.add(s);
-    interrupted = g_interrupted != 0;
+    double stop = g_interrupted != 0 ? 1 : 0;  // the ranks stop together: any rank's Ctrl-C stops all
+    comm.sum(&stop, 1);
+    interrupted = stop > 0;
     // best is judged every kLatestEvery iterations, never at an interruption or a run's
     // end between them, so an interrupted and resumed run judges where a straight one does
     const bool judge = done % kLatestEvery == 0;
+    if (judge) trainer.check_ranks_agree();
     if (judge || done == cfg.iterations || interrupted) {
       if (judge && best.improved()) {  // best first: a crash between the two leaves latest behind it
         write_checkpoint_as("best");
-        best.save(dir + "/checkpoints/best.json", done);
+        if (root) best.save(dir + "/checkpoints/best.json", done);
       }
       write_checkpoint_as("latest");
       last_checkpoint = done;
@@ -234,18 +329,41 @@ int train_command(const TrainOptions& o) {
     if (interrupted) break;
   }
   std::signal(SIGINT, SIG_DFL);
-  status.finish();
+  if (!root) return interrupted ? 130 : 0;
+  status->finish();
+  print_reduction_cost(comm, trainer.iteration() - first_iteration);
   write_curves_png(dir + "/curves.png", read_curve(dir + "/progress.csv"), cfg.train.cost_limit);
   if (interrupted) {
     std::printf("interrupted at iteration %ld: wrote %s/checkpoints/latest.ckpt; continue with\n"
-                "  safehands train --resume %s\n",
-                trainer.iteration(), dir.c_str(), dir.c_str());
+                "  %ssafehands train --resume %s\n",
+                trainer.iteration(), dir.c_str(),
+                comm.size() > 1 ? ("mpirun -np " + std::to_string(comm.size()) + " ").c_str() : "", dir.c_str());
     return 130;
   }
   std::printf("done: %ld iterations, %ld env-steps; wrote %s/{progress.csv,checkpoints/,events.out.*}\n"
               "curves: %s/curves.png\n",
               trainer.iteration(), trainer.iteration() * steps_per_iteration, dir.c_str(), dir.c_str());
   return 0;
+}
+
+}  // namespace
+
+// Under mpirun every rank runs this: a rank that fails prints its error with its rank and ends
+// the whole job (the others may be waiting for it in a reduction), never a hang.
+int train_command(const TrainOptions& o) {
+  const std::unique_ptr<rl::Communicator> comm = make_communicator();
+  if (comm->size() == 1) return train(o, *comm);
+  try {
+    const int code = train(o, *comm);
+    std::fflush(stdout);
+    return code;
+  } catch (const std::exception& e) {
+    std::fflush(stdout);
+    std::fprintf(stderr, "error: rank %d of %d: %s\n", comm->rank(), comm->size(), e.what());
+    std::fflush(stderr);
+    comm->abort(1);
+  }
+  return 1;  // not reached: abort ends the process
 }
 
 }  // namespace safehands::tools

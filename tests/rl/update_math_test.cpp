@@ -127,7 +127,7 @@ TEST(AgentOrder, RandomIsAPermutationSeededByTheIteration) {
   const double cost[2] = {0, 0};
   std::set<std::vector<int>> seen;
   for (long it = 0; it < 20; ++it) {
-    UpdateContext ctx{c, agents, b, cost, it, stats};
+    UpdateContext ctx{c, agents, b, cost, it, stats, single_process()};
     const std::vector<int> order = random_agent_order(ctx);
     EXPECT_EQ(std::set<int>(order.begin(), order.end()), (std::set<int>{0, 1}));
     EXPECT_EQ(order, random_agent_order(ctx)) << "the same iteration, the same order";
