@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Runs the benchmark suites one after the other and regenerates docs/performance.md from their
 # JSON (tools/perf_report.py). Run it on a quiet machine: no build or training beside it.
-#   tools/benchmarks.sh [--quick] [--only engine|contact|env|learner|python]
+#   tools/benchmarks.sh [--quick] [--only engine|contact|env|learner|mpi|python]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 quick=0
@@ -47,6 +47,17 @@ run engine engine_bench 0.3 'BM_Step|BM_MujocoStep'
 run contact contact_bench 0.5 'BM_ContactStep|BM_MujocoContactStep'
 run env env_bench 1
 run learner learner_bench 0.5
+if [ -z "$only" ] || [ "$only" = mpi ]; then
+  echo "running bench/mpi_bench.py" >&2
+  /usr/bin/python3 bench/mpi_bench.py --iterations "$([ $quick = 1 ] && echo 8 || echo 40)" --json "$out/mpi.json" > /dev/null
+  python3 - "$out/mpi.json" "/usr/bin/python3 bench/mpi_bench.py" "$cpu" "$build" <<'PY'
+import json, sys
+path, cmd, cpu, build = sys.argv[1:]
+d = json.load(open(path))
+d.update(safehands_command=cmd, safehands_cpu=cpu, safehands_build=build)
+json.dump(d, open(path, "w"), indent=1)
+PY
+fi
 if [ -z "$only" ] || [ "$only" = python ]; then
   echo "running bench/python_bench.py" >&2
   /usr/bin/python3 bench/python_bench.py --seconds "$([ $quick = 1 ] && echo 0.2 || echo 3)" --json "$out/python.json" > /dev/null

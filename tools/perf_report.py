@@ -92,6 +92,17 @@ SUITES = [
       ("learner share", num("learner_share", "{:.0%}")),
       ("rollout ms", num("rollout_ms", "{:.1f}")),
       ("update ms", num("update_ms", "{:.1f}"))]),
+    ("mpi", "Data-parallel ranks (bench/mpi_bench.py)",
+     "One training job (Hand Over, MACPAO, 256 envs x 8 steps per iteration) as one process on one "
+     "and on two threads, and as two MPI ranks of 128 envs on one thread each (mpirun --bind-to core), "
+     "alternated; env-steps/s with the learner in the loop (the best round's median iteration), and "
+     "what the ranks' reductions move and cost per iteration on rank 0.",
+     [("setup", lambda b: b["name"]),
+      ("env-steps/s", lambda b: rate(b, "env_steps_per_s")),
+      ("vs 1 thread", num("over_one_thread", "{:.2f}x")),
+      ("reductions per iteration", num("reductions_per_iteration", "{:.0f}")),
+      ("MB reduced per iteration", num("reduced_mb_per_iteration", "{:.1f}")),
+      ("ms reducing per iteration", num("reduce_ms_per_iteration", "{:.1f}"))]),
     ("python", "Python module (bench/python_bench.py)",
      "A numpy step loop with random actions (pre-drawn) through the safehands module against env_bench's "
      "C++ loop on the same task, env count and threads, alternated in one run.",
