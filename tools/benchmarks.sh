@@ -25,6 +25,16 @@ case "$flags" in *avx512f*) simd=AVX-512 ;; esac
 case "$flags" in *avx512_bf16*) simd="$simd, AVX512_BF16" ;; esac
 cpu="$cpu ($simd)"
 build=$(build/tools/safehands --version | sed -n 's/^  build //p; s/^  commit /commit /p' | paste -sd ';' -)
+# records the command, the CPU and the build beside a suite's own context in its JSON
+tag() {  # json command
+  python3 - "$1" "$2" "$cpu" "$build" <<'PY'
+import json, sys
+path, cmd, cpu, build = sys.argv[1:]
+d = json.load(open(path))
+d.update(safehands_command=cmd, safehands_cpu=cpu, safehands_build=build)
+json.dump(d, open(path, "w"), indent=1)
+PY
+}
 run() {  # suite binary min_time [filter]
   local suite=$1 bin=$2 min=$3 filter=${4:-.}
   [ -n "$only" ] && [ "$only" != "$suite" ] && return
@@ -32,41 +42,20 @@ run() {  # suite binary min_time [filter]
   local cmd="build/bench/$bin --benchmark_min_time=$min --benchmark_filter='$filter'"
   echo "running $cmd" >&2
   eval "$cmd --benchmark_out=$out/$suite.json --benchmark_out_format=json" > /dev/null
-  # record the command and the CPU beside Google Benchmark's own context
-  python3 - "$out/$suite.json" "$cmd" "$cpu" "$build" <<'PY'
-import json, sys
-path, cmd, cpu, build = sys.argv[1:]
-d = json.load(open(path))
-d["safehands_command"] = cmd
-d["safehands_cpu"] = cpu
-d["safehands_build"] = build
-json.dump(d, open(path, "w"), indent=1)
-PY
+  tag "$out/$suite.json" "$cmd"
+}
+script() {  # suite script-and-arguments: a Python benchmark writing its own JSON
+  local suite=$1
+  shift
+  [ -n "$only" ] && [ "$only" != "$suite" ] && return
+  echo "running $*" >&2
+  /usr/bin/python3 "$@" --json "$out/$suite.json" > /dev/null
+  tag "$out/$suite.json" "/usr/bin/python3 $*"
 }
 run engine engine_bench 0.3 'BM_Step|BM_MujocoStep'
 run contact contact_bench 0.5 'BM_ContactStep|BM_MujocoContactStep'
 run env env_bench 1
 run learner learner_bench 0.5
-if [ -z "$only" ] || [ "$only" = mpi ]; then
-  echo "running bench/mpi_bench.py" >&2
-  /usr/bin/python3 bench/mpi_bench.py --iterations "$([ $quick = 1 ] && echo 8 || echo 40)" --json "$out/mpi.json" > /dev/null
-  python3 - "$out/mpi.json" "/usr/bin/python3 bench/mpi_bench.py" "$cpu" "$build" <<'PY'
-import json, sys
-path, cmd, cpu, build = sys.argv[1:]
-d = json.load(open(path))
-d.update(safehands_command=cmd, safehands_cpu=cpu, safehands_build=build)
-json.dump(d, open(path, "w"), indent=1)
-PY
-fi
-if [ -z "$only" ] || [ "$only" = python ]; then
-  echo "running bench/python_bench.py" >&2
-  /usr/bin/python3 bench/python_bench.py --seconds "$([ $quick = 1 ] && echo 0.2 || echo 3)" --json "$out/python.json" > /dev/null
-  python3 - "$out/python.json" "/usr/bin/python3 bench/python_bench.py" "$cpu" "$build" <<'PY'
-import json, sys
-path, cmd, cpu, build = sys.argv[1:]
-d = json.load(open(path))
-d.update(safehands_command=cmd, safehands_cpu=cpu, safehands_build=build)
-json.dump(d, open(path, "w"), indent=1)
-PY
-fi
+script mpi bench/mpi_bench.py --iterations "$([ $quick = 1 ] && echo 8 || echo 40)"
+script python bench/python_bench.py --seconds "$([ $quick = 1 ] && echo 0.2 || echo 3)"
 python3 tools/perf_report.py

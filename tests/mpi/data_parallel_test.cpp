@@ -15,6 +15,7 @@
 #include "rl/mpi_communicator.hpp"
 #include "rl/trainer.hpp"
 #include "tests/rl/point_masses.hpp"
+#include "tests/support/training_fingerprint.hpp"
 
 namespace safehands::rl {
 namespace {
@@ -33,20 +34,6 @@ TrainConfig config_for(const std::string& algorithm) {
   c.cost_limit = 3;
   c.seed = 5;
   return c;
-}
-
-// Everything a rank's run shows: the stats of every iteration and the agents' final state.
-std::vector<double> fingerprint(Trainer& t, const std::vector<IterationStats>& stats) {
-  std::vector<double> out;
-  for (const IterationStats& s : stats) {
-    out.insert(out.end(), {double(s.episodes), s.ep_ret, s.ep_cost[0], s.ep_cost[1], s.lambda[0], s.lambda[1]});
-    for (const AgentStats& a : s.agent)
-      out.insert(out.end(), {a.policy_loss, a.value_loss, a.cost_value_loss, a.kl, a.clip_fraction, a.entropy});
-  }
-  for (Agent& a : t.agents)
-    for (auto* net : {&a.actor, &a.critic_r, &a.critic_c})
-      for (const auto& p : net->parameters()) out.insert(out.end(), p.data(), p.data() + p.size());
-  return out;
 }
 
 // Rank 0's vector on every rank.
@@ -71,7 +58,7 @@ TEST(DataParallel, RanksStayBitIdenticalForEveryAlgorithm) {
       stats.push_back(t.iterate());
       EXPECT_NO_THROW(t.check_ranks_agree()) << algo << ", iteration " << i;
     }
-    const std::vector<double> mine = fingerprint(t, stats);
+    const std::vector<double> mine = testing::fingerprint(t, stats);
     EXPECT_EQ(mine, rank0s(mine)) << algo << ": rank " << comm().rank() << " differs from rank 0";
     // and the ranks saw different data: their action noise is keyed by the global env index
     EXPECT_GT(stats.back().episodes, 6) << "both ranks' episodes are counted";
@@ -135,7 +122,7 @@ TEST(DataParallel, ACheckpointHoldsEveryRankAndResumesBitExactly) {
     Trainer straight(env_a, config_for(algo), comm());
     std::vector<IterationStats> all;
     for (int i = 0; i < 6; ++i) all.push_back(straight.iterate());
-    const std::vector<double> expected = fingerprint(straight, {all.begin() + 3, all.end()});
+    const std::vector<double> expected = testing::fingerprint(straight, {all.begin() + 3, all.end()});
     {
       testing::PointMasses env_b(6);
       Trainer first(env_b, config_for(algo), comm());
@@ -151,7 +138,7 @@ TEST(DataParallel, ACheckpointHoldsEveryRankAndResumesBitExactly) {
     restore_trainer(ckpt, path, resumed, "point_masses");
     std::vector<IterationStats> rest;
     for (int i = 0; i < 3; ++i) rest.push_back(resumed.iterate());
-    EXPECT_EQ(fingerprint(resumed, rest), expected) << algo << " on rank " << comm().rank();
+    EXPECT_EQ(testing::fingerprint(resumed, rest), expected) << algo << " on rank " << comm().rank();
     // one process cannot continue a run of two ranks
     testing::PointMasses env_d(6);
     Trainer alone(env_d, config_for(algo));

@@ -10,6 +10,7 @@
 #include <fstream>
 
 #include "point_masses.hpp"
+#include "support/training_fingerprint.hpp"
 #include "rl/checkpoint.hpp"
 #include "rl/evaluate.hpp"
 
@@ -28,24 +29,6 @@ TrainConfig config_for(const std::string& algorithm) {
   c.lambda_lr = 0.05f;
   c.seed = 5;
   return c;
-}
-
-// Everything observable of a run: the stats of every iteration and all final parameters.
-std::vector<double> fingerprint(Trainer& t, const std::vector<IterationStats>& stats) {
-  std::vector<double> out;
-  for (const IterationStats& s : stats) {
-    out.insert(out.end(), {double(s.iteration), double(s.episodes), s.ep_ret, s.ep_cost[0], s.ep_cost[1], s.lambda[0],
-                           s.lambda[1]});
-    for (const AgentStats& a : s.agent)
-      out.insert(out.end(), {a.policy_loss, a.value_loss, a.cost_value_loss, a.kl, a.clip_fraction, a.entropy});
-  }
-  for (Agent& a : t.agents) {
-    for (auto* net : {&a.actor, &a.critic_r, &a.critic_c})
-      for (const auto& p : net->parameters()) out.insert(out.end(), p.data(), p.data() + p.size());
-    out.insert(out.end(), a.actor_opt.m.back().data(), a.actor_opt.m.back().data() + a.actor_opt.m.back().size());
-    out.push_back(a.norm_r.mean());
-  }
-  return out;
 }
 
 fs::path temp_dir(const std::string& name) {
@@ -75,7 +58,7 @@ TEST(Checkpoint, ResumeIsBitExactForEveryAlgorithm) {
     std::vector<IterationStats> all, tail;
     for (int i = 0; i < n + m; ++i) all.push_back(straight.iterate());
     tail.assign(all.begin() + n, all.end());
-    const std::vector<double> expected = fingerprint(straight, tail);
+    const std::vector<double> expected = testing::fingerprint(straight, tail);
 
     const std::string path = (dir / (algo + ".ckpt")).string();
     {
@@ -93,7 +76,7 @@ TEST(Checkpoint, ResumeIsBitExactForEveryAlgorithm) {
     EXPECT_EQ(resumed.iteration(), n);
     std::vector<IterationStats> resumed_stats;
     for (int i = 0; i < m; ++i) resumed_stats.push_back(resumed.iterate());
-    EXPECT_EQ(fingerprint(resumed, resumed_stats), expected) << name;
+    EXPECT_EQ(testing::fingerprint(resumed, resumed_stats), expected) << name;
     EXPECT_FALSE(fs::exists(path + ".tmp"));
   }
   fs::remove_all(dir);
