@@ -80,6 +80,14 @@ Trainer::Trainer(MultiAgentEnv& env, const TrainConfig& c, const Communicator& c
     agents.back().lambda = c.lambda_init;
     agents.back().lambda_memory.pid_integral = c.lambda_init;
   }
+  if (comm.size() > 1) {  // every rank starts from rank 0's agents, whatever its own build drew
+    ArchiveWriter w;
+    if (comm.rank() == 0)
+      for (Agent& a : agents) save_agent(w, a);
+    comm.broadcast(w.bytes, 0);
+    ArchiveReader in(w.bytes, "rank 0's initial agents");
+    for (Agent& a : agents) load_agent(in, a);
+  }
   ret_acc_.assign(env.num_envs(), 0.0);
   cost_acc_.assign(size_t(env.num_envs()) * 2, 0.0);
   env.reset();

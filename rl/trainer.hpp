@@ -91,7 +91,8 @@ struct IterationStats {
 // Data-parallel over the ranks of `comm`: each rank steps its own env (the same size on every
 // rank; rank r's envs are the global envs r N .. r N + N - 1, so their action noise is what those
 // envs draw in one process of R N envs), and every update reduces over all ranks' batches, so
-// the ranks' parameters stay bit-identical. `comm` must outlive the trainer.
+// the ranks' parameters stay bit-identical; they start from rank 0's initial agents, broadcast
+// by the constructor. `comm` must outlive the trainer.
 class Trainer {
  public:
   Trainer(MultiAgentEnv& env, const TrainConfig& config, const Communicator& comm = single_process());

@@ -155,6 +155,16 @@ TEST(DataParallel, ACheckpointHoldsEveryRankAndResumesBitExactly) {
   if (comm().rank() == 0) fs::remove_all(dir);
 }
 
+// The agents every rank starts from are rank 0's, even where a rank would draw others (here:
+// another seed on rank 1).
+TEST(DataParallel, EveryRankStartsFromRankZerosAgents) {
+  TrainConfig c = config_for("mappo_l");
+  if (comm().rank() == 1) c.seed = 99;
+  testing::PointMasses env(6);
+  Trainer t(env, c, comm());
+  EXPECT_NO_THROW(t.check_ranks_agree());
+}
+
 TEST(DataParallel, ARankThatDriftsIsNamed) {
   testing::PointMasses env(6);
   Trainer t(env, config_for("happo"), comm());
