@@ -8,6 +8,7 @@ DIR holds run directories of `safehands train` laid out as
     DIR/before/<task>/<algo>/seed-<s>/   the learner before the fixes (its commit in meta.json)
     DIR/after/<task>/<algo>/seed-<s>/    the learner with the fixes and its default multiplier
     DIR/cand/<task>/<name>/              MACPAO seed 1 with another multiplier rule or rate
+    DIR/pid/<task>/macpao/seed-<s>/      MACPAO with the PID rule chosen from the candidates
 Missing or unfinished runs are drawn as far as they go and marked in the tables. Writes, per
 task, OUT/<task>.png (return, each agent's episode cost against the limit, each agent's lambda;
 before dashed, after solid) and OUT/<task>_candidates.png, a compact copy of each run's curves
@@ -36,6 +37,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 TASKS = ["hand_over", "close_door"]
 ALGOS = {"macpao": ("MACPAO", "tab:red"), "mappo_l": ("MAPPO-L", "tab:blue")}
+PID_LABEL = "pid kp 0.1 ki 0.001 kd 0.05"
 COLUMNS = ["iteration", "env_steps", "episodes", "ep_ret", "ep_cost_0", "ep_cost_1", "success_rate", "lambda_0",
            "lambda_1", "rollout_cost_0", "rollout_cost_1"]
 
@@ -107,6 +109,23 @@ def cost_free_share(rows, agent):
     return float(np.mean([x == 0 for x in v])) if v else float("nan")
 
 
+def oscillation(rows, agent, window=10):
+    """How far an agent's episode cost swings late in training: the std of its 10-iteration moving
+    average over the last half of the rows with finished episodes."""
+    ep = [float(r[f"ep_cost_{agent}"]) for r in rows if r["ep_ret"] != ""]
+    late = ep[len(ep) // 2:]
+    if len(late) < window:
+        return float("nan")
+    return float(np.std(np.convolve(late, np.ones(window) / window, mode="valid")))
+
+
+def within_share(rows, limit):
+    """Share of the last 20% of the rows with finished episodes where both agents' costs are within the limit."""
+    ep = [r for r in rows if r["ep_ret"] != ""]
+    ep = ep[-max(1, len(ep) // 5):]
+    return float(np.mean([float(r["ep_cost_0"]) <= limit and float(r["ep_cost_1"]) <= limit for r in ep]))
+
+
 def panels(title):
     fig, axes = plt.subplots(1, 4, figsize=(17, 3.8))
     names = ["episode return", "episode cost, agent 0", "episode cost, agent 1", "lambda (solid 0, dotted 1)"]
@@ -169,7 +188,10 @@ def main():
              "63bcac3, with the task fixes but before the learner fixes (HAPPO's factor inside MAPPO-L's clip, "
              "time limits as terminal, no cost-advantage floor, the reference multiplier: SGD at 1e-5 after every "
              "actor step), *after* the learner with the fixes and the default multiplier (Adam on J_c - d at 0.035). "
-             "Final values: mean over each run's last 20% of logged iterations with finished episodes.", ""]
+             "Final values: mean over each run's last 20% of logged iterations with finished episodes. *Cost swing*: "
+             "the std of an agent's 10-iteration moving average of episode cost over the second half of a run (how "
+             "far the cost oscillates about the limit); *within the limit*: the share of the last 20% of iterations "
+             "in which both agents' episode costs are within it.", ""]
     for task in TASKS:
         fig, axes = panels(f"{task}: before (dashed) and after (solid) the learner fixes")
         table = ["| algorithm | runs | return | cost agent 0 | cost agent 1 | lambda 0 | lambda 1 | success | "
@@ -178,7 +200,7 @@ def main():
         for algo, (name, color) in ALGOS.items():
             for phase, style in (("before", "--"), ("after", "-")):
                 runs, status = [], []
-                for seed in (1, 2):
+                for seed in (1, 2, 3):
                     rows, limit, iterations = load(f"{phase}/{task}/{algo}/seed-{seed}")
                     if rows:
                         runs.append(rows)
@@ -199,8 +221,8 @@ def main():
         plt.close(fig)
 
         fig, axes = panels(f"{task}: MACPAO seed 1 with each multiplier rule")
-        ctable = ["| multiplier | iterations | return | cost agent 0 | cost agent 1 | lambda 0 | lambda 1 |",
-                  "|---|---|---|---|---|---|---|"]
+        ctable = ["| multiplier | iterations | return | cost agent 0 | cost agent 1 | lambda 0 | lambda 1 | "
+                  "cost swing (agent 0 / 1) | within the limit |", "|---|---|---|---|---|---|---|---|---|"]
         cands = [("after/{task}/macpao/seed-1", "adam 0.035 (default)")]
         cdir = os.path.join(a.runs, "cand", task)
         if os.path.isdir(cdir):
@@ -216,14 +238,41 @@ def main():
             draw(axes, [rows], label, color, "-", a.smooth, limit)
             f = {k: final(rows, k) for k in COLUMNS[3:9]}
             ctable.append(f"| {label} | {int(rows[-1]['iteration']) + 1} | {f['ep_ret']:.2f} | {f['ep_cost_0']:.1f} | "
-                          f"{f['ep_cost_1']:.1f} | {f['lambda_0']:.3f} | {f['lambda_1']:.3f} |")
+                          f"{f['ep_cost_1']:.1f} | {f['lambda_0']:.3f} | {f['lambda_1']:.3f} | "
+                          f"{oscillation(rows, 0):.1f} / {oscillation(rows, 1):.1f} | {100 * within_share(rows, limit):.0f}% |")
         axes[0].legend(fontsize=7)
         fig.tight_layout()
         fig.savefig(os.path.join(a.out, f"{task}_candidates.png"), dpi=90)
         plt.close(fig)
 
+        # the default rule against the PID rule chosen from the candidates, over seeds
+        fig, axes = panels(f"{task}: MACPAO with the Adam and the PID multiplier, mean and spread over seeds")
+        rtable = ["| multiplier | seeds | return | cost agent 0 | cost agent 1 | success | cost swing (agent 0 / 1) | "
+                  "within the limit |", "|---|---|---|---|---|---|---|---|"]
+        for rule, label, color in (("after", "adam 0.035 (default)", "tab:red"), ("pid", PID_LABEL, "tab:green")):
+            runs, seeds = [], []
+            for seed in (1, 2, 3):
+                rows, limit, iterations = load(f"{rule}/{task}/macpao/seed-{seed}")
+                if rows and (iterations is None or int(rows[-1]["iteration"]) + 1 >= iterations):
+                    runs.append(rows)
+                    seeds.append(f"s{seed}")
+            if not runs:
+                continue
+            draw(axes, runs, label, color, "-", a.smooth, limit)
+            f = {k: np.mean([final(r, k) for r in runs]) for k in COLUMNS[3:9]}
+            osc = [np.mean([oscillation(r, g) for r in runs]) for g in (0, 1)]
+            within = np.mean([within_share(r, limit) for r in runs])
+            rtable.append(f"| {label} | {', '.join(seeds)} | {f['ep_ret']:.2f} | {f['ep_cost_0']:.1f} | "
+                          f"{f['ep_cost_1']:.1f} | {100 * f['success_rate']:.0f}% | {osc[0]:.1f} / {osc[1]:.1f} | "
+                          f"{100 * within:.0f}% |")
+        axes[0].legend(fontsize=7)
+        fig.tight_layout()
+        fig.savefig(os.path.join(a.out, f"{task}_rules.png"), dpi=90)
+        plt.close(fig)
+
         lines += [f"## {task}", "", f"![{task}]({task}.png)", "", *table, "",
-                  f"![{task} candidates]({task}_candidates.png)", "", *ctable, ""]
+                  f"![{task} candidates]({task}_candidates.png)", "", *ctable, "",
+                  f"![{task} rules]({task}_rules.png)", "", *rtable, ""]
     if commands:
         lines += ["## The runs", "", "Each run's command line and the commit its binary was built from (meta.json):", "",
                   "| run | commit | command |", "|---|---|---|"]
