@@ -83,20 +83,26 @@ std::vector<std::string> list_checkpoints(const std::string& dir) {
   return out;
 }
 
+std::string iteration_stem(long iteration) {
+  char b[32];
+  std::snprintf(b, sizeof(b), "iter-%06ld", iteration);
+  return b;
+}
+
+std::optional<long> iteration_of_stem(const std::string& stem) {
+  const bool ok = stem.size() > 5 && stem.size() <= 5 + 9 && stem.rfind("iter-", 0) == 0 &&
+                  stem.find_first_not_of("0123456789", 5) == std::string::npos;
+  return ok ? std::optional<long>(std::stol(stem.substr(5))) : std::nullopt;
+}
+
 std::string checkpoint_path(const std::string& dir, const std::string& which) {
   std::string stem = which;
   // a name, never a path: a checkpoint of this run only
   const bool digits = !which.empty() && which.size() <= 9 && which.find_first_not_of("0123456789") == std::string::npos;
-  const bool iter_stem = which.size() > 5 && which.rfind("iter-", 0) == 0 &&
-                         which.find_first_not_of("0123456789", 5) == std::string::npos;
-  if (!digits && !iter_stem && which != "latest" && which != "best")
+  if (!digits && !iteration_of_stem(which) && which != "latest" && which != "best")
     throw std::invalid_argument("--checkpoint '" + which + "': give latest, best, an iteration number or iter-N (a "
                                 "checkpoint of the run " + dir + ")");
-  if (digits) {
-    char b[32];
-    std::snprintf(b, sizeof(b), "iter-%06ld", std::stol(which));
-    stem = b;
-  }
+  if (digits) stem = iteration_stem(std::stol(which));
   const fs::path p = fs::path(dir) / "checkpoints" / (stem + ".ckpt");
   if (!fs::exists(p)) {
     std::string have;
@@ -111,10 +117,8 @@ std::string resume_checkpoint_path(const std::string& dir, long latest_iteration
   long newest = latest_iteration;
   std::string path = latest_iteration >= 0 ? (fs::path(dir) / "checkpoints" / "latest.ckpt").string() : "";
   for (const std::string& stem : list_checkpoints(dir)) {
-    if (stem.rfind("iter-", 0) != 0 || stem.size() > 5 + 9 || stem.find_first_not_of("0123456789", 5) != std::string::npos)
-      continue;
-    const long n = std::stol(stem.substr(5));
-    if (n > newest) newest = n, path = (fs::path(dir) / "checkpoints" / (stem + ".ckpt")).string();
+    const std::optional<long> n = iteration_of_stem(stem);
+    if (n && *n > newest) newest = *n, path = (fs::path(dir) / "checkpoints" / (stem + ".ckpt")).string();
   }
   if (path.empty()) throw std::runtime_error(dir + " holds no checkpoint to resume from (checkpoints/latest.ckpt)");
   return path;

@@ -6,6 +6,7 @@
 // Nothing in an existing run directory is overwritten unless the run is resumed.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,10 @@ void check_new_run_dir(const std::string& dir);
 void create_run_dir(const std::string& dir);
 // Throws std::runtime_error, naming the directory, unless it holds config.yaml and a checkpoint.
 void check_run_dir(const std::string& dir);
+// A numbered checkpoint's stem, "iter-000120", and the iteration of a stem of that form (up to
+// nine digits; nothing for any other name).
+std::string iteration_stem(long iteration);
+std::optional<long> iteration_of_stem(const std::string& stem);
 // checkpoints/<which>.ckpt: which is latest, best or an iteration number; throws, listing the
 // checkpoints there, if it does not exist.
 std::string checkpoint_path(const std::string& dir, const std::string& which);

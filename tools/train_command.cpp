@@ -140,12 +140,6 @@ void check_memory(const TaskEnv& env, const RunConfig& cfg) {
   }
 }
 
-std::string iteration_stem(long iteration) {
-  char b[32];
-  std::snprintf(b, sizeof(b), "iter-%06ld", iteration);
-  return b;
-}
-
 // The config and run directory rank 0 resolved, on every rank: the other ranks read no file,
 // so a data-parallel run needs no shared file system for its config.
 void share_config(const rl::Communicator& comm, RunConfig& cfg, std::string& text, std::string& dir, bool& resuming) {
