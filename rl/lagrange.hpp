@@ -22,7 +22,7 @@ namespace safehands::rl {
 constexpr int kMaxPidDelay = 1000;
 
 struct PidGains {
-  double kp = 0.05, ki = 0.0005, kd = 0.02;
+  double kp = 0.1, ki = 0.001, kd = 0.05;  // the gains measured best on Hand Over (docs/results/lambda)
   double ema_alpha = 0.95;  // weight of the past in both EMAs
   int delay = 10;           // iterations over which the cost's rise is measured, 1..kMaxPidDelay
 };
