@@ -153,6 +153,13 @@ def draw(axes, runs, label, color, style, smooth, limit):
         ax.axhline(limit, color="black", linewidth=1, linestyle=":")
 
 
+def save(fig, axes, path):
+    axes[0].legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--runs", required=True)
@@ -215,10 +222,7 @@ def main():
                 table.append(f"| {name} {phase} | {', '.join(status)} | {f['ep_ret']:.2f} | {f['ep_cost_0']:.1f} | "
                              f"{f['ep_cost_1']:.1f} | {f['lambda_0']:.3f} | {f['lambda_1']:.3f} | "
                              f"{100 * f['success_rate']:.0f}% | {free_text} |")
-        axes[0].legend(fontsize=7)
-        fig.tight_layout()
-        fig.savefig(os.path.join(a.out, f"{task}.png"), dpi=90)
-        plt.close(fig)
+        save(fig, axes, os.path.join(a.out, f"{task}.png"))
 
         fig, axes = panels(f"{task}: MACPAO seed 1 with each multiplier rule")
         ctable = ["| multiplier | iterations | return | cost agent 0 | cost agent 1 | lambda 0 | lambda 1 | "
@@ -240,10 +244,7 @@ def main():
             ctable.append(f"| {label} | {int(rows[-1]['iteration']) + 1} | {f['ep_ret']:.2f} | {f['ep_cost_0']:.1f} | "
                           f"{f['ep_cost_1']:.1f} | {f['lambda_0']:.3f} | {f['lambda_1']:.3f} | "
                           f"{oscillation(rows, 0):.1f} / {oscillation(rows, 1):.1f} | {100 * within_share(rows, limit):.0f}% |")
-        axes[0].legend(fontsize=7)
-        fig.tight_layout()
-        fig.savefig(os.path.join(a.out, f"{task}_candidates.png"), dpi=90)
-        plt.close(fig)
+        save(fig, axes, os.path.join(a.out, f"{task}_candidates.png"))
 
         # the default rule against the PID rule chosen from the candidates, over seeds
         fig, axes = panels(f"{task}: MACPAO with the Adam and the PID multiplier, mean and spread over seeds")
@@ -265,10 +266,7 @@ def main():
             rtable.append(f"| {label} | {', '.join(seeds)} | {f['ep_ret']:.2f} | {f['ep_cost_0']:.1f} | "
                           f"{f['ep_cost_1']:.1f} | {100 * f['success_rate']:.0f}% | {osc[0]:.1f} / {osc[1]:.1f} | "
                           f"{100 * within:.0f}% |")
-        axes[0].legend(fontsize=7)
-        fig.tight_layout()
-        fig.savefig(os.path.join(a.out, f"{task}_rules.png"), dpi=90)
-        plt.close(fig)
+        save(fig, axes, os.path.join(a.out, f"{task}_rules.png"))
 
         lines += [f"## {task}", "", f"![{task}]({task}.png)", "", *table, "",
                   f"![{task} candidates]({task}_candidates.png)", "", *ctable, "",
