@@ -74,7 +74,9 @@ gtest_discover_tests(training_smoke_tests DISCOVERY_TIMEOUT 60)
 find_package(MPI COMPONENTS CXX)
 if(MPI_CXX_FOUND)
   set(SAFEHANDS_MPIRUN ${MPIEXEC_EXECUTABLE} --oversubscribe ${MPIEXEC_NUMPROC_FLAG} 2)
-  set(SAFEHANDS_MPI_ENV "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1")
+  # (containers often forbid the cross-memory attach OpenMPI's shared-memory transport tries first)
+  set(SAFEHANDS_MPI_ENV "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMP_NUM_THREADS=1"
+      "OMPI_MCA_btl_vader_single_copy_mechanism=none")
   if(SAFEHANDS_SANITIZE)  # OpenMPI keeps its start-up allocations to the end; every other test checks for leaks
     list(APPEND SAFEHANDS_MPI_ENV "ASAN_OPTIONS=detect_leaks=0")
   endif()
