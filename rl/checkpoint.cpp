@@ -53,14 +53,17 @@ void write_checkpoint(const std::string& path, Trainer& trainer, const std::stri
   }
 }
 
-Checkpoint read_checkpoint(const std::string& path) {
+std::string read_checkpoint_bytes(const std::string& path) {
   constexpr std::uintmax_t kMaxCheckpointBytes = 1ull << 36;
-  std::string file;
   try {
-    file = read_regular_file(path, kMaxCheckpointBytes, "a checkpoint");
+    return read_regular_file(path, kMaxCheckpointBytes, "a checkpoint");
   } catch (const std::runtime_error& e) {
     throw std::runtime_error(std::string("checkpoint ") + e.what());  // the message starts with the path
   }
+}
+
+Checkpoint read_checkpoint(const std::string& path) {
+  const std::string file = read_checkpoint_bytes(path);
   return parse_checkpoint(std::span<const std::uint8_t>(reinterpret_cast<const std::uint8_t*>(file.data()), file.size()),
                           path);
 }

@@ -38,6 +38,8 @@ void write_checkpoint(const std::string& path, Trainer& trainer, const std::stri
                       const std::vector<std::uint8_t>& run_section = {});
 // Reads and verifies a checkpoint file (throws std::runtime_error naming the file).
 Checkpoint read_checkpoint(const std::string& path);
+// The file's bytes, unverified (parse_checkpoint verifies them): the reading half of read_checkpoint.
+std::string read_checkpoint_bytes(const std::string& path);
 // The same from the file's bytes; `path` names it in messages.
 Checkpoint parse_checkpoint(std::span<const std::uint8_t> bytes, const std::string& path);
 // Puts a trainer (built with the run's config on an env of the same task and size) in the

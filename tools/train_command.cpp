@@ -156,41 +156,39 @@ void share_config(const rl::Communicator& comm, RunConfig& cfg, std::string& tex
   apply_yaml_text(cfg, text, "rank 0's resolved config");
 }
 
-// The checkpoint a resume continues from: rank 0 picks it and reads it, every rank parses the
-// same bytes (and takes its own sections).
+// The checkpoint a resume continues from: rank 0 picks it, reads and verifies it, and sends its
+// bytes to the other ranks, which verify them in turn (and take their own sections).
 rl::Checkpoint read_resume_checkpoint(const rl::Communicator& comm, const std::string& dir, std::string& path) {
-  const auto read = [](const std::string& file) {
-    try {
-      return read_regular_file(file, std::uintmax_t(1) << 36, "a checkpoint");
-    } catch (const std::runtime_error& e) {
-      throw std::runtime_error(std::string("checkpoint ") + e.what());  // the message starts with the path
-    }
+  const auto parse = [](const std::string& bytes, const std::string& file) {
+    return rl::parse_checkpoint(std::span(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()), file);
   };
-  ArchiveWriter w;
+  std::string bytes;
+  rl::Checkpoint ckpt;
   if (comm.rank() == 0) {
     const std::string latest = (fs::path(dir) / "checkpoints" / "latest.ckpt").string();
     // latest is read once: it is what a resume continues from unless a numbered one is newer
     long latest_iteration = -1;
-    std::string bytes;
     if (fs::exists(latest)) {
-      bytes = read(latest);
-      latest_iteration = rl::parse_checkpoint(std::span(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()),
-                                              latest)
-                             .info.iteration;
+      bytes = rl::read_checkpoint_bytes(latest);
+      ckpt = parse(bytes, latest);
+      latest_iteration = ckpt.info.iteration;
     }
     path = resume_checkpoint_path(dir, latest_iteration);
     if (path != latest) {
       std::printf("%s is newer than checkpoints/latest.ckpt (%s): resuming from it\n", path.c_str(),
                   latest_iteration >= 0 ? ("iteration " + std::to_string(latest_iteration)).c_str() : "missing");
-      bytes = read(path);
+      bytes = rl::read_checkpoint_bytes(path);
+      ckpt = parse(bytes, path);
     }
-    w.string(path);
-    w.raw(bytes.data(), bytes.size());
   }
+  if (comm.size() == 1) return ckpt;
+  ArchiveWriter w;
+  if (comm.rank() == 0) w.string(path), w.string(bytes);
   comm.broadcast(w.bytes, 0);
+  if (comm.rank() == 0) return ckpt;
   ArchiveReader in(w.bytes, "the checkpoint broadcast by rank 0");
   path = in.string("checkpoint path");
-  return rl::parse_checkpoint(std::span(w.bytes).subspan(w.bytes.size() - in.remaining()), path);
+  return parse(in.string("checkpoint"), path);
 }
 
 std::unique_ptr<rl::Communicator> make_communicator() {
