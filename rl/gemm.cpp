@@ -55,7 +55,8 @@ void eigen_gemm(const GemmOperand& A, const GemmOperand& B, float* C, bool accum
 struct Key {
   int m, n, k;
   bool ta, tb, accumulate, bias, bf16;
-  auto tie() const { return std::tie(m, n, k, ta, tb, accumulate, bias, bf16); }
+  GemmActivation activation;
+  auto tie() const { return std::tie(m, n, k, ta, tb, accumulate, bias, bf16, activation); }
   bool operator<(const Key& o) const { return tie() < o.tie(); }
 };
 
@@ -93,11 +94,15 @@ struct OneDnn {
     // DNNL_ENABLE_CONCURRENT_EXEC is off), while the two critics run primitives of the same
     // shapes on two threads at once. Each thread brings its own buffer (onednn_gemm).
     attr.set_scratchpad_mode(dnnl::scratchpad_mode::user);
-    if (key.accumulate) {
-      dnnl::post_ops ops;
-      ops.append_sum(1.0f);
-      attr.set_post_ops(ops);
+    dnnl::post_ops ops;
+    if (key.accumulate) ops.append_sum(1.0f);
+    switch (key.activation) {  // ELU with alpha 1: x for x > 0, exp(x) - 1 otherwise
+      case GemmActivation::kNone: break;
+      case GemmActivation::kElu: ops.append_eltwise(1.0f, dnnl::algorithm::eltwise_elu, 1.0f, 0.0f); break;
+      case GemmActivation::kRelu: ops.append_eltwise(1.0f, dnnl::algorithm::eltwise_relu, 0.0f, 0.0f); break;
+      case GemmActivation::kTanh: ops.append_eltwise(1.0f, dnnl::algorithm::eltwise_tanh, 0.0f, 0.0f); break;
     }
+    attr.set_post_ops(ops);
     dnnl::matmul::primitive_desc pd;
     try {
       pd = key.bias ? dnnl::matmul::primitive_desc(dnnl::matmul::desc(src, wei, desc(1, m, m, 1), dst), attr, engine)
@@ -116,10 +121,12 @@ OneDnn& onednn() {
   return instance;
 }
 
+}  // namespace
+
 // float to bfloat16, rounding to nearest even (a NaN stays a NaN). Element by element, so the
 // result does not depend on how the loop is split over threads; a batch of activations is
 // large enough to split (outside the critics' sections, where regions do not nest).
-void to_bf16(const float* x, size_t n, std::vector<std::uint16_t>& out) {
+void round_to_bf16(const float* x, size_t n, std::vector<std::uint16_t>& out) {
   out.resize(n);
   std::uint16_t* y = out.data();
   const auto count = std::ptrdiff_t(n);
@@ -132,12 +139,14 @@ void to_bf16(const float* x, size_t n, std::vector<std::uint16_t>& out) {
   }
 }
 
+namespace {
+
 void onednn_gemm(const GemmOperand& A, const GemmOperand& B, float* C, bool accumulate, const float* bias,
-                 bool bf16) {
+                 bool bf16, GemmActivation activation) {
   const int m = A.transposed ? A.cols : A.rows, k = A.transposed ? A.rows : A.cols;
   const int n = B.transposed ? B.rows : B.cols;
   OneDnn& dnn = onednn();
-  const Key key{m, n, k, A.transposed, B.transposed, accumulate, bias != nullptr, bf16};
+  const Key key{m, n, k, A.transposed, B.transposed, accumulate, bias != nullptr, bf16, activation};
   const Primitive& p = dnn.get(key);
   const dnnl::matmul::primitive_desc& pd = p.pd;
   const dnnl::matmul& mm = p.matmul;
@@ -151,10 +160,10 @@ void onednn_gemm(const GemmOperand& A, const GemmOperand& B, float* C, bool accu
   void* a_data = const_cast<float*>(A.data);
   thread_local std::vector<std::uint16_t> a_bf16, b_bf16;  // this thread's rounded operands
   if (bf16) {
-    to_bf16(A.data, size_t(A.rows) * A.cols, a_bf16);
-    to_bf16(B.data, size_t(B.rows) * B.cols, b_bf16);
-    a_data = a_bf16.data();
-    b_data = b_bf16.data();
+    if (!A.rounded) round_to_bf16(A.data, size_t(A.rows) * A.cols, a_bf16);
+    if (!B.rounded) round_to_bf16(B.data, size_t(B.rows) * B.cols, b_bf16);
+    a_data = const_cast<std::uint16_t*>(A.rounded ? A.rounded : a_bf16.data());
+    b_data = const_cast<std::uint16_t*>(B.rounded ? B.rounded : b_bf16.data());
   }
   dnnl::memory src(pd.src_desc(), dnn.engine, b_data);
   dnnl::memory wei(pd.weights_desc(), dnn.engine, a_data);
@@ -170,11 +179,15 @@ void onednn_gemm(const GemmOperand& A, const GemmOperand& B, float* C, bool accu
 }  // namespace
 
 void gemm(GemmBackend backend, const GemmOperand& A, const GemmOperand& B, float* C, bool accumulate,
-          const float* bias) {
+          const float* bias, GemmActivation activation) {
   const int k_a = A.transposed ? A.rows : A.cols, k_b = B.transposed ? B.cols : B.rows;
   if (k_a != k_b) throw std::invalid_argument("gemm: inner dimensions differ");
-  if (backend == GemmBackend::kEigen) eigen_gemm(A, B, C, accumulate, bias);
-  else onednn_gemm(A, B, C, accumulate, bias, backend == GemmBackend::kOneDnnBf16);
+  if (backend == GemmBackend::kEigen) {
+    if (activation != GemmActivation::kNone) throw std::invalid_argument("gemm: the Eigen backend has no fused activation");
+    eigen_gemm(A, B, C, accumulate, bias);
+  } else {
+    onednn_gemm(A, B, C, accumulate, bias, backend == GemmBackend::kOneDnnBf16, activation);
+  }
 }
 
 std::string onednn_version() {

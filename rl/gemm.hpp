@@ -11,7 +11,9 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <cstdint>
 #include <string>
+#include <vector>
 
 namespace safehands::rl {
 
@@ -25,11 +27,21 @@ struct GemmOperand {
   const float* data;
   int rows, cols;          // of the stored column-major matrix
   bool transposed = false; // use its transpose
+  // data rounded by round_to_bf16, when the caller keeps it (an operand of several products):
+  // onednn_bf16 then reads it instead of rounding data again
+  const std::uint16_t* rounded = nullptr;
 };
 
-// C [m x n] (column-major, m = rows of op(A), n = cols of op(B)) = op(A) op(B), plus C when
-// `accumulate`, plus bias[i] on row i when bias is given.
+// x [n] rounded to bfloat16 into out (resized), as onednn_bf16 rounds its operands.
+void round_to_bf16(const float* x, size_t n, std::vector<std::uint16_t>& out);
+
+// An elementwise function applied to the result in the same pass (oneDNN's eltwise post-op).
+enum class GemmActivation { kNone, kElu, kRelu, kTanh };
+
+// C [m x n] (column-major, m = rows of op(A), n = cols of op(B)) = f(op(A) op(B) (+ C when
+// `accumulate`) (+ bias[i] on row i when bias is given)), f the activation (the identity by
+// default; the oneDNN backends only: Eigen's has no fused form and throws std::invalid_argument).
 void gemm(GemmBackend backend, const GemmOperand& A, const GemmOperand& B, float* C, bool accumulate,
-          const float* bias = nullptr);
+          const float* bias = nullptr, GemmActivation activation = GemmActivation::kNone);
 
 }  // namespace safehands::rl

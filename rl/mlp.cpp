@@ -75,52 +75,80 @@ Mlp<S> Mlp<S>::make(int in, int hidden, int blocks, int out, Activation a, bool 
 namespace {
 // The three products of a Linear layer, on the float network's GEMM backend (rl/gemm.hpp) or,
 // for the double network of the tests, on Eigen:
-//   out = W in + b,  gW (+)= g in^T,  grad = W^T g
+//   out = f(W in + b),  gW (+)= g in^T,  grad = W^T g
+// (f an activation the float product applies in the same pass, or the identity)
+// W_r, in_r, g_r, x_r: the operands already rounded to bfloat16 (round_to_bf16) or null.
 template <class S, class M, class V>
-void product_forward(GemmBackend be, const M& W, const V& b, const M& in, M& out) {
+void product_forward(GemmBackend be, const M& W, const V& b, const M& in, M& out,
+                     GemmActivation f = GemmActivation::kNone, const std::uint16_t* W_r = nullptr,
+                     const std::uint16_t* in_r = nullptr) {
   out.resize(W.rows(), in.cols());
   if constexpr (std::is_same_v<S, float>) {
-    gemm(be, {W.data(), int(W.rows()), int(W.cols())}, {in.data(), int(in.rows()), int(in.cols())}, out.data(), false,
-         b.data());
+    gemm(be, {W.data(), int(W.rows()), int(W.cols()), false, W_r}, {in.data(), int(in.rows()), int(in.cols()), false, in_r},
+         out.data(), false, b.data(), f);
   } else {
     out.colwise() = b;
     out.noalias() += W * in;
   }
 }
 template <class S, class M>
-void product_outer(GemmBackend be, const M& g, const M& x, M& out, bool accumulate) {  // out (+)= g x^T
+void product_outer(GemmBackend be, const M& g, const M& x, M& out, bool accumulate, const std::uint16_t* g_r,
+                   const std::uint16_t* x_r) {  // out (+)= g x^T
   if (!accumulate) out.resize(g.rows(), x.rows());
   if constexpr (std::is_same_v<S, float>) {
-    gemm(be, {g.data(), int(g.rows()), int(g.cols())}, {x.data(), int(x.rows()), int(x.cols()), true}, out.data(),
-         accumulate);
+    gemm(be, {g.data(), int(g.rows()), int(g.cols()), false, g_r}, {x.data(), int(x.rows()), int(x.cols()), true, x_r},
+         out.data(), accumulate);
   } else {
     if (accumulate) out.noalias() += g * x.transpose();
     else out.noalias() = g * x.transpose();
   }
 }
 template <class S, class M>
-void product_transposed(GemmBackend be, const M& W, const M& g, M& out) {  // out = W^T g
+void product_transposed(GemmBackend be, const M& W, const M& g, M& out, const std::uint16_t* W_r,
+                        const std::uint16_t* g_r) {  // out = W^T g
   out.resize(W.cols(), g.cols());
   if constexpr (std::is_same_v<S, float>) {
-    gemm(be, {W.data(), int(W.rows()), int(W.cols()), true}, {g.data(), int(g.rows()), int(g.cols())}, out.data(),
-         false);
+    gemm(be, {W.data(), int(W.rows()), int(W.cols()), true, W_r}, {g.data(), int(g.rows()), int(g.cols()), false, g_r},
+         out.data(), false);
   } else {
     out.noalias() = W.transpose() * g;
   }
 }
 
-// d activation / d input at the cached input and output of an activation layer
-// out = g * (d activation / d input) for the samples [c0, c0 + n), elementwise, at the cached
-// input and output of the layer (`input`, `g` and `out` are those columns already)
-template <class Layer, class In, class G, class Out>
-void multiply_by_activation_slope(const Layer& l, Eigen::Index c0, Eigen::Index n, const In& input, const G& g,
-                                  Out& out) {
+// x rounded to bfloat16 into `out` when `round` (a float network on onednn_bf16), else null: an
+// operand of several products is rounded once.
+template <class M>
+const std::uint16_t* rounded(const M& x, std::vector<std::uint16_t>& out, bool round) {
+  if constexpr (std::is_same_v<typename M::Scalar, float>) {
+    if (round) {
+      round_to_bf16(x.data(), size_t(x.size()), out);
+      return out.data();
+    }
+  }
+  return nullptr;
+}
+
+GemmActivation gemm_activation(Activation a) {
+  switch (a) {
+    case Activation::kElu: return GemmActivation::kElu;
+    case Activation::kRelu: return GemmActivation::kRelu;
+    case Activation::kTanh: return GemmActivation::kTanh;
+  }
+  return GemmActivation::kNone;
+}
+
+// out = g * (d activation / d input) for the samples [c0, c0 + n), elementwise, from the
+// layer's cached output y alone (`g` and `out` are those columns already): ELU's slope is 1
+// where y > 0 and y + 1 (= exp x) elsewhere, ReLU's 1 where y > 0, tanh's 1 - y^2. The input
+// is not needed: y > 0 exactly where x > 0.
+template <class Layer, class G, class Out>
+void multiply_by_activation_slope(const Layer& l, Eigen::Index c0, Eigen::Index n, const G& g, Out& out) {
   using S = typename Layer::Scalar;
   const auto y = l.output.middleCols(c0, n).array();
-  if (l.activation == Activation::kElu)  // slope 1 for x > 0, else y + 1 (= exp x); branch-free
-    out.array() = g.array() * (y - input.array().max(S(0)) + S(1));
+  if (l.activation == Activation::kElu)  // branch-free
+    out.array() = g.array() * (y - y.max(S(0)) + S(1));
   else if (l.activation == Activation::kRelu)
-    out.array() = g.array() * (input.array() > S(0)).template cast<S>();
+    out.array() = g.array() * (y > S(0)).template cast<S>();
   else
     out.array() = g.array() * (S(1) - y.square());
 }
@@ -136,24 +164,116 @@ void for_column_blocks(Eigen::Index rows, Eigen::Index cols, const F& fn) {
 #pragma omp parallel for schedule(static) if (nblock > 1 && rows * cols >= kParallelValues)
   for (Eigen::Index b = 0; b < nblock; ++b) fn(b * kBlock, std::min(kBlock, cols - b * kBlock));
 }
+
+// sum_k f(x_k), k < n, in an order fixed by k alone: 16 partial sums by k mod 16, added up
+// in a fixed tree. Eigen's reductions start their packets at the first aligned element, so
+// their bits depend on where x lies in memory, which for a first LayerNorm reading the caller's
+// batch in place (a rollout buffer, a Python array) changes from run to run.
+template <class S, class F>
+S sum_in_fixed_order(const S* x, Eigen::Index n, const F& f) {
+  constexpr int kLanes = 16;
+  S part[kLanes] = {};
+  Eigen::Index k = 0;
+  for (; k + kLanes <= n; k += kLanes)
+    for (int l = 0; l < kLanes; ++l) part[l] += f(x[k + l]);
+  for (int l = 0; k + l < n; ++l) part[l] += f(x[k + l]);
+  for (int width = kLanes / 2; width > 0; width /= 2)
+    for (int l = 0; l < width; ++l) part[l] += part[l + width];
+  return part[0];
+}
+
+// LayerNorm forward, per sample over features (Ba et al. 2016): xhat = (x - mean) / sqrt(var +
+// eps) and, when `with_output`, y = gamma . xhat + beta.
+template <class Layer, class In>
+void normalize(Layer& l, const In& in, bool with_output) {
+  using S = typename Layer::Scalar;
+  const Eigen::Index rows = in.rows(), cols = in.cols();
+  const S n = static_cast<S>(rows);
+  l.xhat.resize(rows, cols);
+  if (with_output) l.output.resize(rows, cols);
+  l.inv_std.resize(cols);
+  for_column_blocks(rows, cols, [&](Eigen::Index c0, Eigen::Index count) {
+    for (Eigen::Index j = c0; j < c0 + count; ++j) {
+      const S* x = in.col(j).data();  // features are contiguous (inner stride 1)
+      const S mean = sum_in_fixed_order(x, rows, [](S v) { return v; }) / n;
+      const S var = sum_in_fixed_order(x, rows, [mean](S v) { return (v - mean) * (v - mean); }) / n;
+      const S inv_std = S(1) / std::sqrt(var + l.eps);
+      l.inv_std[j] = inv_std;
+      l.xhat.col(j).array() = (in.col(j).array() - mean) * inv_std;
+      if (with_output) l.output.col(j) = l.gamma.cwiseProduct(l.xhat.col(j)) + l.b;
+    }
+  });
+}
+
+// LayerNorm backward to its input, per sample: dx = inv_std / n (n dxhat - sum dxhat - xhat
+// sum(dxhat xhat)), with dxhat = dxhat_of(j) for sample j; and, when the norm's input is the
+// output of an activation layer `act`, on through it in the same pass (dx times its slope).
+template <class Layer, class M, class DxhatOf>
+void normalize_backward(const Layer& l, const DxhatOf& dxhat_of, M& dx, const Layer* act = nullptr) {
+  using S = typename Layer::Scalar;
+  const Eigen::Index rows = l.xhat.rows(), cols = l.xhat.cols();
+  const S n = static_cast<S>(rows);
+  dx.resize(rows, cols);
+  for_column_blocks(rows, cols, [&](Eigen::Index c0, Eigen::Index count) {
+    for (Eigen::Index j = c0; j < c0 + count; ++j) {
+      auto d = dx.col(j).array();
+      d = dxhat_of(j);
+      const auto xhat = l.xhat.col(j).array();
+      const S s1 = d.sum(), s2 = (d * xhat).sum();
+      d = (l.inv_std[j] / n) * (n * d - s1 - xhat * s2);
+      if (act) {
+        auto column = dx.middleCols(j, 1);
+        multiply_by_activation_slope(*act, j, 1, column, column);
+      }
+    }
+  });
+}
 }  // namespace
 
 template <class S>
+bool Mlp<S>::activation_in_product(size_t i) const {
+  return std::is_same_v<S, float> && gemm_backend != GemmBackend::kEigen && i > 0 &&
+         layers[i].kind == Layer::kActivation && layers[i - 1].kind == Layer::kLinear;
+}
+
+template <class S>
 const typename Mlp<S>::Mat& Mlp<S>::forward(const ConstRef& x) {
-  // only the first layer keeps a copy of its input; the others read the previous layer's output
-  layers.front().input = x;
+  // A first LayerNorm reads x where it is (its backward needs only xhat); any other first
+  // layer keeps a copy for its weight gradient.
+  if (layers.front().kind != Layer::kLayerNorm) layers.front().input = x;
+  batch_ = x.cols();
   ++passes_;
   for (size_t i = 0; i < layers.size(); ++i) {
     Layer& l = layers[i];
-    const Mat& in = input_of(i);
-    const Eigen::Index cols = in.cols();
+    const bool feeds_linear = i + 1 < layers.size() && behind_norm(i + 1);
     switch (l.kind) {
-      case Layer::kLinear:
-        product_forward<S>(gemm_backend, l.W, l.b, in, l.output);  // spread over the threads by the GEMM
+      case Layer::kLinear: {
+        const Mat* W = &l.W;
+        const Vec* b = &l.b;
+        if (behind_norm(i)) {
+          const Layer& norm = layers[i - 1];
+          l.W_folded.noalias() = l.W * norm.gamma.asDiagonal();
+          l.b_folded.noalias() = l.W * norm.b;
+          l.b_folded += l.b;
+          W = &l.W_folded, b = &l.b_folded;
+        }
+        // the product is spread over the threads by the GEMM
+        const bool round = gemm_backend == GemmBackend::kOneDnnBf16;  // kept for backward's products
+        const std::uint16_t* W_r = rounded(*W, l.weight_rounded, round);
+        const std::uint16_t* in_r = rounded(input_of(i), l.input_rounded, round);
+        if (i + 1 < layers.size() && activation_in_product(i + 1)) {
+          Layer& act = layers[i + 1];
+          product_forward<S>(gemm_backend, *W, *b, input_of(i), act.output, gemm_activation(act.activation), W_r, in_r);
+          ++i;  // the activation is done
+        } else {
+          product_forward<S>(gemm_backend, *W, *b, input_of(i), l.output, GemmActivation::kNone, W_r, in_r);
+        }
         break;
-      case Layer::kActivation:
-        l.output.resize(in.rows(), cols);
-        for_column_blocks(in.rows(), cols, [&](Eigen::Index c, Eigen::Index n) {
+      }
+      case Layer::kActivation: {
+        const Mat& in = input_of(i);
+        l.output.resize(in.rows(), in.cols());
+        for_column_blocks(in.rows(), in.cols(), [&](Eigen::Index c, Eigen::Index n) {
           const auto x_ = in.middleCols(c, n).array();
           auto y = l.output.middleCols(c, n).array();
           // ELU branch-free (a select would not vectorize); exp - 1 and not expm1, whose
@@ -167,24 +287,11 @@ const typename Mlp<S>::Mat& Mlp<S>::forward(const ConstRef& x) {
             y = x_.tanh();
         });
         break;
-      case Layer::kLayerNorm: {
-        // per sample over features (Ba et al. 2016)
-        const S n = static_cast<S>(in.rows());
-        l.xhat.resize(in.rows(), cols);
-        l.output.resize(in.rows(), cols);
-        l.inv_std.resize(cols);
-        for_column_blocks(in.rows(), cols, [&](Eigen::Index c0, Eigen::Index count) {
-          for (Eigen::Index j = c0; j < c0 + count; ++j) {
-            auto xhat = l.xhat.col(j);
-            xhat = in.col(j).array() - in.col(j).mean();
-            const S inv_std = S(1) / std::sqrt(xhat.squaredNorm() / n + l.eps);
-            l.inv_std[j] = inv_std;
-            xhat *= inv_std;
-            l.output.col(j) = l.gamma.cwiseProduct(xhat) + l.b;
-          }
-        });
-        break;
       }
+      case Layer::kLayerNorm:
+        if (i == 0) normalize(l, x, !feeds_linear);
+        else normalize(l, input_of(i), !feeds_linear);
+        break;
     }
   }
   return layers.back().output;
@@ -206,64 +313,69 @@ const typename Mlp<S>::Mat& Mlp<S>::backward_through(const Mat& dy, bool to_inpu
   // from call to call: no allocation after the first pass (fresh multi-megabyte temporaries
   // cost more in page faults than the GEMMs cost in flops)
   const Mat* g = &dy;
-  // An input LayerNorm feeding a Linear, without the input gradient: the Linear's gradient
-  // w.r.t. its input (a GEMM as big as its weight gradient) is only needed for the LayerNorm's
-  // gamma and beta, and those follow from P = g xhat^T instead. With y = gamma . xhat + beta,
-  //   dL/dW = g y^T = P diag(gamma) + (g 1) beta^T,  dL/db = g 1,
-  //   dL/dgamma_i = sum_j (W^T g)_ij xhat_ij = sum_k W_ki P_ki,  dL/dbeta = W^T (g 1),
-  // one GEMM for both layers instead of two (for the critics, whose input is the widest, a
-  // large share of their backward's flops).
-  const bool fuse_input_norm =
-      !to_input && layers.size() > 1 && layers[0].kind == Layer::kLayerNorm && layers[1].kind == Layer::kLinear;
+  // on onednn_bf16 each Linear's input and weights were rounded by forward; g is rounded once
+  // for both of its products
+  const bool round = gemm_backend == GemmBackend::kOneDnnBf16;
   for (int i = static_cast<int>(layers.size()) - 1; i >= 0; --i) {
     Layer& l = layers[i];
-    const Mat& in = input_of(size_t(i));
-    if (fuse_input_norm && i == 1) {
-      Layer& norm = layers[0];
-      const Vec g_sum = g->rowwise().sum();
-      product_outer<S>(gemm_backend, *g, norm.xhat, fused_product_, false);
-      l.gW.noalias() += fused_product_ * norm.gamma.asDiagonal();
-      l.gW.noalias() += g_sum * norm.b.transpose();
-      l.gb.noalias() += g_sum;
-      norm.ggamma.noalias() += l.W.cwiseProduct(fused_product_).colwise().sum().transpose();
-      norm.gb.noalias() += l.W.transpose() * g_sum;
-      break;
-    }
     // the first layer's input gradient is the network's, which training never reads
     const bool input_gradient = i > 0 || to_input;
+    if (behind_norm(size_t(i))) {
+      // The norm's output y = gamma . xhat + beta feeds W. With P = g xhat^T and g 1,
+      //   dL/dW = g y^T = P diag(gamma) + (g 1) beta^T,  dL/db = g 1,
+      //   dL/dgamma_k = sum_j (W^T g)_kj xhat_kj = sum_r W_rk P_rk,  dL/dbeta = W^T (g 1),
+      //   dL/dxhat = diag(gamma) W^T g = (W diag(gamma))^T g:
+      // one product for the parameters of both layers, one more for the gradient below them.
+      Layer& norm = layers[i - 1];
+      l.g_sum.noalias() = g->rowwise().sum();
+      const std::uint16_t* g_r = rounded(*g, l.grad_rounded, round);
+      product_outer<S>(gemm_backend, *g, norm.xhat, l.outer, false, g_r, round ? l.input_rounded.data() : nullptr);
+      l.gW.noalias() += l.outer * norm.gamma.asDiagonal();
+      l.gW.noalias() += l.g_sum * norm.b.transpose();
+      l.gb.noalias() += l.g_sum;
+      norm.ggamma.noalias() += l.W.cwiseProduct(l.outer).colwise().sum().transpose();
+      norm.gb.noalias() += l.W.transpose() * l.g_sum;
+      if (!(i - 1 > 0 || to_input)) break;
+      product_transposed<S>(gemm_backend, l.W_folded, *g, l.grad, round ? l.weight_rounded.data() : nullptr, g_r);
+      const auto dxhat = [&](Eigen::Index j) { return l.grad.col(j).array(); };
+      // an activation below the norm (not the network's first layer) is passed in the same sweep
+      if (i >= 3 && layers[i - 2].kind == Layer::kActivation) {
+        Layer& act = layers[i - 2];
+        normalize_backward(norm, dxhat, act.grad, &act);
+        g = &act.grad;
+        i -= 2;  // the norm and the activation are done
+      } else {
+        normalize_backward(norm, dxhat, norm.grad);
+        g = &norm.grad;
+        --i;  // the norm is done
+      }
+      continue;
+    }
     switch (l.kind) {
-      case Layer::kLinear:
-        product_outer<S>(gemm_backend, *g, in, l.gW, true);
+      case Layer::kLinear: {
+        const std::uint16_t* g_r = rounded(*g, l.grad_rounded, round);
+        product_outer<S>(gemm_backend, *g, input_of(size_t(i)), l.gW, true, g_r,
+                         round ? l.input_rounded.data() : nullptr);
         l.gb.noalias() += g->rowwise().sum();
-        if (input_gradient) product_transposed<S>(gemm_backend, l.W, *g, l.grad);
+        if (input_gradient)
+          product_transposed<S>(gemm_backend, l.W, *g, l.grad, round ? l.weight_rounded.data() : nullptr, g_r);
         break;
+      }
       case Layer::kActivation:
         if (!input_gradient) break;
         l.grad.resize(g->rows(), g->cols());
         for_column_blocks(g->rows(), g->cols(), [&](Eigen::Index c, Eigen::Index n) {
           auto out = l.grad.middleCols(c, n);
-          multiply_by_activation_slope(l, c, n, in.middleCols(c, n), g->middleCols(c, n), out);
+          multiply_by_activation_slope(l, c, n, g->middleCols(c, n), out);
         });
         break;
-      case Layer::kLayerNorm: {
-        const S n = static_cast<S>(in.rows());
+      case Layer::kLayerNorm:
         // the parameter gradients sum over samples: kept serial, so the order never changes
         l.ggamma.noalias() += g->cwiseProduct(l.xhat).rowwise().sum();
         l.gb.noalias() += g->rowwise().sum();
         if (!input_gradient) break;
-        // per sample: dx = inv_std / n (n dxhat - sum dxhat - xhat sum(dxhat xhat)), dxhat = gamma dy
-        l.grad.resize(g->rows(), g->cols());
-        for_column_blocks(g->rows(), g->cols(), [&](Eigen::Index c0, Eigen::Index count) {
-          for (Eigen::Index j = c0; j < c0 + count; ++j) {
-            auto dx = l.grad.col(j).array();
-            dx = l.gamma.array() * g->col(j).array();
-            const auto xhat = l.xhat.col(j).array();
-            const S s1 = dx.sum(), s2 = (dx * xhat).sum();
-            dx = (l.inv_std[j] / n) * (n * dx - s1 - xhat * s2);
-          }
-        });
+        normalize_backward(l, [&](Eigen::Index j) { return l.gamma.array() * g->col(j).array(); }, l.grad);
         break;
-      }
     }
     g = &l.grad;
   }
@@ -272,21 +384,30 @@ const typename Mlp<S>::Mat& Mlp<S>::backward_through(const Mat& dy, bool to_inpu
 
 template <class S>
 typename Mlp<S>::Mat Mlp<S>::jvp(const std::vector<Vec>& tangent) const {
-  Mat t = Mat::Zero(in_, layers.empty() ? 0 : layers.front().input.cols());
+  Mat t = Mat::Zero(in_, batch_);
   size_t k = 0;
   for (size_t i = 0; i < layers.size(); ++i) {
     const Layer& l = layers[i];
     switch (l.kind) {
       case Layer::kLinear: {
+        // t is the tangent of the layer's input; behind a LayerNorm that input, gamma . xhat +
+        // beta, is not stored and enters through xhat
         const Eigen::Map<const Mat> dW(tangent[k].data(), l.W.rows(), l.W.cols());
-        Mat next = l.W * t + dW * input_of(i);
+        Mat next = l.W * t;
+        if (behind_norm(i)) {
+          const Layer& norm = layers[i - 1];
+          next.noalias() += (dW * norm.gamma.asDiagonal()) * norm.xhat;
+          next.colwise() += dW * norm.b;
+        } else {
+          next.noalias() += dW * input_of(i);
+        }
         next.colwise() += tangent[k + 1];
         t = std::move(next);
         k += 2;
         break;
       }
       case Layer::kActivation:
-        multiply_by_activation_slope(l, 0, t.cols(), input_of(i), t, t);
+        multiply_by_activation_slope(l, 0, t.cols(), t, t);
         break;
       case Layer::kLayerNorm: {
         // d xhat = inv_std (dx - mean(dx) - xhat mean(xhat dx)); dy = dgamma xhat + gamma dxhat + dbeta

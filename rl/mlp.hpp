@@ -33,11 +33,20 @@ class Mlp {
     Vec b, gb;            // kLinear: [out]; kLayerNorm: beta [n]
     Vec gamma, ggamma;    // kLayerNorm: scale [n]
     S eps = S(1e-5);
-    Mat input;            // cached by forward for the first layer only (see input_of)
-    Mat output;           // cached by forward
+    Mat input;            // cached by forward for a first layer that is not a LayerNorm (see input_of)
+    Mat output;           // cached by forward (not for a LayerNorm behind which a Linear sits, see below)
     Mat grad;             // backward: the gradient w.r.t. this layer's input
     Mat xhat;             // kLayerNorm: normalized input
     Vec inv_std;          // kLayerNorm: per sample
+    // kLinear behind a LayerNorm: the norm's gamma and beta folded into the weights, so the
+    // product reads xhat and the norm's output is never stored: W diag(gamma), b + W beta
+    Mat W_folded;
+    Vec b_folded;
+    Mat outer;            // kLinear behind a LayerNorm, backward: g xhat^T
+    Vec g_sum;            // kLinear behind a LayerNorm, backward: g 1
+    // kLinear of a float network on onednn_bf16: its input and weights as forward rounded them
+    // to bfloat16, and backward's g, each rounded once for all the products that read it
+    std::vector<std::uint16_t> input_rounded, weight_rounded, grad_rounded;
   };
 
   Mlp() = default;
@@ -74,14 +83,28 @@ class Mlp {
 
   std::vector<Layer> layers;
   GemmBackend gemm_backend = GemmBackend::kOneDnn;  // the float network's products
-  // The input of layer i in the last forward pass: the network input or layer i-1's output.
-  const Mat& input_of(size_t i) const { return i == 0 ? layers.front().input : layers[i - 1].output; }
 
  private:
+  // Two layer pairs run as one:
+  // - a Linear behind a LayerNorm multiplies the norm's xhat by W diag(gamma) and adds
+  //   b + W beta, the same affine map as W (gamma . xhat + beta) + b without storing the norm's
+  //   output; backward takes W's, gamma's and beta's gradients from the one product g xhat^T;
+  // - an activation behind a Linear is applied by the float network's oneDNN product in the
+  //   same pass (its backward needs only the activation's output, so the Linear's is not kept).
+  bool behind_norm(size_t i) const {
+    return i > 0 && layers[i].kind == Layer::kLinear && layers[i - 1].kind == Layer::kLayerNorm;
+  }
+  bool activation_in_product(size_t i) const;
+  // What layer i read in the last forward pass: the network input, layer i-1's output or, for
+  // a Linear behind a LayerNorm, the norm's xhat. Not kept for a first layer that is a LayerNorm.
+  const Mat& input_of(size_t i) const {
+    if (i == 0) return layers.front().input;
+    return behind_norm(i) ? layers[i - 1].xhat : layers[i - 1].output;
+  }
   const Mat& backward_through(const Mat& dy, bool to_input);
   int in_ = 0, out_ = 0;
   long passes_ = 0;
-  Mat fused_product_;  // backward: g xhat^T of a fused input LayerNorm and first Linear
+  Eigen::Index batch_ = 0;  // samples in the last forward pass
 };
 
 }  // namespace safehands::rl

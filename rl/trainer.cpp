@@ -58,12 +58,16 @@ double estimated_learner_bytes(int num_envs, int obs_dim, int state_dim, int act
   };
   // each parameter has a gradient and two Adam moments
   const double networks = agents * 4 * (parameters(obs_dim, act_dim) + 2 * parameters(state_dim, 1));
-  // a pass keeps, per block and sample, the pre-activation, activation and normalised output and
-  // their gradients; the actor's pass and both critics' (on two threads) are alive at once. The
-  // allocator keeps the peaks of the update's phases (rl/memory.hpp), which the resident size
-  // shows as 2.5 times these arrays (measured at 3 x 128 on Hand Over; the test checks it).
+  // a pass keeps, per block and sample, the activation's output and the normalised xhat and two
+  // gradients (rl/mlp.hpp runs the other layers inside them), and per sample the input's xhat;
+  // on onednn_bf16 also the rounded inputs and gradients of its products (2 bytes each). The
+  // actor's pass and both critics' (on two threads) are alive at once. The allocator keeps the
+  // peaks of the update's phases (rl/memory.hpp), which the resident size shows as 2.5 times
+  // these arrays (measured at 3 x 128 on Hand Over; the test checks it).
   constexpr double kRetainedPeaks = 2.5;
-  const double activations = kRetainedPeaks * 3 * T * N * (blocks * 6 * h + 2 * std::max(obs_dim, state_dim));
+  const double input = std::max(obs_dim, state_dim);
+  const double rounded = c.network.gemm == GemmBackend::kOneDnnBf16 ? blocks * h + input / 2 : 0;
+  const double activations = kRetainedPeaks * 3 * T * N * (blocks * 4 * h + input + rounded);
   return 4.0 * (buffer + networks + activations);
 }
 

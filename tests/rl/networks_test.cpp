@@ -119,6 +119,80 @@ TEST(Mlp, ParameterOnlyBackwardGivesTheSameParameterGradients) {
   }
 }
 
+// The float network trains on oneDNN, whose product applies the activation in the same pass
+// and reads a LayerNorm's xhat through weights with gamma and beta folded in; the double network
+// of the finite-difference checks above runs each layer on Eigen. Same parameters, same batch:
+// the outputs and every gradient must agree to float's rounding (to bfloat16's for onednn_bf16).
+TEST(Mlp, FloatNetworkOnEveryBackendMatchesTheDoubleNetwork) {
+  for (Activation a : {Activation::kElu, Activation::kRelu, Activation::kTanh})
+    for (bool feature_norm : {true, false})
+      for (GemmBackend backend : {GemmBackend::kOneDnn, GemmBackend::kOneDnnBf16, GemmBackend::kEigen}) {
+        std::mt19937_64 rng(7);
+        Mlp<double> ref = Mlp<double>::make(11, 24, 2, 3, a, feature_norm, 0.8, rng);
+        for (auto& l : ref.layers)
+          if (l.kind == Mlp<double>::Layer::kLayerNorm)
+            l.gamma = VecD::LinSpaced(l.gamma.size(), 0.5, 1.5), l.b = VecD::LinSpaced(l.b.size(), -0.2, 0.3);
+        Mlp<float> net = Mlp<float>::make(11, 24, 2, 3, a, feature_norm, 0.8f, rng);
+        net.gemm_backend = backend;
+        {
+          auto to = net.parameters();
+          const auto from = ref.parameters();
+          for (size_t k = 0; k < to.size(); ++k) to[k] = from[k].cast<float>();
+        }
+        const MatD x = random_batch(11, 300, 8), dy = random_batch(3, 300, 9);
+        // bfloat16's operand rounding moves pre-activations by ~2^-8 of their scale; under ReLU
+        // that switches the units nearest 0 on or off, a larger change of the gradients
+        const double tol = backend != GemmBackend::kOneDnnBf16 ? 2e-5 : a == Activation::kRelu ? 1e-1 : 3e-2;
+        const std::string what = std::string(gemm_backend_name(backend)) + ", activation " +
+                                 std::to_string(int(a)) + ", feature_norm " + std::to_string(feature_norm);
+        auto relative = [](const MatD& got, const MatD& want) { return (got - want).norm() / want.norm(); };
+        for (bool to_input : {false, true}) {
+          ref.zero_grad();
+          net.zero_grad();
+          const MatD y_ref = ref.forward(x);
+          const MatD y = net.forward(x.cast<float>()).cast<double>();
+          EXPECT_LE(relative(y, y_ref), tol) << what << ": output";
+          if (to_input) {
+            const MatD dx_ref = ref.backward_to_input(dy);
+            const MatD dx = net.backward_to_input(dy.cast<float>()).cast<double>();
+            EXPECT_LE(relative(dx, dx_ref), tol) << what << ": input gradient";
+          } else {
+            ref.backward(dy);
+            net.backward(dy.cast<float>());
+          }
+          const auto g_ref = ref.gradients();
+          const auto g = net.gradients();
+          for (size_t k = 0; k < g.size(); ++k)
+            EXPECT_LE(relative(g[k].cast<double>(), g_ref[k]), tol) << what << ": gradient block " << k;
+        }
+      }
+}
+
+// A first LayerNorm reads the batch where the caller keeps it (a rollout buffer, a NumPy
+// array): the bits of the pass must not depend on that memory's alignment (Eigen's reductions
+// start at the first aligned element), or a run would change with the allocator's history.
+TEST(Mlp, SameBitsWhereverTheBatchLies) {
+  std::mt19937_64 rng(5);
+  Mlp<float> net = Mlp<float>::make(37, 32, 2, 4, Activation::kElu, true, 0.5f, rng);
+  const Eigen::MatrixXf x = random_batch(37, 200, 6).cast<float>(), dy = random_batch(4, 200, 7).cast<float>();
+  std::vector<float> storage(x.size() + 16);
+  Eigen::MatrixXf y0, g0;
+  for (int offset = 0; offset < 16; ++offset) {  // every alignment of the first column within 64 bytes
+    std::copy(x.data(), x.data() + x.size(), storage.begin() + offset);
+    const Eigen::Map<const Eigen::MatrixXf> batch(storage.data() + offset, x.rows(), x.cols());
+    net.zero_grad();
+    const Eigen::MatrixXf y = net.forward(batch);
+    net.backward(dy);
+    const Eigen::MatrixXf g = net.gradients()[0];  // the first LayerNorm's gamma gradient
+    if (offset == 0) {
+      y0 = y, g0 = g;
+      continue;
+    }
+    EXPECT_TRUE(y == y0) << "offset " << offset << " floats: output";
+    EXPECT_TRUE(g == g0) << "offset " << offset << " floats: gradient";
+  }
+}
+
 TEST(Mlp, OrthogonalInitHasOrthonormalRowsOrColumnsTimesGain) {
   std::mt19937_64 rng(4);
   Mlp<double> net;
