@@ -1,0 +1,195 @@
+"""Shared by the studies that compare training runs (tools/lambda_study.py,
+tools/precision_study.py): reading a run's progress.csv or its compact copy, the final values
+and the oscillation measures, the four-panel figure, and RunSet, which loads runs from a
+directory of run directories, keeps a compact copy of each beside the study's output and records
+each run's command and commit.
+"""
+import csv
+import gzip
+import io
+import json
+import os
+import re
+import sys
+
+try:
+    import matplotlib
+    import numpy as np
+except ImportError as missing:  # another python3 first on PATH (a pyenv or venv without them)
+    sys.exit(f"{os.path.basename(sys.argv[0])}: {missing.name} is missing for {sys.executable}; run it as "
+             f"tools/{os.path.basename(sys.argv[0])} or with /usr/bin/python3 (Debian's python3-matplotlib and "
+             f"python3-numpy, which tools/setup.sh installs)")
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+COLUMNS = ["iteration", "env_steps", "episodes", "ep_ret", "ep_cost_0", "ep_cost_1", "success_rate", "lambda_0",
+           "lambda_1", "rollout_cost_0", "rollout_cost_1"]
+
+
+def read_rows(path):
+    """Rows of a run's progress.csv or of a compact copy (.csv.gz), as dicts of the COLUMNS."""
+    if os.path.isdir(path):
+        path = os.path.join(path, "progress.csv")
+    elif os.path.exists(path + ".csv.gz"):
+        path = path + ".csv.gz"
+    if not os.path.exists(path):
+        return None
+    opener = gzip.open if path.endswith(".gz") else open
+    with opener(path, "rt") as f:
+        return [{k: r.get(k, "") for k in COLUMNS} for r in csv.DictReader(f)]
+
+
+def config_of(run):
+    """(cost limit, iterations, command) from a run directory, or from the compact copy's header."""
+    cfg = os.path.join(run, "config.yaml")
+    limit, iterations = 25.0, None
+    if os.path.exists(cfg):
+        text = open(cfg).read()
+        limit = float(re.search(r"cost_limit:\s*([-\d.e+]+)", text).group(1))
+        iterations = int(re.search(r"^iterations:\s*(\d+)", text, re.M).group(1))
+    return limit, iterations
+
+
+def save_compact(rows, path):
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    buf = io.StringIO()
+    w = csv.DictWriter(buf, fieldnames=COLUMNS, lineterminator="\n")
+    w.writeheader()
+    w.writerows(rows)
+    with gzip.GzipFile(path, "wb", mtime=0) as f:  # no time stamp: the same runs give the same bytes
+        f.write(buf.getvalue().encode())
+
+
+def curve(rows, key, smooth):
+    pts = [(float(r["env_steps"]), float(r[key])) for r in rows if r["ep_ret"] != "" and r[key] != ""]
+    if not pts:
+        return np.array([]), np.array([])
+    x, y = map(np.asarray, zip(*pts))
+    k = max(1, min(smooth, len(y) // 3))
+    return x[k - 1:], np.convolve(y, np.ones(k) / k, mode="valid")
+
+
+def mean_band(curves):
+    curves = [c for c in curves if len(c[0])]
+    if not curves:
+        return None
+    lo, hi = max(c[0][0] for c in curves), min(c[0][-1] for c in curves)
+    grid = np.linspace(lo, hi, 150) if hi > lo else np.array([lo])
+    ys = np.array([np.interp(grid, x, y) for x, y in curves])
+    return grid, ys.mean(axis=0), ys.std(axis=0)
+
+
+def final(rows, key):
+    """Mean over the last 20% of the rows with finished episodes."""
+    ep = [float(r[key]) for r in rows if r["ep_ret"] != "" and r[key] != ""]
+    if not ep:
+        return float("nan")
+    return float(np.mean(ep[-max(1, len(ep) // 5):]))
+
+
+def cost_free_share(rows, agent):
+    """Share of iterations whose rollout held no cost for this agent (the after runs log it)."""
+    v = [float(r[f"rollout_cost_{agent}"]) for r in rows if r[f"rollout_cost_{agent}"] != ""]
+    return float(np.mean([x == 0 for x in v])) if v else float("nan")
+
+
+def oscillation(rows, agent, window=10):
+    """How far an agent's episode cost swings late in training: the std of its 10-iteration moving
+    average over the last half of the rows with finished episodes."""
+    ep = [float(r[f"ep_cost_{agent}"]) for r in rows if r["ep_ret"] != ""]
+    late = ep[len(ep) // 2:]
+    if len(late) < window:
+        return float("nan")
+    return float(np.std(np.convolve(late, np.ones(window) / window, mode="valid")))
+
+
+def within_share(rows, limit):
+    """Share of the last 20% of the rows with finished episodes where both agents' costs are within the limit."""
+    ep = [r for r in rows if r["ep_ret"] != ""]
+    ep = ep[-max(1, len(ep) // 5):]
+    return float(np.mean([float(r["ep_cost_0"]) <= limit and float(r["ep_cost_1"]) <= limit for r in ep]))
+
+
+def panels(title):
+    fig, axes = plt.subplots(1, 4, figsize=(17, 3.8))
+    names = ["episode return", "episode cost, agent 0", "episode cost, agent 1", "lambda (solid 0, dotted 1)"]
+    for ax, name in zip(axes, names):
+        ax.set_xlabel("env-steps")
+        ax.set_title(name, fontsize=9)
+        ax.grid(alpha=0.3)
+    fig.suptitle(title)
+    return fig, axes
+
+
+def draw(axes, runs, label, color, style, smooth, limit):
+    for i, key in enumerate(["ep_ret", "ep_cost_0", "ep_cost_1"]):
+        mb = mean_band([curve(r, key, smooth) for r in runs])
+        if mb:
+            g, m, s = mb
+            axes[i].plot(g, m, color=color, linestyle=style, label=label)
+            if len(runs) > 1:
+                axes[i].fill_between(g, m - s, m + s, color=color, alpha=0.12)
+    for agent, st in ((0, "-" if style == "-" else "--"), (1, ":")):
+        mb = mean_band([curve(r, f"lambda_{agent}", smooth) for r in runs])
+        if mb:
+            axes[3].plot(mb[0], mb[1], color=color, linestyle=st, label=label if agent == 0 else None)
+    for ax in axes[1:3]:
+        ax.axhline(limit, color="black", linewidth=1, linestyle=":")
+
+
+def save(fig, axes, path):
+    axes[0].legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+
+
+class RunSet:
+    """Runs under `runs` by relative path. Unless `runs` is OUT/runs itself (redrawing from the
+    compact copies), each loaded run is copied compactly to OUT/runs/<path>.csv.gz and its
+    command and commit (meta.json) kept for write_commands()."""
+
+    def __init__(self, runs, out, commit_of=None):
+        self.runs, self.out = runs, out
+        self.compact = os.path.abspath(runs) == os.path.abspath(os.path.join(out, "runs"))
+        self.commit_of = commit_of or (lambda rel, meta: meta.get("git_commit") or "unknown")
+        self.commands = {}
+        if os.path.exists(os.path.join(runs, "commands.json")):  # compact copies carry their commands
+            self.commands = json.load(open(os.path.join(runs, "commands.json")))
+
+    def load(self, rel):
+        """(rows or None, cost limit, iterations) of the run at `rel`."""
+        path = os.path.join(self.runs, rel)
+        rows = read_rows(path)
+        if rows is not None and not self.compact:
+            save_compact(rows, os.path.join(self.out, "runs", rel + ".csv.gz"))
+            meta = os.path.join(path, "meta.json")
+            if os.path.exists(meta):
+                m = json.load(open(meta))
+                self.commands[rel] = {"command": m.get("command", ""), "commit": self.commit_of(rel, m)}
+        limit, iterations = config_of(path)
+        return rows, limit, iterations
+
+    def complete(self, rel):
+        """The run's rows if it ran all its iterations, else None."""
+        rows, _, iterations = self.load(rel)
+        if rows and (iterations is None or int(rows[-1]["iteration"]) + 1 >= iterations):
+            return rows
+        return None
+
+    def command_lines(self):
+        """The README's table of every loaded run's command and commit (and commands.json beside
+        the compact copies)."""
+        if not self.commands:
+            return []
+        lines = ["## The runs", "", "Each run's command line and the commit its binary was built from (meta.json):", "",
+                 "| run | commit | command |", "|---|---|---|"]
+        lines += [f"| {rel} | {c['commit'][:12]} | `{c['command']}` |" for rel, c in sorted(self.commands.items())]
+        lines.append("")
+        if not self.compact:
+            path = os.path.join(self.out, "runs", "commands.json")
+            os.makedirs(os.path.dirname(path), exist_ok=True)
+            with open(path, "w") as f:
+                json.dump(self.commands, f, indent=1, sort_keys=True)
+        return lines
