@@ -123,10 +123,7 @@ def main():
         lines += [f"## {task}", "", f"![{task}]({task}.png)", "", *table, "",
                   f"![{task} candidates]({task}_candidates.png)", "", *ctable, "",
                   f"![{task} rules]({task}_rules.png)", "", *rtable, ""]
-    lines += study.command_lines()
-    with open(os.path.join(a.out, "README.md"), "w") as f:
-        f.write("\n".join(lines))
-    print(f"wrote {a.out}/README.md")
+    study.write_readme(lines)
 
 
 if __name__ == "__main__":

@@ -94,10 +94,7 @@ def main():
                 f"bfloat16 does not pass on {', '.join(failed)}." if failed else "",
                 f"{', '.join(missing)}: not both sets of runs yet." if missing else "") if part)
         lines += ["## Verdict", "", verdict, ""]
-    lines += study.command_lines()
-    with open(os.path.join(a.out, "README.md"), "w") as f:
-        f.write("\n".join(lines))
-    print(f"wrote {a.out}/README.md")
+    study.write_readme(lines)
 
 
 if __name__ == "__main__":

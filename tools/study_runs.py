@@ -178,9 +178,14 @@ class RunSet:
             return rows
         return None
 
+    def write_readme(self, lines):
+        """OUT/README.md: `lines`, then the table of every loaded run's command and commit (and
+        commands.json beside the compact copies)."""
+        with open(os.path.join(self.out, "README.md"), "w") as f:
+            f.write("\n".join(lines + self.command_lines()))
+        print(f"wrote {self.out}/README.md")
+
     def command_lines(self):
-        """The README's table of every loaded run's command and commit (and commands.json beside
-        the compact copies)."""
         if not self.commands:
             return []
         lines = ["## The runs", "", "Each run's command line and the commit its binary was built from (meta.json):", "",
