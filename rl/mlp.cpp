@@ -237,11 +237,21 @@ bool Mlp<S>::activation_in_product(size_t i) const {
 }
 
 template <class S>
+void Mlp<S>::use_buffers_for(Eigen::Index batch) {
+  if (batch == batch_) return;
+  if (batch == spare_batch_ || batch_ > spare_batch_) {  // back to the spare size, or keep the larger set
+    for (Layer& l : layers) l.swap_spare();
+    std::swap(batch_, spare_batch_);
+  }
+  batch_ = batch;  // the buffers in use are resized by the pass if they hold another size
+}
+
+template <class S>
 const typename Mlp<S>::Mat& Mlp<S>::forward(const ConstRef& x) {
+  use_buffers_for(x.cols());
   // A first LayerNorm reads x where it is (its backward needs only xhat); any other first
   // layer keeps a copy for its weight gradient.
   if (layers.front().kind != Layer::kLayerNorm) layers.front().input = x;
-  batch_ = x.cols();
   ++passes_;
   for (size_t i = 0; i < layers.size(); ++i) {
     Layer& l = layers[i];

@@ -47,6 +47,16 @@ class Mlp {
     // kLinear of a float network on onednn_bf16: its input and weights as forward rounded them
     // to bfloat16, and backward's g, each rounded once for all the products that read it
     std::vector<std::uint16_t> input_rounded, weight_rounded, grad_rounded;
+    // the per-sample buffers above (input, output, grad, xhat, inv_std) for the other batch
+    // size (see Mlp::use_buffers_for)
+    struct Spare {
+      Mat input, output, grad, xhat;
+      Vec inv_std;
+    } spare;
+    void swap_spare() {
+      input.swap(spare.input), output.swap(spare.output), grad.swap(spare.grad), xhat.swap(spare.xhat);
+      inv_std.swap(spare.inv_std);
+    }
   };
 
   Mlp() = default;
@@ -102,9 +112,16 @@ class Mlp {
     return behind_norm(i) ? layers[i - 1].xhat : layers[i - 1].output;
   }
   const Mat& backward_through(const Mat& dy, bool to_input);
+  // The networks see batches of two kinds: the update's T x N samples and a rollout step's N
+  // envs (or fewer, a critic's bootstrap of the episodes a step cut). Each layer keeps buffers
+  // for two sizes and a change of batch swaps them, so the largest batch's (megabytes per
+  // layer) stay allocated through the rollout instead of being freed and allocated again every
+  // iteration; only a third size reallocates the smaller set.
+  void use_buffers_for(Eigen::Index batch);
   int in_ = 0, out_ = 0;
   long passes_ = 0;
-  Eigen::Index batch_ = 0;  // samples in the last forward pass
+  Eigen::Index batch_ = 0;        // samples in the last forward pass (the buffers in use)
+  Eigen::Index spare_batch_ = 0;  // the size the spare buffers hold
 };
 
 }  // namespace safehands::rl

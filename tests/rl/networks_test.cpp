@@ -193,6 +193,32 @@ TEST(Mlp, SameBitsWhereverTheBatchLies) {
   }
 }
 
+// Training alternates the update's batch with a rollout step's smaller one (and a critic's
+// bootstrap of a few envs): the large batch's buffers stay allocated through the small passes
+// (the same memory when it returns), and a pass gives the same bits whatever ran before it.
+TEST(Mlp, BatchSizesAlternateWithoutReallocatingOrChangingResults) {
+  std::mt19937_64 rng(8);
+  const Mlp<float> initial = Mlp<float>::make(23, 32, 2, 4, Activation::kElu, true, 0.5f, rng);
+  const Eigen::MatrixXf big = random_batch(23, 512, 9).cast<float>(), small = random_batch(23, 64, 10).cast<float>(),
+                        few = random_batch(23, 5, 11).cast<float>(), dy = random_batch(4, 512, 12).cast<float>();
+  auto pass = [&](Mlp<float>& net) {
+    net.zero_grad();
+    const Eigen::MatrixXf y = net.forward(big);
+    net.backward(dy);
+    return std::make_pair(y, Eigen::MatrixXf(net.gradients()[2]));  // the first Linear's weight gradient
+  };
+  Mlp<float> fresh = initial, alternating = initial;
+  const auto want = pass(fresh);
+  pass(alternating);
+  const float* buffer = alternating.forward(big).data();
+  for (const Eigen::MatrixXf* other : {&small, &few, &small}) {
+    alternating.forward(*other);
+    const auto got = pass(alternating);
+    EXPECT_TRUE(got.first == want.first && got.second == want.second) << "after a batch of " << other->cols();
+    EXPECT_EQ(alternating.forward(big).data(), buffer) << "the large batch's buffers were reallocated";
+  }
+}
+
 TEST(Mlp, OrthogonalInitHasOrthonormalRowsOrColumnsTimesGain) {
   std::mt19937_64 rng(4);
   Mlp<double> net;
