@@ -120,6 +120,9 @@ endif()
 # the plotting scripts under an interpreter without matplotlib
 add_test(NAME Scripts.NameTheInterpreterWhenMatplotlibIsMissing
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/scripts_test.py)
+# the comparison's report rules on synthetic runs (weights, time-to-solve, evaluations, redraw)
+add_test(NAME Scripts.CompareReportsWhatItsRunsSay
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/compare_test.py)
 
 # replay pages in headless Chromium
 find_program(CHROMIUM_EXECUTABLE chromium)

@@ -1,165 +1,350 @@
 #!/usr/bin/python3
-"""The paper's comparison: every task x algorithm x seed at one env-step budget.
+"""The paper's comparison at real budgets: every task x algorithm x seed trained, evaluated and
+reported, resumable.
 
-    tools/compare.py [--budget STEPS] [--seeds 1 2 3] [--tasks ...] [--algos ...]
-                     [--runs runs/compare] [--out docs/results] [--safehands build/tools/safehands]
+    tools/compare.py [--budget STEPS [TASK=STEPS ...]] [--seeds S ... [TASK=S,S,...]]
+                     [--tasks T ...] [--algos A ...] [--num-envs N] [--threads N]
+                     [--eval-episodes 100] [--runs runs/compare] [--out RUNS/report]
+                     [--report-only] [--dry-run] [--safehands build/tools/safehands]
 
-Each run is `safehands train --task T --algo A --seed S --iterations I --run-dir RUNS/T/A/seed-S`
-with I = ceil(budget / (rollout x num_envs)) from configs/ (so every algorithm gets the same
-env-steps; HAPPO's rollout is 75 steps, the others' 8). Finished runs are kept and skipped when
-the script is run again. Then, per task, tools/plot.py draws OUT/<task>.png, and OUT/README.md
-gets the commands, the budget, the wall time, a table of the final return, per-agent cost and success rate
-(mean and std over seeds of each run's last 20% of logged episodes) and, per task, whether the
-runs support the paper's claims: MACPAO at or under the cost limit; MACPAO's return above
-MAPPO-L's and MACPO's; HAPPO over the limit.
+The defaults are the long-budget plan: Hand Over 20 M env-steps per run on seeds 1-3, the other
+tasks 10 M on seeds 1-2, the four algorithms. For each run, in order:
+1. train: `safehands train --task T --algo A --seed S --iterations I --run-dir RUNS/T/A/seed-S`
+   with I = ceil(budget / (rollout x envs)) from configs/ (every algorithm gets the same
+   env-steps; HAPPO's rollout is 75 steps, the others' 8). A run cut short (Ctrl-C, the end of a
+   session) continues with `safehands train --resume`, bit for bit; a finished run is kept.
+2. evaluate its final and best checkpoints: `safehands eval --checkpoint latest|best --episodes E`
+   (mean actions, env seeds apart from training), kept in RUN/eval/.
+Then the report, into OUT (default RUNS/report; docs/results only when asked with --out):
+OUT/<task>.png (return, success rate and each agent's cost against env-steps, mean and spread
+over seeds), OUT/<task>_wall.png (the same against wall-clock minutes), OUT/README.md (the exact
+command, per task the training and evaluation tables with time-to-solve, the paper's claims
+checked) and compact copies of the curves and evaluations in OUT/runs/, from which
+`--runs OUT/runs --report-only` redraws everything. --report-only reports the runs as they stand
+(unfinished ones marked), without training.
+
+Training values weight each logged iteration by the episodes it finished. Time-to-solve: the
+env-steps and wall-clock of the iteration ending the first 20 consecutive logged iterations with
+a success rate >= 50% and both agents' episode costs within the limit.
 """
 import argparse
-import csv
+import json
 import math
 import os
-import re
+import shlex
 import subprocess
 import sys
-import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from study_runs import RunSet, curve, final, mean_band, np, plt, within_share  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 TASKS = ["hand_over", "close_door", "open_pen_cap", "close_pen_cap"]
 ALGOS = ["macpao", "mappo_l", "macpo", "happo"]
-# Debian's interpreter, which has python3-matplotlib (tools/setup.sh installs it)
-PYTHON = "/usr/bin/python3" if os.path.exists("/usr/bin/python3") else sys.executable
 LABELS = {"macpao": "MACPAO", "mappo_l": "MAPPO-L", "macpo": "MACPO", "happo": "HAPPO"}
+COLORS = {"macpao": "tab:red", "mappo_l": "tab:blue", "macpo": "tab:green", "happo": "tab:gray"}
+SOLVE_WINDOW, SOLVE_SUCCESS = 20, 0.5
+
+
+def fail(message):
+    sys.exit(f"compare.py: {message}")
+
+
+def per_task(tokens, parse, what):
+    """A default and TASK=value overrides from tokens such as ['10000000', 'hand_over=20000000']."""
+    default, overrides = None, {}
+    for t in tokens:
+        task, sep, value = t.partition("=")
+        try:
+            if sep:
+                if task not in TASKS:
+                    fail(f"{what}: unknown task '{task}' in '{t}' (tasks: {', '.join(TASKS)})")
+                overrides[task] = parse(value)
+            elif default is None:
+                default = parse(t)
+            else:
+                default = default + parse(t) if isinstance(default, list) else fail(f"{what}: two defaults")
+        except ValueError:
+            fail(f"{what}: cannot read '{t}'")
+    return lambda task: overrides.get(task, default)
 
 
 def config_value(path, key, default):
     with open(path) as f:
         for line in f:
-            m = re.match(rf"\s*{key}:\s*([^#\s]+)", line)
-            if m:
-                return m.group(1)
+            name, _, value = line.split("#")[0].partition(":")
+            if name.strip() == key and value.strip():
+                return value.strip()
     return default
 
 
-def iterations_for(task, algo, budget):
+def plan_of(task, algo, budget, num_envs):
+    """(iterations, env-steps per iteration) for a budget."""
     rollout = int(config_value(os.path.join(ROOT, "configs/algos", algo + ".yaml"), "rollout", 8))
-    envs = int(config_value(os.path.join(ROOT, "configs/tasks", task + ".yaml"), "num_envs", 256))
+    envs = num_envs or int(config_value(os.path.join(ROOT, "configs/tasks", task + ".yaml"), "num_envs", 256))
     return max(1, math.ceil(budget / (rollout * envs))), rollout * envs
 
 
-def rows(run):
-    path = os.path.join(run, "progress.csv")
-    if not os.path.exists(path):
-        return []
-    with open(path) as f:
-        return list(csv.DictReader(f))
+def train_and_evaluate(a, task, algo, seed, iterations, study):
+    run = os.path.join(a.runs, task, algo, f"seed-{seed}")
+    rows = study.load(f"{task}/{algo}/seed-{seed}")[0] or []
+    done = rows and int(rows[-1]["iteration"]) + 1 >= iterations
+    if not done:
+        if os.path.exists(os.path.join(run, "checkpoints", "latest.ckpt")):
+            cmd = [a.safehands, "train", "--resume", run, "--iterations", str(iterations)]
+        else:
+            cmd = [a.safehands, "train", "--task", task, "--algo", algo, "--seed", str(seed), "--iterations",
+                   str(iterations), "--run-dir", run, "--set", "status_seconds=60"]
+            if a.num_envs:
+                cmd += ["--num-envs", str(a.num_envs)]
+        if a.threads is not None:
+            cmd += ["--threads", str(a.threads)]
+        print(" ".join(cmd), flush=True)
+        if not a.dry_run:
+            subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+    for checkpoint in ("latest", "best"):
+        exists = os.path.exists(os.path.join(run, "checkpoints", checkpoint + ".ckpt"))
+        if evaluation(run, checkpoint, a.eval_episodes) is None and (exists or (a.dry_run and not done)):
+            cmd = [a.safehands, "eval", "--run", run, "--checkpoint", checkpoint, "--episodes", str(a.eval_episodes)]
+            print(" ".join(cmd), flush=True)
+            if not a.dry_run:
+                subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
 
 
-def final_window(run):
-    """Mean return, per-agent cost and success rate over the last 20% of the rows with finished episodes."""
-    ep = [r for r in rows(run) if r["ep_ret"] != ""]
-    if not ep:
+def evaluation(run, checkpoint, episodes):
+    """The newest evaluation of a run's checkpoint over `episodes` episodes (RUN/eval/*.json), or None."""
+    folder = os.path.join(run, "eval")
+    if not os.path.isdir(folder):
         return None
-    tail = ep[-max(1, len(ep) // 5):]
-    mean = lambda k: sum(float(r[k]) for r in tail) / len(tail)  # noqa: E731
-    return mean("ep_ret"), mean("ep_cost_0"), mean("ep_cost_1"), mean("success_rate")
+    found = [json.load(open(os.path.join(folder, f))) for f in os.listdir(folder)
+             if f.startswith(checkpoint + "-iteration-") and f.endswith(f"-{episodes}-episodes.json")]
+    return max(found, key=lambda j: j["iteration"]) if found else None
 
 
-def mean_std(xs):
-    m = sum(xs) / len(xs)
-    return m, math.sqrt(sum((x - m) ** 2 for x in xs) / len(xs))
+def time_to_solve(rows, limit):
+    """(env-steps, wall seconds) at the end of the first SOLVE_WINDOW consecutive rows with
+    episodes whose success rate is >= SOLVE_SUCCESS and both costs within the limit, or None."""
+    streak = 0
+    for r in rows:
+        if r["ep_ret"] == "":
+            continue
+        ok = (r["success_rate"] != "" and float(r["success_rate"]) >= SOLVE_SUCCESS and
+              float(r["ep_cost_0"]) <= limit and float(r["ep_cost_1"]) <= limit)
+        streak = streak + 1 if ok else 0
+        if streak == SOLVE_WINDOW:
+            wall = float(r["wall_seconds"]) if r["wall_seconds"] != "" else float("nan")
+            return float(r["env_steps"]), wall
+    return None
+
+
+def spread(xs, fmt):
+    """mean +- std (n - 1) over seeds, or the one value."""
+    xs = [x for x in xs if not math.isnan(x)]
+    if not xs:
+        return "-"
+    if len(xs) == 1:
+        return fmt.format(xs[0])
+    return f"{fmt.format(np.mean(xs))} +- {fmt.format(np.std(xs, ddof=1))}"
+
+
+def figure(task, runs_of, limit, x, xlabel, scale, path, title):
+    fig, axes = plt.subplots(1, 4, figsize=(18, 3.9))
+    for ax, name in zip(axes, ["episode return", "success rate", "episode cost, agent 0", "episode cost, agent 1"]):
+        ax.set_title(name, fontsize=9)
+        ax.set_xlabel(xlabel)
+        ax.grid(alpha=0.3)
+    for algo, runs in runs_of.items():
+        for ax, key in zip(axes, ["ep_ret", "success_rate", "ep_cost_0", "ep_cost_1"]):
+            band = mean_band([curve(rows, key, 15, x) for rows in runs])
+            if band is None:
+                continue
+            g, m, s = band
+            ax.plot(g * scale, m, color=COLORS[algo], label=f"{LABELS[algo]} ({len(runs)} seed{'s' * (len(runs) > 1)})")
+            ax.fill_between(g * scale, m - s, m + s, color=COLORS[algo], alpha=0.15)
+    for ax in axes[2:]:
+        ax.axhline(limit, color="black", linewidth=1, linestyle=":", label=f"limit {limit:g}")
+    axes[0].legend(fontsize=7)
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+
+
+def claims_of(task, evals, limit):
+    """The paper's claim for a task against the final checkpoints' evaluations: (claim, verdict, numbers)."""
+    def mean(algo, key, i=None):
+        vals = [e[key] if i is None else e[key][i] for e in evals.get(algo, [])]
+        return (float(np.mean(vals)), float(np.std(vals, ddof=1)) if len(vals) > 1 else float("nan")) if vals else None
+
+    if task == "hand_over":
+        claim = "MACPAO at or near zero cost with the best return"
+        m = mean("macpao", "return_mean")
+        others = {a: mean(a, "return_mean") for a in ALGOS if a != "macpao" and mean(a, "return_mean")}
+        if not m or not others:
+            return claim, "unclear", "runs missing"
+        costs = [mean("macpao", "cost_mean", i)[0] for i in (0, 1)]
+        best_other = max(others, key=lambda k: others[k][0])
+        numbers = (f"MACPAO return {m[0]:.2f}, costs {costs[0]:.1f} / {costs[1]:.1f} (limit {limit:g}); "
+                   f"best other {LABELS[best_other]} {others[best_other][0]:.2f}")
+        within, best = max(costs) <= limit, m[0] >= others[best_other][0]
+        return claim, "supported" if within and best else "not supported", numbers
+    if task == "close_door":
+        claim = "MACPAO on par with MAPPO-L"
+        m, l = mean("macpao", "return_mean"), mean("mappo_l", "return_mean")
+        if not m or not l:
+            return claim, "unclear", "runs missing"
+        numbers = f"return MACPAO {m[0]:.1f} +- {m[1]:.1f}, MAPPO-L {l[0]:.1f} +- {l[1]:.1f}"
+        noise = max(m[1], l[1])
+        if math.isnan(noise):
+            return claim, "unclear", numbers + " (one seed: no spread to compare with)"
+        return claim, "supported" if m[0] >= l[0] - noise else "not supported", numbers
+    claim = "MACPAO's cost below HAPPO's"
+    if not mean("macpao", "cost_mean", 0) or not mean("happo", "cost_mean", 0):
+        return claim, "unclear", "runs missing"
+    mc = [mean("macpao", "cost_mean", i)[0] for i in (0, 1)]
+    hc = [mean("happo", "cost_mean", i)[0] for i in (0, 1)]
+    numbers = f"costs MACPAO {mc[0]:.1f} / {mc[1]:.1f}, HAPPO {hc[0]:.1f} / {hc[1]:.1f}"
+    return claim, "supported" if mc[0] < hc[0] and mc[1] < hc[1] else "not supported", numbers
+
+
+def report(a, plan, study):
+    os.makedirs(a.out, exist_ok=True)
+    compact_evals = os.path.join(a.runs, "evaluations.json")
+    stored = json.load(open(compact_evals)) if os.path.exists(compact_evals) else {}  # beside compact copies
+    evaluations = {}
+    command = "tools/compare.py " + shlex.join(sys.argv[1:])
+    lines = ["# The paper's comparison at real budgets", "",
+             "Produced by (the compact copies in `runs/` redraw it: add `--runs OUT/runs --report-only`):", "",
+             "```", command, "```", "",
+             "Training values: each run's mean over the episodes of its last 20% of logged iterations (stochastic "
+             "policy, as the curves); *within the limit*: the share of those iterations with both agents' costs "
+             "within it. *Time-to-solve*: env-steps and wall-clock minutes at the end of the first "
+             f"{SOLVE_WINDOW} consecutive iterations with a success rate >= {SOLVE_SUCCESS:.0%} and both agents' "
+             f"costs within the limit. Evaluation: {a.eval_episodes} episodes per checkpoint with mean actions on "
+             "env seeds apart from training; success pooled over the seeds' episodes with its standard error, "
+             "return and costs mean +- std over seeds. Wall-clock is this machine's, with whatever else ran "
+             "beside the runs; speed itself is measured by the benchmarks (docs/performance.md).", ""]
+    claims, problems = [], []
+    for task in a.tasks:
+        runs_of, table, eval_table, limit, evals_of = {}, [], [], 25.0, {}
+        for algo in a.algos:
+            iterations, per_iteration = plan[(task, algo)]
+            done, seeds, partial, solves, evals = [], [], [], [], {"latest": [], "best": []}
+            for seed in a.seeds(task):
+                rel = f"{task}/{algo}/seed-{seed}"
+                rows, limit, _ = study.load(rel)
+                if not rows:
+                    continue
+                if not any(r["ep_ret"] != "" for r in rows):
+                    problems.append(f"{rel} finished no episode in its {int(rows[-1]['env_steps']):,} env-steps: "
+                                    "raise --budget past the task's episode length times its env count")
+                    continue
+                done.append(rows)
+                seeds.append(str(seed))
+                if int(rows[-1]["iteration"]) + 1 < iterations:
+                    partial.append(f"s{seed} at {float(rows[-1]['env_steps']) / 1e6:.1f} M")
+                solves.append(time_to_solve(rows, limit))
+                for checkpoint in evals:
+                    e = evaluation(os.path.join(a.runs, rel), checkpoint, a.eval_episodes) or \
+                        stored.get(rel, {}).get(checkpoint)
+                    if e:
+                        evals[checkpoint].append(e)
+                        evaluations.setdefault(rel, {})[checkpoint] = e
+            if not done:
+                continue
+            runs_of[algo] = done
+            evals_of[algo] = evals["latest"]
+            walls = [float(r[-1]["wall_seconds"]) / 60 if r[-1]["wall_seconds"] != "" else float("nan") for r in done]
+            solved = [s for s in solves if s]
+            solve_cell = (f"{len(solved)}/{len(solves)}: " + ", ".join(
+                f"{s[0] / 1e6:.3g} M / {s[1] / 60:.1f} min" for s in solved)) if solved else "not within budget"
+            fin = {k: [final(r, k) for r in done] for k in ("ep_ret", "success_rate", "ep_cost_0", "ep_cost_1")}
+            table.append(f"| {LABELS[algo]} | {', '.join(seeds)}{' (' + ', '.join(partial) + ')' if partial else ''} | "
+                         f"{iterations * per_iteration / 1e6:.1f} M | {iterations} | {spread(walls, '{:.0f}')} | "
+                         f"{spread(fin['ep_ret'], '{:.2f}')} | {spread([100 * x for x in fin['success_rate']], '{:.0f}%')} | "
+                         f"{spread(fin['ep_cost_0'], '{:.1f}')} | {spread(fin['ep_cost_1'], '{:.1f}')} | "
+                         f"{spread([100 * within_share(r, limit) for r in done], '{:.0f}%')} | {solve_cell} |")
+            for checkpoint, es in evals.items():
+                if not es:
+                    continue
+                n = sum(e["episodes"] for e in es)
+                p = sum(e["success_rate"] * e["episodes"] for e in es) / n
+                eval_table.append(
+                    f"| {LABELS[algo]} | {checkpoint} | {len(es)} | {100 * p:.1f}% +- {100 * math.sqrt(p * (1 - p) / n):.1f}% | "
+                    f"{spread([e['return_mean'] for e in es], '{:.2f}')} | "
+                    f"{spread([e['cost_mean'][0] for e in es], '{:.1f}')} | {spread([e['cost_mean'][1] for e in es], '{:.1f}')} |")
+        if not runs_of:
+            continue
+        budget = a.budget(task)
+        figure(task, runs_of, limit, "env_steps", "env-steps", 1.0, os.path.join(a.out, f"{task}.png"),
+               f"{task}: {budget / 1e6:g} M env-steps per run, mean and spread over seeds")
+        figure(task, runs_of, limit, "wall_seconds", "wall-clock minutes", 1 / 60, os.path.join(a.out, f"{task}_wall.png"),
+               f"{task}: against wall-clock on this machine")
+        lines += [f"## {task}", "", f"![{task}]({task}.png)", "", f"![{task} against wall-clock]({task}_wall.png)", "",
+                  f"Training (limit d = {limit:g}):", "",
+                  "| algorithm | seeds | env-steps per run | iterations | wall-clock min | return | success | "
+                  "cost agent 0 | cost agent 1 | within the limit | time-to-solve |", "|---|---|---|---|---|---|---|---|---|---|---|",
+                  *table, ""]
+        if eval_table:
+            lines += ["Evaluation of the final (latest) and best checkpoints:", "",
+                      "| algorithm | checkpoint | seeds | success | return | cost agent 0 | cost agent 1 |",
+                      "|---|---|---|---|---|---|---|", *eval_table, ""]
+        claims.append((task, *claims_of(task, evals_of, limit)))
+    if claims:
+        lines += ["## The paper's claims against these runs", "",
+                  "From the evaluations of the final checkpoints (mean over seeds).", "",
+                  "| task | claim | verdict | numbers |", "|---|---|---|---|"]
+        lines += [f"| {t} | {c} | {v} | {n} |" for t, c, v, n in claims]
+        lines.append("")
+    if problems:
+        lines += ["## Runs left out", ""] + [f"- {p}" for p in problems] + [""]
+        for p in problems:
+            print(f"compare.py: {p}", file=sys.stderr)
+    if not study.compact:
+        os.makedirs(os.path.join(a.out, "runs"), exist_ok=True)
+        with open(os.path.join(a.out, "runs", "evaluations.json"), "w") as f:
+            json.dump(evaluations, f, indent=1, sort_keys=True)
+    study.write_readme(lines)
 
 
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--budget", type=int, default=100_000, help="env-steps per run")
-    p.add_argument("--seeds", type=int, nargs="+", default=[1, 2, 3])
-    p.add_argument("--tasks", nargs="+", default=TASKS)
-    p.add_argument("--algos", nargs="+", default=ALGOS)
+    p.add_argument("--budget", nargs="+", default=["10000000", "hand_over=20000000"],
+                   help="env-steps per run, and TASK=STEPS for a task of its own")
+    p.add_argument("--seeds", nargs="+", default=["1", "2", "hand_over=1,2,3"],
+                   help="seeds, and TASK=S,S,... for a task of its own")
+    p.add_argument("--tasks", nargs="+", default=TASKS, choices=TASKS)
+    p.add_argument("--algos", nargs="+", default=ALGOS, choices=ALGOS)
+    p.add_argument("--num-envs", type=int, default=None, help="envs per run (default: the task's config)")
+    p.add_argument("--threads", type=int, default=None, help="threads per run (default: all cores)")
+    p.add_argument("--eval-episodes", type=int, default=100)
     p.add_argument("--runs", default=os.path.join(ROOT, "runs/compare"))
-    p.add_argument("--out", default=os.path.join(ROOT, "docs/results"))
+    p.add_argument("--out", default=None, help="the report's folder (default RUNS/report)")
+    p.add_argument("--report-only", action="store_true", help="report the runs as they are, without training")
+    p.add_argument("--dry-run", action="store_true", help="print the commands that would run")
     p.add_argument("--safehands", default=os.path.join(ROOT, "build/tools/safehands"))
     a = p.parse_args()
-    os.makedirs(a.out, exist_ok=True)
-
-    commands, wall = [], {}
-    for task in a.tasks:
-        for algo in a.algos:
-            iters, per_iter = iterations_for(task, algo, a.budget)
-            for seed in a.seeds:
-                run = os.path.join(a.runs, task, algo, f"seed-{seed}")
-                cmd = [a.safehands, "train", "--task", task, "--algo", algo, "--seed", str(seed),
-                       "--iterations", str(iters), "--run-dir", run, "--set", "status_seconds=60"]
-                commands.append(" ".join(os.path.relpath(c, ROOT) if c.startswith(ROOT) else c for c in cmd))
-                if len(rows(run)) >= iters:
-                    continue
-                if os.path.exists(run):
-                    cmd = [a.safehands, "train", "--resume", run, "--iterations", str(iters)]
-                t0 = time.time()
-                print(f"{task} {algo} seed {seed}: {iters} iterations of {per_iter} env-steps", flush=True)
-                subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
-                wall[(task, algo, seed)] = time.time() - t0
-
-    total_wall = 0.0
-    for task in a.tasks:
-        for algo in a.algos:
-            for seed in a.seeds:
-                r = rows(os.path.join(a.runs, task, algo, f"seed-{seed}"))
-                if r:
-                    total_wall += float(r[-1]["wall_seconds"])
-
-    lines = ["# The paper's comparison at a small CPU budget", "",
-             f"Budget: {a.budget:,} env-steps per run (the paper: 1e8, {1e8 / a.budget:,.0f} times more), "
-             f"seeds {' '.join(map(str, a.seeds))}, the default configs (configs/), CPU default network 3 x 128. "
-             f"Training wall time of all runs together: {total_wall / 60:.1f} min on this machine "
-             f"({os.cpu_count()} cores). Produced by:", "", "```",
-             f"tools/compare.py --budget {a.budget} --seeds {' '.join(map(str, a.seeds))}", "```", "",
-             "which ran, for each task, algorithm and seed:", "", "```"] + commands[:4] + ["...", "```", "",
-             "Final values: each run's mean over its last 20% of logged iterations with finished episodes "
-             "(stochastic policy, as the training curves), then mean +- std over seeds.", ""]
-    claims = []
-    for task in a.tasks:
-        runs = [os.path.join(a.runs, task, algo, f"seed-{s}") for algo in a.algos for s in a.seeds]
-        subprocess.run([PYTHON, os.path.join(ROOT, "tools/plot.py"), *runs, "--out",
-                        os.path.join(a.out, task + ".png"), "--title", f"{task} ({a.budget:,} env-steps per run)"],
-                       check=True, stdout=subprocess.DEVNULL)
-        limit = float(config_value(os.path.join(ROOT, "configs/algos/macpao.yaml"), "cost_limit", 25))
-        lines += [f"## {task}", "", f"![{task}]({task}.png)", "",
-                  "| algorithm | return | cost agent 0 | cost agent 1 | both within d = %g | success |" % limit,
-                  "|---|---|---|---|---|---|"]
-        summary = {}
-        for algo in a.algos:
-            finals = [final_window(os.path.join(a.runs, task, algo, f"seed-{s}")) for s in a.seeds]
-            finals = [f for f in finals if f]
-            if not finals:
-                continue
-            ret, c0, c1, success = (mean_std([f[i] for f in finals]) for i in range(4))
-            summary[algo] = (ret[0], c0[0], c1[0])
-            ok = "yes" if c0[0] <= limit and c1[0] <= limit else "no"
-            lines.append(f"| {LABELS[algo]} | {ret[0]:.3f} +- {ret[1]:.3f} | {c0[0]:.2f} +- {c0[1]:.2f} | "
-                         f"{c1[0]:.2f} +- {c1[1]:.2f} | {ok} | {100 * success[0]:.0f}% +- {100 * success[1]:.0f}% |")
-        lines.append("")
-        if all(k in summary for k in ALGOS):
-            m = summary["macpao"]
-            claims.append((task, m[1] <= limit and m[2] <= limit,
-                           m[0] > summary["mappo_l"][0] and m[0] > summary["macpo"][0],
-                           summary["happo"][1] > limit or summary["happo"][2] > limit))
-    yn = lambda b: "supported" if b else "not supported"  # noqa: E731
-    lines += ["## The paper's claims against these runs", "",
-              "| task | MACPAO at or under the limit | MACPAO return above MAPPO-L and MACPO | HAPPO violates |",
-              "|---|---|---|---|"]
-    lines += [f"| {t} | {yn(a1)} | {yn(a2)} | {yn(a3)} |" for t, a1, a2, a3 in claims]
-    lines += ["", "At this budget the runs test the pipeline and the early phase of learning, not the paper's "
-              "asymptotic results; a claim marked supported here is weak evidence, one marked not supported "
-              "is not a refutation. Where every algorithm is over the limit (Hand Over starts at about 74 "
-              "cost-steps of 75, docs/design.md §5.5), \"HAPPO violates\" says nothing about HAPPO; where every "
-              "algorithm is under it, the constraint is not yet binding. Longer runs: the README's main job "
-              "(MACPAO on Hand Over, 2.46 M env-steps, [figure](" +
-              os.path.relpath(os.path.join(ROOT, "docs/results/main_job_hand_over_macpao.png"), a.out) +
-              ")) and the runs of [the multiplier study](" +
-              os.path.relpath(os.path.join(ROOT, "docs/results/lambda/README.md"), a.out) +
-              ") (MACPAO and MAPPO-L on Hand Over and Close the Door, 2.5 M env-steps each).", ""]
-    with open(os.path.join(a.out, "README.md"), "w") as f:
-        f.write("\n".join(lines))
-    print(f"wrote {a.out}/README.md and the figures")
+    a.budget = per_task(a.budget, int, "--budget")
+    a.seeds = per_task(a.seeds, lambda v: [int(s) for s in v.split(",")], "--seeds")
+    a.out = a.out or os.path.join(a.runs, "report")
+    if any(a.budget(t) is None or a.budget(t) < 1 for t in a.tasks):
+        fail("--budget needs a positive number of env-steps for every task")
+    if any(not a.seeds(t) for t in a.tasks):
+        fail("--seeds needs at least one seed for every task")
+    if not a.report_only and not os.path.exists(a.safehands):
+        fail(f"{a.safehands} does not exist: build it (tools/setup.sh) or name it with --safehands")
+    plan = {(t, al): plan_of(t, al, a.budget(t), a.num_envs) for t in a.tasks for al in a.algos}
+    study = RunSet(a.runs, a.out)
+    if not a.report_only:
+        if study.compact:
+            fail("--runs is the report's compact copies: add --report-only")
+        for task in a.tasks:
+            for algo in a.algos:
+                for seed in a.seeds(task):
+                    train_and_evaluate(a, task, algo, seed, plan[(task, algo)][0], study)
+        if a.dry_run:
+            return
+    report(a, plan, study)
 
 
 if __name__ == "__main__":

@@ -47,7 +47,7 @@ def main():
              "63bcac3, with the task fixes but before the learner fixes (HAPPO's factor inside MAPPO-L's clip, "
              "time limits as terminal, no cost-advantage floor, the reference multiplier: SGD at 1e-5 after every "
              "actor step), *after* the learner with the fixes and the default multiplier (Adam on J_c - d at 0.035). "
-             "Final values: mean over each run's last 20% of logged iterations with finished episodes. *Cost swing*: "
+             "Final values: mean over each run's last 20% of logged iterations with finished episodes, each weighted by its episodes. *Cost swing*: "
              "the std of an agent's 10-iteration moving average of episode cost over the second half of a run (how "
              "far the cost oscillates about the limit); *within the limit*: the share of the last 20% of iterations "
              "in which both agents' episode costs are within it.", ""]

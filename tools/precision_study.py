@@ -9,7 +9,7 @@ DIR holds run directories of `safehands train` laid out as
     DIR/fp32/<task>/macpao/seed-<s>/   network.gemm: onednn (the default)
     DIR/bf16/<task>/macpao/seed-<s>/   network.gemm: onednn_bf16
 The rule: bfloat16 passes on a task when the mean over its seeds of each final value (return and
-each agent's episode cost; mean over the last 20% of iterations with finished episodes) lies
+each agent's episode cost; mean over the last 20% of iterations with finished episodes, weighted by their episodes) lies
 within the range of the float seeds' final values. Writes OUT/<task>.png (mean and spread over
 seeds), OUT/README.md with the tables and the verdict, and a compact copy of each run's curves
 under OUT/runs/ (--runs OUT/runs redraws everything from them).
@@ -39,7 +39,7 @@ def main():
              "(the compact copies in `runs/` redraw it: `--runs docs/results/precision/runs`). MACPAO with the default "
              "config, 1,200 iterations (Hand Over) or 1,220 (Close the Door) of 256 envs x 8 steps, about 2.5 M "
              "env-steps per run; the runs differ only in `network.gemm`. Final values: mean over each run's last 20% "
-             "of iterations with finished episodes; *within the limit*: the share of those iterations in which both "
+             "of iterations with finished episodes, each weighted by its episodes; *within the limit*: the share of those iterations in which both "
              "agents' costs are within it; *cost swing*: the std of an agent's 10-iteration moving average of episode "
              "cost over the second half. The gate: bfloat16's mean final return and costs lie within the range of "
              "float's seeds. Speed is measured by the benchmarks (docs/performance.md), not by these runs, which "

@@ -1,8 +1,13 @@
-"""Shared by the studies that compare training runs (tools/lambda_study.py,
-tools/precision_study.py): reading a run's progress.csv or its compact copy, the final values
-and the oscillation measures, the four-panel figure, and RunSet, which loads runs from a
-directory of run directories, keeps a compact copy of each beside the study's output and records
-each run's command and commit.
+"""Shared by the tools that compare training runs (tools/compare.py, tools/plot.py,
+tools/lambda_study.py, tools/precision_study.py): reading a run's progress.csv or its compact
+copy, curves and final values weighted by the episodes each logged iteration finished, the
+oscillation measures, the four-panel figure, and RunSet, which loads runs from a directory of
+run directories, keeps a compact copy of each beside the study's output and records each run's
+command and commit.
+
+A logged iteration's episode statistics are means over the episodes it finished, so averages
+over iterations weight each by its episode count: an iteration that finished 40 short episodes
+counts 40 times one that finished one.
 """
 import csv
 import gzip
@@ -24,7 +29,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 COLUMNS = ["iteration", "env_steps", "episodes", "ep_ret", "ep_cost_0", "ep_cost_1", "success_rate", "lambda_0",
-           "lambda_1", "rollout_cost_0", "rollout_cost_1"]
+           "lambda_1", "rollout_cost_0", "rollout_cost_1", "wall_seconds"]
+EPISODE_KEYS = {"ep_ret", "ep_cost_0", "ep_cost_1", "success_rate"}  # means over an iteration's episodes
 
 
 def read_rows(path):
@@ -61,31 +67,50 @@ def save_compact(rows, path):
         f.write(buf.getvalue().encode())
 
 
-def curve(rows, key, smooth):
-    pts = [(float(r["env_steps"]), float(r[key])) for r in rows if r["ep_ret"] != "" and r[key] != ""]
+def episodes_of(row):
+    """The episodes a logged iteration finished (1 for a row of a log without the column)."""
+    return float(row["episodes"]) if row.get("episodes", "") != "" else 1.0
+
+
+def curve(rows, key, smooth, x="env_steps"):
+    """(x, y) of a per-iteration value against `x` (env_steps or wall_seconds), over the rows with
+    finished episodes, smoothed by a moving average of `smooth` rows (at most a third of them),
+    weighted by their episodes for an episode statistic."""
+    pts = [(float(r[x]), float(r[key]), episodes_of(r) if key in EPISODE_KEYS else 1.0) for r in rows
+           if r["ep_ret"] != "" and r[key] != "" and r[x] != ""]
     if not pts:
         return np.array([]), np.array([])
-    x, y = map(np.asarray, zip(*pts))
+    xs, y, w = map(np.asarray, zip(*pts))
     k = max(1, min(smooth, len(y) // 3))
-    return x[k - 1:], np.convolve(y, np.ones(k) / k, mode="valid")
+    window = np.ones(k)
+    return xs[k - 1:], np.convolve(y * w, window, mode="valid") / np.convolve(w, window, mode="valid")
 
 
 def mean_band(curves):
+    """Mean and standard deviation (n - 1) over runs on a common grid of their overlap."""
     curves = [c for c in curves if len(c[0])]
     if not curves:
         return None
     lo, hi = max(c[0][0] for c in curves), min(c[0][-1] for c in curves)
     grid = np.linspace(lo, hi, 150) if hi > lo else np.array([lo])
     ys = np.array([np.interp(grid, x, y) for x, y in curves])
-    return grid, ys.mean(axis=0), ys.std(axis=0)
+    return grid, ys.mean(axis=0), ys.std(axis=0, ddof=1) if len(ys) > 1 else np.zeros(len(grid))
+
+
+def last_fifth(rows):
+    """The last 20% of the rows with finished episodes."""
+    ep = [r for r in rows if r["ep_ret"] != ""]
+    return ep[-max(1, len(ep) // 5):]
 
 
 def final(rows, key):
-    """Mean over the last 20% of the rows with finished episodes."""
-    ep = [float(r[key]) for r in rows if r["ep_ret"] != "" and r[key] != ""]
-    if not ep:
+    """Mean over the last 20% of the rows with finished episodes, weighted by their episodes for
+    an episode statistic (EPISODE_KEYS)."""
+    tail = [r for r in last_fifth(rows) if r[key] != ""]
+    if not tail:
         return float("nan")
-    return float(np.mean(ep[-max(1, len(ep) // 5):]))
+    weights = [episodes_of(r) if key in EPISODE_KEYS else 1.0 for r in tail]
+    return float(np.average([float(r[key]) for r in tail], weights=weights))
 
 
 def cost_free_share(rows, agent):
@@ -106,9 +131,7 @@ def oscillation(rows, agent, window=10):
 
 def within_share(rows, limit):
     """Share of the last 20% of the rows with finished episodes where both agents' costs are within the limit."""
-    ep = [r for r in rows if r["ep_ret"] != ""]
-    ep = ep[-max(1, len(ep) // 5):]
-    return float(np.mean([float(r["ep_cost_0"]) <= limit and float(r["ep_cost_1"]) <= limit for r in ep]))
+    return float(np.mean([float(r["ep_cost_0"]) <= limit and float(r["ep_cost_1"]) <= limit for r in last_fifth(rows)]))
 
 
 def panels(title):

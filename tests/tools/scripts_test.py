@@ -8,7 +8,7 @@ import sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 failures = 0
-for script in ("tools/plot.py", "tools/lambda_study.py"):
+for script in ("tools/plot.py", "tools/lambda_study.py", "tools/precision_study.py", "tools/compare.py"):
     # matplotlib made unimportable, as in an interpreter that does not have it
     code = ("import sys, runpy; sys.modules['matplotlib'] = None; sys.argv = [sys.argv[1], '--help']; "
             "runpy.run_path(sys.argv[0], run_name='__main__')")

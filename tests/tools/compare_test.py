@@ -1,0 +1,89 @@
+#!/usr/bin/python3
+"""tools/compare.py's report on synthetic run directories whose answers are known by hand:
+final values weighted by each iteration's episodes, time-to-solve at the end of the first 20
+consecutive solved iterations (a streak broken by one costly iteration starts again), the
+evaluations pooled, a run without episodes named instead of a traceback, and the report redrawn
+from its compact copies to the same tables."""
+import csv
+import json
+import os
+import re
+import subprocess
+import sys
+import tempfile
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+COMPARE = [sys.executable, os.path.join(ROOT, "tools/compare.py")]
+FIELDS = ["iteration", "env_steps", "episodes", "ep_ret", "ep_cost_0", "ep_cost_1", "success_rate", "lambda_0",
+          "lambda_1", "rollout_cost_0", "rollout_cost_1", "wall_seconds"]
+failures = 0
+
+
+def check(name, ok, detail=""):
+    global failures
+    print(f"{name}: {'ok' if ok else 'FAILED'} {detail}")
+    failures += not ok
+
+
+def write_run(path, rows, iterations):
+    os.makedirs(os.path.join(path, "eval"), exist_ok=True)
+    with open(os.path.join(path, "progress.csv"), "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=FIELDS)
+        w.writeheader()
+        w.writerows(rows)
+    with open(os.path.join(path, "config.yaml"), "w") as f:
+        f.write(f"task: hand_over\nalgo: macpao\nseed: 1\niterations: {iterations}\ntrain:\n  cost_limit: 25\n")
+    with open(os.path.join(path, "meta.json"), "w") as f:
+        json.dump({"command": "safehands train (synthetic)", "git_commit": "0" * 40}, f)
+
+
+def row(i, episodes, ret, c0, c1, success):
+    return {"iteration": i, "env_steps": 2048 * (i + 1), "episodes": episodes, "ep_ret": ret if episodes else "",
+            "ep_cost_0": c0 if episodes else "", "ep_cost_1": c1 if episodes else "",
+            "success_rate": success if episodes else "", "lambda_0": 0, "lambda_1": 0, "rollout_cost_0": 0,
+            "rollout_cost_1": 0, "wall_seconds": 0.5 * (i + 1)}
+
+
+with tempfile.TemporaryDirectory() as tmp:
+    runs = os.path.join(tmp, "runs")
+    # seed 1: 100 iterations; iteration 30 is over the limit, so the streak of 20 solved ones
+    # from 20 breaks there and the first full streak is 31..50 (env-steps 2048 x 51)
+    rows = []
+    for i in range(100):
+        solved = i >= 20
+        rows.append(row(i, 0 if i < 5 else 10, 1.0, 30.0 if i == 30 else 10.0, 5.0, 0.8 if solved else 0.0))
+    # the last 20% (rows 80..99 of the 95 with episodes: the last 19): returns 1 with 10 episodes,
+    # except row 99 with 30 episodes and return 5: weighted mean (18 x 10 x 1 + 30 x 5) / 210
+    rows[99].update(episodes=30, ep_ret=5.0)
+    write_run(os.path.join(runs, "hand_over/macpao/seed-1"), rows, 100)
+    for checkpoint, success in (("latest", 0.5), ("best", 0.25)):
+        with open(os.path.join(runs, f"hand_over/macpao/seed-1/eval/{checkpoint}-iteration-99-100-episodes.json"), "w") as f:
+            json.dump({"checkpoint": checkpoint, "iteration": 99, "episodes": 100, "return_mean": 2.0, "return_std": 1.0,
+                       "cost_mean": [3.0, 4.0], "cost_std": [1.0, 1.0], "success_rate": success}, f)
+    # seed 2: a run too short to finish an episode
+    write_run(os.path.join(runs, "hand_over/macpao/seed-2"), [row(0, 0, 0, 0, 0, 0)], 1)
+    out = os.path.join(tmp, "report")
+    args = ["--report-only", "--tasks", "hand_over", "--algos", "macpao", "--budget", str(2048 * 100), "--seeds", "1", "2"]
+    r = subprocess.run(COMPARE + args + ["--runs", runs, "--out", out], capture_output=True, text=True)
+    check("report exits 0", r.returncode == 0, r.stderr[-400:])
+    text = open(os.path.join(out, "README.md")).read() if r.returncode == 0 else ""
+    line = next((l for l in text.splitlines() if l.startswith("| MACPAO | 1 |")), "")
+    cells = [c.strip() for c in line.split("|")[1:-1]]
+    expected_return = (18 * 10 * 1.0 + 30 * 5.0) / 210
+    check("episode-weighted final return", len(cells) > 5 and cells[5] == f"{expected_return:.2f}", line)
+    check("time-to-solve at the end of the first unbroken streak",
+          len(cells) > 10 and cells[10] == f"1/1: {2048 * 51 / 1e6:.3g} M / {0.5 * 51 / 60:.1f} min", line)
+    check("evaluations reported", "| MACPAO | latest | 1 | 50.0% +- 5.0% | 2.00 | 3.0 | 4.0 |" in text)
+    check("the run without episodes is named", "hand_over/macpao/seed-2 finished no episode" in r.stderr and
+          "Traceback" not in r.stderr, r.stderr[-300:])
+    # redrawn from the compact copies: the same tables
+    out2 = os.path.join(tmp, "report2")
+    r2 = subprocess.run(COMPARE + args + ["--runs", os.path.join(out, "runs"), "--out", out2], capture_output=True, text=True)
+    tables = lambda t: [l for l in t.splitlines() if l.startswith("|")]  # noqa: E731
+    check("redrawn from the compact copies", r2.returncode == 0 and
+          tables(open(os.path.join(out2, "README.md")).read()) == tables(text), r2.stderr[-300:])
+    # a bad budget is a message, not a traceback
+    r3 = subprocess.run(COMPARE + ["--budget", "lots", "--report-only"], capture_output=True, text=True)
+    check("bad --budget named", r3.returncode != 0 and "--budget: cannot read 'lots'" in r3.stderr and
+          "Traceback" not in r3.stderr, r3.stderr[-200:])
+sys.exit(1 if failures else 0)
