@@ -1,5 +1,7 @@
 // The learner's speed. In one run, side by side, for both GEMM backends (rl/gemm.hpp):
 //   BM_GemmPeak/backend   the backend's float GEMM rate on a large square product: its peak
+//   BM_GemmCall/head/backend   one small product: a call's own cost (1 x 1 x 1) and a rollout
+//                       step's actor head
 //   BM_MlpPass/hidden/backend   forward + backward of the actor and critic shapes of Hand Over
 //                       (obs 211, state 398, act 20) over a rollout batch, GFLOP/s and the
 //                       fraction of that backend's peak
@@ -57,6 +59,24 @@ void BM_GemmPeak(benchmark::State& state) {
   state.counters["gflops"] = peak_gflops(backend);
 }
 BENCHMARK(BM_GemmPeak)->ArgName("gemm")->Arg(0)->Arg(1)->Arg(2)->Iterations(1)->Unit(benchmark::kMillisecond);
+
+// One small product, as a rollout step runs them: the actor's head on the envs' batch
+// ([20 x 128] [128 x 256]) and a 1 x 1 x 1 product, which is the call's cost and nothing else.
+void BM_GemmCall(benchmark::State& state) {
+  const rl::GemmBackend backend = backend_of(state.range(1));
+  const bool tiny = state.range(0) == 0;
+  const int m = tiny ? 1 : kAct, k = tiny ? 1 : 128, n = tiny ? 1 : kEnvs;
+  const Eigen::MatrixXf a = Eigen::MatrixXf::Random(m, k), b = Eigen::MatrixXf::Random(k, n);
+  const Eigen::VectorXf bias = Eigen::VectorXf::Random(m);
+  Eigen::MatrixXf c(m, n);
+  for (auto _ : state) {
+    rl::gemm(backend, {a.data(), m, k}, {b.data(), k, n}, c.data(), false, bias.data());
+    benchmark::DoNotOptimize(c.data());
+  }
+  state.counters["gflops"] = benchmark::Counter(2.0 * m * k * n * double(state.iterations()) * 1e-9,
+                                                benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_GemmCall)->ArgNames({"head", "gemm"})->ArgsProduct({{0, 1}, {0, 1, 2}})->Unit(benchmark::kMicrosecond);
 
 long linear_macs(const rl::Mlp<float>& net) {
   long macs = 0;

@@ -9,7 +9,6 @@
 #include <stdexcept>
 #include <string>
 #include <tuple>
-#include <unordered_map>
 #include <vector>
 
 namespace safehands::rl {
@@ -141,38 +140,70 @@ void round_to_bf16(const float* x, size_t n, std::vector<std::uint16_t>& out) {
 
 namespace {
 
+// What one thread needs to run one primitive: the primitive and memory objects bound to its
+// descriptors, whose data handles each call points at that call's operands. Creating them
+// per call would cost allocations and descriptor queries every product; with them a product
+// is a few pointer stores and the execution. Per thread, so no lock after the first call.
+struct Bound {
+  const Primitive* primitive;
+  dnnl::memory src, wei, dst, bias, pad;
+  size_t scratch_bytes;
+};
+
+Bound bind(OneDnn& dnn, const Key& key) {
+  const Primitive& p = dnn.get(key);
+  void* const none = DNNL_MEMORY_NONE;  // a handle is set before each execution
+  Bound b{&p,
+          dnnl::memory(p.pd.src_desc(), dnn.engine, none),
+          dnnl::memory(p.pd.weights_desc(), dnn.engine, none),
+          dnnl::memory(p.pd.dst_desc(), dnn.engine, none),
+          key.bias ? dnnl::memory(p.pd.bias_desc(), dnn.engine, none) : dnnl::memory(),
+          dnnl::memory(p.pd.scratchpad_desc(), dnn.engine, none),
+          p.pd.scratchpad_desc().get_size()};
+  return b;
+}
+
 void onednn_gemm(const GemmOperand& A, const GemmOperand& B, float* C, bool accumulate, const float* bias,
                  bool bf16, GemmActivation activation) {
   const int m = A.transposed ? A.cols : A.rows, k = A.transposed ? A.rows : A.cols;
   const int n = B.transposed ? B.rows : B.cols;
   OneDnn& dnn = onednn();
   const Key key{m, n, k, A.transposed, B.transposed, accumulate, bias != nullptr, bf16, activation};
-  const Primitive& p = dnn.get(key);
-  const dnnl::matmul::primitive_desc& pd = p.pd;
-  const dnnl::matmul& mm = p.matmul;
-  thread_local dnnl::stream stream(onednn().engine);
+  thread_local std::map<Key, Bound> bound;  // node-based: entries stay where they are
+  auto it = bound.find(key);
+  if (it == bound.end()) it = bound.emplace(key, bind(dnn, key)).first;
+  const Bound& b = it->second;
+  thread_local dnnl::stream stream(dnn.engine);
   thread_local std::vector<std::uint8_t> scratch;  // this thread's scratchpad, grown to the largest asked
-  const dnnl::memory::desc scratch_desc = pd.scratchpad_desc();
   constexpr size_t kAlign = 64;
-  if (scratch.size() < scratch_desc.get_size() + kAlign) scratch.resize(scratch_desc.get_size() + kAlign);
+  if (scratch.size() < b.scratch_bytes + kAlign) scratch.resize(b.scratch_bytes + kAlign);
   void* aligned = scratch.data() + (kAlign - reinterpret_cast<std::uintptr_t>(scratch.data()) % kAlign) % kAlign;
-  void* b_data = const_cast<float*>(B.data);
-  void* a_data = const_cast<float*>(A.data);
+  const void* b_data = B.data;
+  const void* a_data = A.data;
   thread_local std::vector<std::uint16_t> a_bf16, b_bf16;  // this thread's rounded operands
   if (bf16) {
     if (!A.rounded) round_to_bf16(A.data, size_t(A.rows) * A.cols, a_bf16);
     if (!B.rounded) round_to_bf16(B.data, size_t(B.rows) * B.cols, b_bf16);
-    a_data = const_cast<std::uint16_t*>(A.rounded ? A.rounded : a_bf16.data());
-    b_data = const_cast<std::uint16_t*>(B.rounded ? B.rounded : b_bf16.data());
+    a_data = A.rounded ? A.rounded : a_bf16.data();
+    b_data = B.rounded ? B.rounded : b_bf16.data();
   }
-  dnnl::memory src(pd.src_desc(), dnn.engine, b_data);
-  dnnl::memory wei(pd.weights_desc(), dnn.engine, a_data);
-  dnnl::memory dst(pd.dst_desc(), dnn.engine, C);
-  dnnl::memory pad(scratch_desc, dnn.engine, aligned);
-  std::unordered_map<int, dnnl::memory> args = {
-      {DNNL_ARG_SRC, src}, {DNNL_ARG_WEIGHTS, wei}, {DNNL_ARG_DST, dst}, {DNNL_ARG_SCRATCHPAD, pad}};
-  if (bias) args.emplace(DNNL_ARG_BIAS, dnnl::memory(pd.bias_desc(), dnn.engine, const_cast<float*>(bias)));
-  mm.execute(stream, args);
+  b.src.set_data_handle(const_cast<void*>(b_data));
+  b.wei.set_data_handle(const_cast<void*>(a_data));
+  b.dst.set_data_handle(C);
+  b.pad.set_data_handle(aligned);
+  dnnl_exec_arg_t args[5] = {{DNNL_ARG_SRC, b.src.get()},
+                             {DNNL_ARG_WEIGHTS, b.wei.get()},
+                             {DNNL_ARG_DST, b.dst.get()},
+                             {DNNL_ARG_SCRATCHPAD, b.pad.get()},
+                             {DNNL_ARG_BIAS, nullptr}};
+  int nargs = 4;
+  if (bias) {
+    b.bias.set_data_handle(const_cast<float*>(bias));
+    args[nargs++].memory = b.bias.get();
+  }
+  // the C API: the C++ execute() takes its arguments as an unordered_map, built per call
+  dnnl::error::wrap_c_api(dnnl_primitive_execute(b.primitive->matmul.get(), stream.get(), nargs, args),
+                          "could not execute a matmul");
   stream.wait();
 }
 

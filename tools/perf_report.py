@@ -45,7 +45,8 @@ def learner_name(b):
 
 def time_ms(b):
     unit = {"ns": 1e-6, "us": 1e-3, "ms": 1.0, "s": 1e3}[b.get("time_unit", "ns")]
-    return f"{b['real_time'] * unit:.3g} ms"
+    ms = b['real_time'] * unit
+    return f"{ms * 1e3:.3g} us" if ms < 1 else f"{ms:.3g} ms"
 
 
 SUITES = [
