@@ -65,7 +65,7 @@ float Agent::critic_step(bool cost, const ConstRef& state, const float* v_old, c
   return loss;
 }
 
-Eigen::MatrixXf Agent::log_prob(const Mat& obs, const Mat& actions) {
+Eigen::MatrixXf Agent::log_prob(const ConstRef& obs, const ConstRef& actions) {
   const Mat& mu = actor.forward(obs);
   log_prob_pass_ = actor.passes();
   return dist.log_prob(mu, actions);
@@ -73,7 +73,7 @@ Eigen::MatrixXf Agent::log_prob(const Mat& obs, const Mat& actions) {
 
 // Gradient of sum_i scale * w_i * log_ratio_i into the actor's and the std's gradient buffers,
 // through the forward pass of the last log_prob().
-void Agent::accumulate_log_ratio_gradient(const Mat& actions, const float* weight, float scale) {
+void Agent::accumulate_log_ratio_gradient(const ConstRef& actions, const float* weight, float scale) {
   if (log_prob_pass_ != actor.passes())
     throw std::logic_error("Agent: a policy step or gradient needs the log_prob() of its batch just before it "
                            "(the actor has run another pass or changed since)");
@@ -88,7 +88,7 @@ void Agent::accumulate_log_ratio_gradient(const Mat& actions, const float* weigh
   actor.backward(dist.backward_log_prob(mu, actions, w));
 }
 
-float Agent::policy_step(const Mat& actions, const float* weight, float entropy_coef) {
+float Agent::policy_step(const ConstRef& actions, const float* weight, float entropy_coef) {
   accumulate_log_ratio_gradient(actions, weight, -1.0f);  // loss = -sum_i w_i log_ratio_i
   if (entropy_coef != 0) dist.backward_entropy(-entropy_coef);
   comm->average(actor_grads());
@@ -97,7 +97,7 @@ float Agent::policy_step(const Mat& actions, const float* weight, float entropy_
   return norm;
 }
 
-PolicyVector<float> Agent::policy_gradient(const Mat& actions, const float* weight) {
+PolicyVector<float> Agent::policy_gradient(const ConstRef& actions, const float* weight) {
   accumulate_log_ratio_gradient(actions, weight, 1.0f);
   comm->average(actor_grads());
   PolicyVector<float> g;

@@ -55,18 +55,18 @@ class Agent {
   // Per-dimension log-probs [act_dim x B] of actions under the current actor. The actor keeps
   // this forward pass, and policy_step() and policy_gradient() back-propagate through it rather
   // than repeat it (an epoch evaluates the ratio and then its gradient on the same batch).
-  Mat log_prob(const Mat& obs, const Mat& actions);
+  Mat log_prob(const ConstRef& obs, const ConstRef& actions);
 
   // One Adam step on the actor for the loss -sum_i w_i * log_ratio_i (+ -entropy_coef * H), where
   // w = d surrogate / d log_ratio from surrogate.hpp; log_ratio_i = sum_d (logp_new - logp_old),
   // on the batch of the last log_prob(). Returns the gradient norm before clipping.
   // Throws std::logic_error if the actor has run another pass or changed since that log_prob().
-  float policy_step(const Mat& actions, const float* weight, float entropy_coef);
+  float policy_step(const ConstRef& actions, const float* weight, float entropy_coef);
 
   // The gradient of sum_i w_i log_ratio_i with respect to (network parameters, std parameters)
   // on the batch of the last log_prob(), without a step (MACPO's natural-gradient direction
   // starts from it). The same precondition as policy_step().
-  PolicyVector<float> policy_gradient(const Mat& actions, const float* weight);
+  PolicyVector<float> policy_gradient(const ConstRef& actions, const float* weight);
   // Parameters as a vector, and setting them back (line searches).
   PolicyVector<float> policy_parameters();
   void set_policy_parameters(const PolicyVector<float>& theta);
@@ -87,7 +87,7 @@ class Agent {
 
  private:
   std::vector<Eigen::Map<Eigen::VectorXf>> actor_grads();
-  void accumulate_log_ratio_gradient(const Mat& actions, const float* weight, float scale);
+  void accumulate_log_ratio_gradient(const ConstRef& actions, const float* weight, float scale);
   long log_prob_pass_ = -1;  // actor.passes() right after the last log_prob(), -1 once stale
 };
 

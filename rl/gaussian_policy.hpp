@@ -14,6 +14,7 @@ template <class S>
 struct DiagGaussian {
   using Mat = Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic>;
   using Vec = Eigen::Matrix<S, Eigen::Dynamic, 1>;
+  using ConstRef = Eigen::Ref<const Mat>;  // a matrix or a map of one (a rollout buffer slice), not copied
 
   explicit DiagGaussian(int act_dim, S p0 = S(1)) : p(Vec::Constant(act_dim, p0)), gp(Vec::Zero(act_dim)) {}
 
@@ -29,7 +30,7 @@ struct DiagGaussian {
   }
 
   // log N(a; mean, s) per dimension: -(a - mean)^2 / (2 s^2) - log s - log(2 pi) / 2
-  Mat log_prob(const Mat& mean, const Mat& a) const {
+  Mat log_prob(const Mat& mean, const ConstRef& a) const {
     const Vec s = std();
     const Mat z = (a - mean).array().colwise() / s.array();
     return ((-S(0.5) * z.array().square()).colwise() - (s.array().log() + S(0.5) * std::log(S(2) * S(M_PI)))).matrix();
@@ -38,7 +39,7 @@ struct DiagGaussian {
   S entropy() const { return S(0.5) + S(0.5) * std::log(S(2) * S(M_PI)) + std().array().log().mean(); }
 
   // Gradients of sum(w .* log_prob) with respect to the mean (returned) and to p (added to gp).
-  Mat backward_log_prob(const Mat& mean, const Mat& a, const Mat& w) {
+  Mat backward_log_prob(const Mat& mean, const ConstRef& a, const Mat& w) {
     const Vec s = std();
     const Mat d = a - mean;
     const Mat dmean = (d.array().colwise() / s.array().square()).matrix().cwiseProduct(w);

@@ -20,7 +20,7 @@ void update_happo(UpdateContext& ctx) {
   for (int a : order) {
     Agent& agent = ctx.agents[a];
     AgentStats& stats = ctx.stats.agent[a];
-    const Eigen::MatrixXf obs = b.obs_matrix(a, 0, b.T), act = b.action_matrix(a), logp_buf = b.logp_matrix(a);
+    const auto obs = b.obs_matrix(a, 0, b.T), act = b.action_matrix(a), logp_buf = b.logp_matrix(a);
     Eigen::MatrixXf logp_old;  // before this agent's update: its first epoch's log-probs
     const std::vector<float> adv = normalized_reward_advantage(ctx, a, 1e-5f);
     for (int epoch = 0; epoch < ctx.config.ppo_epochs; ++epoch) {

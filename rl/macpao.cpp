@@ -45,7 +45,7 @@ void update_macpao(UpdateContext& ctx) {
     Agent& agent = ctx.agents[a];
     AgentStats& stats = ctx.stats.agent[a];
     const float eps = macpao_clip(c, k, agents);
-    const Eigen::MatrixXf obs = b.obs_matrix(a, 0, b.T), act = b.action_matrix(a), logp_buf = b.logp_matrix(a);
+    const auto obs = b.obs_matrix(a, 0, b.T), act = b.action_matrix(a), logp_buf = b.logp_matrix(a);
     Eigen::MatrixXf logp_old;  // before this agent's update: its first epoch's log-probs
     const std::vector<float> adv_r = normalized_reward_advantage(ctx, a, 1e-8f);
     const std::vector<float> adv_c = normalized_cost_advantage(ctx, a, 1e-8f);

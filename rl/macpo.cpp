@@ -32,7 +32,7 @@ void update_macpo(UpdateContext& ctx) {
     Agent& agent = ctx.agents[a];
     AgentStats& stats = ctx.stats.agent[a];
     critic_steps(agent, b, a, true, stats);
-    const Eigen::MatrixXf obs = b.obs_matrix(a, 0, b.T), act = b.action_matrix(a), logp_buf = b.logp_matrix(a);
+    const auto obs = b.obs_matrix(a, 0, b.T), act = b.action_matrix(a), logp_buf = b.logp_matrix(a);
     const Eigen::MatrixXf logp_old = agent.log_prob(obs, act);
     const std::vector<float> adv_r = normalized_reward_advantage(ctx, a, 1e-5f);
     const std::vector<float> adv_c = normalized_cost_advantage(ctx, a, 1e-5f);

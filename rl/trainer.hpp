@@ -185,19 +185,19 @@ std::vector<float> normalized_reward_advantage(const UpdateContext& ctx, int age
 // agent a's cost advantages, normalised with the config's floor (every safe learner)
 std::vector<float> normalized_cost_advantage(const UpdateContext& ctx, int agent, float eps);
 // sum over action dims of (logp_new - logp_ref) per sample.
-std::vector<float> log_ratio(const Eigen::MatrixXf& logp_new, const Eigen::MatrixXf& logp_ref);
+std::vector<float> log_ratio(const Agent::ConstRef& logp_new, const Agent::ConstRef& logp_ref);
 // Both critics' steps for agent a (reward, and cost when `with_cost`); records their losses.
 void critic_steps(Agent& agent, RolloutBuffer& b, int a, bool with_cost, AgentStats& stats);
 // KL, clip fraction and entropy of agent a's updated policy against the rollout's, from the
 // updated policy's log-probs of the rollout actions (`eps` the clip range its update used),
 // into stats.agent[a].
-void record_policy_stats(UpdateContext& ctx, int a, const Eigen::MatrixXf& logp_updated,
-                         const Eigen::MatrixXf& logp_rollout, float eps);
+void record_policy_stats(UpdateContext& ctx, int a, const Agent::ConstRef& logp_updated,
+                         const Agent::ConstRef& logp_rollout, float eps);
 // The end of agent a's turn in a sequential update: its policy stats against the rollout's
 // (record_policy_stats, `eps` its clip range), and factor *= its ratio updated / before its update
 // (logp_old), sample by sample: the next agent's product of the updated agents' ratios.
-void finish_agent_turn(UpdateContext& ctx, int a, const Eigen::MatrixXf& obs, const Eigen::MatrixXf& act,
-                       const Eigen::MatrixXf& logp_rollout, const Eigen::MatrixXf& logp_old, float eps,
+void finish_agent_turn(UpdateContext& ctx, int a, const Agent::ConstRef& obs, const Agent::ConstRef& act,
+                       const Agent::ConstRef& logp_rollout, const Agent::ConstRef& logp_old, float eps,
                        std::vector<float>& factor);
 // The reference rule's Lagrange step after an actor step (nothing under the adam rule).
 void lagrange_step(Agent& agent, const TrainConfig& c, double ep_cost, const std::vector<float>& ratio,

@@ -56,9 +56,16 @@ std::vector<float> normalized_cost_advantage(const UpdateContext& ctx, int agent
   return normalized_advantage(ctx.buffer, agent, true, eps, ctx.config.cost_advantage_std_floor, ctx.comm);
 }
 
-std::vector<float> log_ratio(const Eigen::MatrixXf& logp_new, const Eigen::MatrixXf& logp_ref) {
-  const Eigen::RowVectorXf r = (logp_new - logp_ref).colwise().sum();
-  return std::vector<float>(r.data(), r.data() + r.size());
+std::vector<float> log_ratio(const Agent::ConstRef& logp_new, const Agent::ConstRef& logp_ref) {
+  // summed in the order of the action dimensions: Eigen's reductions start their packets at the
+  // first aligned element, and a rollout buffer's columns lie where its allocation put them
+  std::vector<float> r(size_t(logp_new.cols()));
+  for (Eigen::Index i = 0; i < logp_new.cols(); ++i) {
+    float sum = 0;
+    for (Eigen::Index d = 0; d < logp_new.rows(); ++d) sum += logp_new(d, i) - logp_ref(d, i);
+    r[size_t(i)] = sum;
+  }
+  return r;
 }
 
 void critic_steps(Agent& agent, RolloutBuffer& b, int a, bool with_cost, AgentStats& stats) {
@@ -85,8 +92,8 @@ void critic_steps(Agent& agent, RolloutBuffer& b, int a, bool with_cost, AgentSt
   }
 }
 
-void record_policy_stats(UpdateContext& ctx, int a, const Eigen::MatrixXf& logp_updated,
-                         const Eigen::MatrixXf& logp_rollout, float eps) {
+void record_policy_stats(UpdateContext& ctx, int a, const Agent::ConstRef& logp_updated,
+                         const Agent::ConstRef& logp_rollout, float eps) {
   Agent& agent = ctx.agents[a];
   const std::vector<float> lr = log_ratio(logp_updated, logp_rollout);
   double kl = 0;
@@ -102,8 +109,8 @@ void record_policy_stats(UpdateContext& ctx, int a, const Eigen::MatrixXf& logp_
   s.entropy = agent.dist.entropy();
 }
 
-void finish_agent_turn(UpdateContext& ctx, int a, const Eigen::MatrixXf& obs, const Eigen::MatrixXf& act,
-                       const Eigen::MatrixXf& logp_rollout, const Eigen::MatrixXf& logp_old, float eps,
+void finish_agent_turn(UpdateContext& ctx, int a, const Agent::ConstRef& obs, const Agent::ConstRef& act,
+                       const Agent::ConstRef& logp_rollout, const Agent::ConstRef& logp_old, float eps,
                        std::vector<float>& factor) {
   const Eigen::MatrixXf logp_new = ctx.agents[a].log_prob(obs, act);  // once, for both uses
   record_policy_stats(ctx, a, logp_new, logp_rollout, eps);
