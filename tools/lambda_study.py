@@ -15,13 +15,12 @@ before dashed, after solid) and OUT/<task>_candidates.png, a compact copy of eac
 (OUT/runs/<the run's path under DIR>.csv.gz, so the figures can be redrawn without the run
 directories: pass --runs OUT/runs), and OUT/README.md with the tables.
 """
-import argparse
 import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from study_runs import (COLUMNS, RunSet, cost_free_share, draw, final, np, oscillation, panels, plt,  # noqa: E402
-                        save, within_share)
+                        save, study_arguments, within_share)
 
 TASKS = ["hand_over", "close_door"]
 ALGOS = {"macpao": ("MACPAO", "tab:red"), "mappo_l": ("MAPPO-L", "tab:blue")}
@@ -29,12 +28,7 @@ PID_LABEL = "pid kp 0.1 ki 0.001 kd 0.05"
 
 
 def main():
-    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--runs", required=True)
-    p.add_argument("--out", default="docs/results/lambda")
-    p.add_argument("--smooth", type=int, default=15)
-    a = p.parse_args()
-    os.makedirs(a.out, exist_ok=True)
+    a = study_arguments(__doc__, "docs/results/lambda")
     # the before binary looked its commit up at run time, outside any checkout: it is the intro's
     study = RunSet(a.runs, a.out, lambda rel, meta: meta.get("git_commit") or
                   ("63bcac3" if rel.startswith("before/") else "unknown"))

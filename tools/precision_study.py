@@ -14,12 +14,11 @@ within the range of the float seeds' final values. Writes OUT/<task>.png (mean a
 seeds), OUT/README.md with the tables and the verdict, and a compact copy of each run's curves
 under OUT/runs/ (--runs OUT/runs redraws everything from them).
 """
-import argparse
 import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from study_runs import RunSet, draw, final, np, oscillation, panels, save, within_share  # noqa: E402
+from study_runs import RunSet, draw, final, np, oscillation, panels, save, study_arguments, within_share  # noqa: E402
 
 TASKS = ["hand_over", "close_door"]
 PRECISIONS = {"fp32": ("float (onednn)", "tab:blue"), "bf16": ("bfloat16 (onednn_bf16)", "tab:orange")}
@@ -27,12 +26,7 @@ GATED = [("ep_ret", "return"), ("ep_cost_0", "cost agent 0"), ("ep_cost_1", "cos
 
 
 def main():
-    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--runs", required=True)
-    p.add_argument("--out", default="docs/results/precision")
-    p.add_argument("--smooth", type=int, default=15)
-    a = p.parse_args()
-    os.makedirs(a.out, exist_ok=True)
+    a = study_arguments(__doc__, "docs/results/precision")
     study = RunSet(a.runs, a.out)
     lines = ["# bfloat16 against float: the quality gate", "",
              "Produced by `tools/precision_study.py --runs DIR --out docs/results/precision` from the run directories "

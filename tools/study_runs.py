@@ -9,6 +9,7 @@ A logged iteration's episode statistics are means over the episodes it finished,
 over iterations weight each by its episode count: an iteration that finished 40 short episodes
 counts 40 times one that finished one.
 """
+import argparse
 import csv
 import gzip
 import io
@@ -55,6 +56,17 @@ def config_of(run):
         limit = float(re.search(r"cost_limit:\s*([-\d.e+]+)", text).group(1))
         iterations = int(re.search(r"^iterations:\s*(\d+)", text, re.M).group(1))
     return limit, iterations
+
+
+def study_arguments(doc, default_out):
+    """The arguments every study takes (--runs DIR, --out, --smooth), parsed; OUT is created."""
+    p = argparse.ArgumentParser(description=doc, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--runs", required=True)
+    p.add_argument("--out", default=default_out)
+    p.add_argument("--smooth", type=int, default=15)
+    a = p.parse_args()
+    os.makedirs(a.out, exist_ok=True)
+    return a
 
 
 def save_compact(rows, path):
