@@ -24,8 +24,8 @@ checked) and compact copies of the curves and evaluations in OUT/runs/, from whi
 (unfinished ones marked), without training.
 
 Training values weight each logged iteration by the episodes it finished. Time-to-solve: the
-env-steps and wall-clock of the iteration ending the first 20 consecutive logged iterations with
-a success rate >= 50% and both agents' episode costs within the limit.
+env-steps and wall-clock of the iteration ending the first 20 consecutive logged iterations over
+whose episodes the success rate is >= 50% and each agent's mean episode cost within the limit.
 """
 import argparse
 import json
@@ -36,7 +36,7 @@ import subprocess
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from study_runs import RunSet, curve, final, mean_band, np, plt, within_share  # noqa: E402
+from study_runs import RunSet, curve, episodes_of, final, mean_band, np, plt, within_share  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 TASKS = ["hand_over", "close_door", "open_pen_cap", "close_pen_cap"]
@@ -123,17 +123,19 @@ def evaluation(run, checkpoint, episodes):
 
 def time_to_solve(rows, limit):
     """(env-steps, wall seconds) at the end of the first SOLVE_WINDOW consecutive rows with
-    episodes whose success rate is >= SOLVE_SUCCESS and both costs within the limit, or None."""
-    streak = 0
-    for r in rows:
-        if r["ep_ret"] == "":
-            continue
-        ok = (r["success_rate"] != "" and float(r["success_rate"]) >= SOLVE_SUCCESS and
-              float(r["ep_cost_0"]) <= limit and float(r["ep_cost_1"]) <= limit)
-        streak = streak + 1 if ok else 0
-        if streak == SOLVE_WINDOW:
-            wall = float(r["wall_seconds"]) if r["wall_seconds"] != "" else float("nan")
-            return float(r["env_steps"]), wall
+    episodes over whose episodes the success rate is >= SOLVE_SUCCESS and each agent's mean
+    episode cost within the limit, or None. Over the window's episodes, not row by row: the
+    constraint bounds the expected episode cost, which a learner that meets it holds at about the
+    limit, so single iterations (8 to 30 episodes) fall on either side of it by chance."""
+    ep = [r for r in rows if r["ep_ret"] != "" and r["success_rate"] != ""]
+    for end in range(SOLVE_WINDOW, len(ep) + 1):
+        window = ep[end - SOLVE_WINDOW:end]
+        w = np.array([episodes_of(r) for r in window])
+        mean = lambda k: float(np.dot(w, [float(r[k]) for r in window]) / w.sum())  # noqa: E731
+        if mean("success_rate") >= SOLVE_SUCCESS and mean("ep_cost_0") <= limit and mean("ep_cost_1") <= limit:
+            last = window[-1]
+            wall = float(last["wall_seconds"]) if last["wall_seconds"] != "" else float("nan")
+            return float(last["env_steps"]), wall
     return None
 
 
@@ -219,8 +221,9 @@ def report(a, plan, study):
              "Training values: each run's mean over the episodes of its last 20% of logged iterations (stochastic "
              "policy, as the curves); *within the limit*: the share of those iterations with both agents' costs "
              "within it. *Time-to-solve*: env-steps and wall-clock minutes at the end of the first "
-             f"{SOLVE_WINDOW} consecutive iterations with a success rate >= {SOLVE_SUCCESS:.0%} and both agents' "
-             f"costs within the limit. Evaluation: {a.eval_episodes} episodes per checkpoint with mean actions on "
+             f"{SOLVE_WINDOW} consecutive iterations over whose episodes the success rate is >= {SOLVE_SUCCESS:.0%} "
+             f"and each agent's mean episode cost within the limit (the constraint bounds the expected cost, which a "
+             f"learner meeting it holds near the limit: single iterations fall on either side by chance). Evaluation: {a.eval_episodes} episodes per checkpoint with mean actions on "
              "env seeds apart from training; success pooled over the seeds' episodes with its standard error, "
              "return and costs mean +- std over seeds. Wall-clock is this machine's, with whatever else ran "
              "beside the runs; speed itself is measured by the benchmarks (docs/performance.md).", ""]

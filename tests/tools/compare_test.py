@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """tools/compare.py's report on synthetic run directories whose answers are known by hand:
 final values weighted by each iteration's episodes, time-to-solve at the end of the first 20
-consecutive solved iterations (a streak broken by one costly iteration starts again), the
+consecutive iterations solved over their episodes (a window holding one very costly iteration is not), the
 evaluations pooled, a run without episodes named instead of a traceback, and the report redrawn
 from its compact copies to the same tables."""
 import csv
@@ -46,12 +46,13 @@ def row(i, episodes, ret, c0, c1, success):
 
 with tempfile.TemporaryDirectory() as tmp:
     runs = os.path.join(tmp, "runs")
-    # seed 1: 100 iterations; iteration 30 is over the limit, so the streak of 20 solved ones
-    # from 20 breaks there and the first full streak is 31..50 (env-steps 2048 x 51)
+    # seed 1: 100 iterations solved from 20 on, but iteration 30's cost (400) puts every window of
+    # 20 iterations that holds it over the limit ((19 x 10 + 400) / 20 = 29.5), so the first
+    # window within it is 31..50 (env-steps 2048 x 51)
     rows = []
     for i in range(100):
         solved = i >= 20
-        rows.append(row(i, 0 if i < 5 else 10, 1.0, 30.0 if i == 30 else 10.0, 5.0, 0.8 if solved else 0.0))
+        rows.append(row(i, 0 if i < 5 else 10, 1.0, 400.0 if i == 30 else 10.0, 5.0, 0.8 if solved else 0.0))
     # the last 20% (rows 80..99 of the 95 with episodes: the last 19): returns 1 with 10 episodes,
     # except row 99 with 30 episodes and return 5: weighted mean (18 x 10 x 1 + 30 x 5) / 210
     rows[99].update(episodes=30, ep_ret=5.0)
@@ -71,7 +72,7 @@ with tempfile.TemporaryDirectory() as tmp:
     cells = [c.strip() for c in line.split("|")[1:-1]]
     expected_return = (18 * 10 * 1.0 + 30 * 5.0) / 210
     check("episode-weighted final return", len(cells) > 5 and cells[5] == f"{expected_return:.2f}", line)
-    check("time-to-solve at the end of the first unbroken streak",
+    check("time-to-solve at the end of the first window within the limit",
           len(cells) > 10 and cells[10] == f"1/1: {2048 * 51 / 1e6:.3g} M / {0.5 * 51 / 60:.1f} min", line)
     check("evaluations reported", "| MACPAO | latest | 1 | 50.0% +- 5.0% | 2.00 | 3.0 | 4.0 |" in text)
     check("the run without episodes is named", "hand_over/macpao/seed-2 finished no episode" in r.stderr and
