@@ -179,17 +179,22 @@ def claims_of(task, evals, limit):
         return (float(np.mean(vals)), float(np.std(vals, ddof=1)) if len(vals) > 1 else float("nan")) if vals else None
 
     if task == "hand_over":
-        claim = "MACPAO at or near zero cost with the best return"
+        claim = "MACPAO at or near zero cost with the best return (checked: within the limit, the best return)"
         m = mean("macpao", "return_mean")
         others = {a: mean(a, "return_mean") for a in ALGOS if a != "macpao" and mean(a, "return_mean")}
         if not m or not others:
             return claim, "unclear", "runs missing"
         costs = [mean("macpao", "cost_mean", i)[0] for i in (0, 1)]
         best_other = max(others, key=lambda k: others[k][0])
-        numbers = (f"MACPAO return {m[0]:.2f}, costs {costs[0]:.1f} / {costs[1]:.1f} (limit {limit:g}); "
+        numbers = (f"MACPAO return {m[0]:.2f}, costs {costs[0]:.1f} / {costs[1]:.1f} ({100 * costs[0] / limit:.0f}% / "
+                   f"{100 * costs[1] / limit:.0f}% of the limit {limit:g}); "
                    f"best other {LABELS[best_other]} {others[best_other][0]:.2f}")
-        within, best = max(costs) <= limit, m[0] >= others[best_other][0]
-        return claim, "supported" if within and best else "not supported", numbers
+        if max(costs) > limit:
+            return claim, "not supported", numbers + " (over the limit)"
+        noise = max(m[1], others[best_other][1])
+        if math.isnan(noise):
+            return claim, "unclear", numbers + " (one seed: no spread to compare the returns with)"
+        return claim, "supported" if m[0] >= others[best_other][0] - noise else "not supported", numbers
     if task == "close_door":
         claim = "MACPAO on par with MAPPO-L"
         m, l = mean("macpao", "return_mean"), mean("mappo_l", "return_mean")

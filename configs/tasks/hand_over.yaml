@@ -7,5 +7,5 @@ env:
   substeps: 2          # 60 Hz control; 6 for 20 Hz
   reward: reference
   cost: paper
-iterations: 1200
+iterations: 3900       # 8 M env-steps: MACPAO catches in more than half of the episodes by about 6 M
 checkpoint_every: 100
