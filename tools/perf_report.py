@@ -83,7 +83,9 @@ SUITES = [
     ("learner", "Learner (learner_bench)",
      "Hand Over sizes (obs 211, state 398, 20 actions), 2,048 samples per agent; an update is the "
      "algorithm's full pass (5 epochs of actor and both critics as the reference). "
-     "BM_HandOverIteration: a whole training iteration (256 envs x 8 steps) on 1 and 2 threads.",
+     "BM_HandOverIteration: a whole training iteration (256 envs x 8 steps) on 1 and 2 threads; *learner share "
+     "at peak*: the share the update would still take if all its products ran at the backend's BM_GemmPeak rate "
+     "(the bound on what faster layers can reach with this rollout).",
      [("benchmark", learner_name),
       ("time", time_ms),
       ("GFLOP/s", num("gflops", "{:.0f}")),
@@ -91,6 +93,7 @@ SUITES = [
       ("samples/s per agent", lambda b: rate(b, "samples_per_s_per_agent")),
       ("env-steps/s", lambda b: rate(b, "env_steps_per_s")),
       ("learner share", num("learner_share", "{:.0%}")),
+      ("learner share at peak", num("learner_share_at_peak", "{:.0%}")),
       ("rollout ms", num("rollout_ms", "{:.1f}")),
       ("update ms", num("update_ms", "{:.1f}"))]),
     ("mpi", "Data-parallel ranks (bench/mpi_bench.py)",
