@@ -36,7 +36,7 @@ import subprocess
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from study_runs import RunSet, curve, episodes_of, final, mean_band, np, plt, within_share  # noqa: E402
+from study_runs import RunSet, curve, episodes_of, final, mean_band, np, plt, read_rows, within_share  # noqa: E402
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 TASKS = ["hand_over", "close_door", "open_pen_cap", "close_pen_cap"]
@@ -85,9 +85,9 @@ def plan_of(task, algo, budget, num_envs):
     return max(1, math.ceil(budget / (rollout * envs))), rollout * envs
 
 
-def train_and_evaluate(a, task, algo, seed, iterations, study):
+def train_and_evaluate(a, task, algo, seed, iterations):
     run = os.path.join(a.runs, task, algo, f"seed-{seed}")
-    rows = study.load(f"{task}/{algo}/seed-{seed}")[0] or []
+    rows = read_rows(run) or []  # the report copies the runs later, when they are done
     done = rows and int(rows[-1]["iteration"]) + 1 >= iterations
     if not done:
         if os.path.exists(os.path.join(run, "checkpoints", "latest.ckpt")):
@@ -349,7 +349,7 @@ def main():
         for task in a.tasks:
             for algo in a.algos:
                 for seed in a.seeds(task):
-                    train_and_evaluate(a, task, algo, seed, plan[(task, algo)][0], study)
+                    train_and_evaluate(a, task, algo, seed, plan[(task, algo)][0])
         if a.dry_run:
             return
     report(a, plan, study)
