@@ -326,25 +326,85 @@ double box_signed_distance(const Vector3d& q, const Vector3d& h, Vector3d& norma
   return depth;
 }
 
+namespace {
+
+// The parameter t in [0, 1] of the deepest point of the segment a + t d (box frame) in the box of
+// half-extents h: the minimum of the signed distance f(t), which is convex in t (the distance to
+// a convex set outside it, the largest face distance inside). Exact, by pieces: the t where a
+// coordinate crosses a face plane (a_i + t d_i = +-h_i) cut [0, 1] into at most 7 intervals, on
+// each of which every coordinate keeps its side. On an interval with coordinates outside, f^2 is
+// the sum of their squared excesses s_i (a_i + t d_i) - h_i (s_i their side), a quadratic in t
+// minimized in closed form. On the one interval inside the box (if the segment enters it),
+// f = max_i (|a_i + t d_i| - h_i) is piecewise linear, so its minimum is at an end of the interval,
+// where a coordinate crosses 0, or where two of the face distances are equal.
+double deepest_segment_point(const Vector3d& a, const Vector3d& d, const Vector3d& h) {
+  double cut[8];
+  int ncut = 0;
+  cut[ncut++] = 0;
+  for (int i = 0; i < 3; ++i) {
+    if (d[i] == 0) continue;
+    for (const double face : {-h[i], h[i]}) {
+      const double t = (face - a[i]) / d[i];
+      if (!(t > 0 && t < 1)) continue;
+      int k = ncut++;  // insertion keeps the cuts sorted
+      for (; cut[k - 1] > t; --k) cut[k] = cut[k - 1];
+      cut[k] = t;
+    }
+  }
+  cut[ncut++] = 1;
+  auto inside_depth = [&](double t) {
+    return std::max({std::abs(a[0] + t * d[0]) - h[0], std::abs(a[1] + t * d[1]) - h[1], std::abs(a[2] + t * d[2]) - h[2]});
+  };
+  double best_t = 0, best_f = INFINITY;
+  auto consider = [&](double t, double f) {
+    if (f < best_f) best_f = f, best_t = t;
+  };
+  for (int k = 0; k + 1 < ncut; ++k) {
+    const double t0 = cut[k], t1 = cut[k + 1];
+    const double mid = 0.5 * (t0 + t1);
+    double cc = 0, cg = 0, gg = 0;  // sum c_i^2, c_i g_i, g_i^2 of the excesses c_i + t g_i
+    bool outside = false;
+    for (int i = 0; i < 3; ++i) {
+      const double p = a[i] + mid * d[i];
+      if (std::abs(p) <= h[i]) continue;
+      const double s = p > 0 ? 1.0 : -1.0;
+      const double c = s * a[i] - h[i], g = s * d[i];
+      cc += c * c, cg += c * g, gg += g * g;
+      outside = true;
+    }
+    if (outside) {
+      const double t = gg > 0 ? std::clamp(-cg / gg, t0, t1) : t0;
+      consider(t, std::sqrt(std::max(cc + t * (2 * cg + t * gg), 0.0)));
+      continue;
+    }
+    auto candidate = [&](double t) {
+      if (t >= t0 && t <= t1) consider(t, inside_depth(t));
+    };
+    candidate(t0);
+    candidate(t1);
+    for (int i = 0; i < 3; ++i) {
+      if (d[i] != 0) candidate(-a[i] / d[i]);
+      for (int j = i + 1; j < 3; ++j)
+        for (const double si : {-1.0, 1.0})
+          for (const double sj : {-1.0, 1.0}) {
+            // si (a_i + t d_i) - h_i = sj (a_j + t d_j) - h_j
+            const double slope = si * d[i] - sj * d[j];
+            if (slope != 0) candidate((h[i] - h[j] - si * a[i] + sj * a[j]) / slope);
+          }
+    }
+  }
+  return best_t;
+}
+
+}  // namespace
+
 int collide_capsule_box(const GeomPose& c, double radius, double half_length, const GeomPose& box, const Vector3d& half,
                         double margin, ContactPoint* out) {
-  // the segment in the box frame; the signed distance along it is convex in t
+  // the segment in the box frame
   const Vector3d a = box.rot.transpose() * (c.pos - half_length * c.rot.col(2) - box.pos);
   const Vector3d b = box.rot.transpose() * (c.pos + half_length * c.rot.col(2) - box.pos);
   auto sd = [&](double t, Vector3d& n) { return box_signed_distance(a + t * (b - a), half, n); };
-  // golden-section search for the deepest point of the segment
-  constexpr double kInvPhi = 0.6180339887498949;
-  double lo = 0, hi = 1, x1 = hi - kInvPhi, x2 = kInvPhi;
-  Vector3d n;
-  double f1 = sd(x1, n), f2 = sd(x2, n);
-  for (int it = 0; it < 40; ++it) {
-    if (f1 < f2) {
-      hi = x2, x2 = x1, f2 = f1, x1 = hi - kInvPhi * (hi - lo), f1 = sd(x1, n);
-    } else {
-      lo = x1, x1 = x2, f1 = f2, x2 = lo + kInvPhi * (hi - lo), f2 = sd(x2, n);
-    }
-  }
-  const double t_min = 0.5 * (lo + hi);
+  const double t_min = deepest_segment_point(a, b - a, half);
   Vector3d n0, n1, nm;
   const double s0 = sd(0, n0), s1 = sd(1, n1), sm = sd(t_min, nm);
   int k = 0;

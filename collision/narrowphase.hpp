@@ -54,6 +54,8 @@ int collide_sphere_box(const GeomPose& s, double rs, const GeomPose& box, const 
 int collide_capsule_capsule(const GeomPose& a, double ra, double ha, const GeomPose& b, double rb, double hb,
                             double margin, ContactPoint* out);
 // Up to 3 points: both capsule ends and the deepest interior point when it is lower than both.
+// The deepest point of the axis is exact: the box's signed distance is convex along it, and each
+// piece between the axis's crossings of the face planes has a closed-form minimum.
 int collide_capsule_box(const GeomPose& capsule, double radius, double half_length, const GeomPose& box,
                         const Eigen::Vector3d& half, double margin, ContactPoint* out);
 // Face contacts by clipping the incident face against the reference face (up to 4 points);

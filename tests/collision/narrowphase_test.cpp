@@ -361,6 +361,40 @@ TEST(Narrowphase, CapsuleBoxAgreesWithFclAndRestsOnTwoPoints) {
     EXPECT_NEAR(closest, ref[0].dist, 1e-3 * ref[0].dist + 1e-5) << "FCL's GJK (tolerance-limited), pose " << i;
   }
   EXPECT_GT(separated, 100);
+  // overlapping pairs, the capsule's axis crossing the box too: the deepest point against the
+  // signed distance (largest face distance inside) at dense samples
+  int axis_inside = 0;
+  for (int i = 0; i < 300; ++i) {
+    const GeomPose c = rng.pose(0.03), box = rng.pose(0.005);
+    const double r = rng.uniform(0.005, 0.02), h = rng.uniform(0.005, 0.05);
+    const Vector3d half(rng.uniform(0.01, 0.05), rng.uniform(0.01, 0.05), rng.uniform(0.01, 0.05));
+    ContactPoint ours[kMaxPairPoints];
+    const int n = collide_capsule_box(c, r, h, box, half, kBigMargin, ours);
+    ASSERT_GE(n, 1);
+    double closest = INFINITY;
+    for (int k = 0; k < n; ++k) closest = std::min(closest, ours[k].dist);
+    // the signed distance is convex along the axis: the best of dense samples brackets its
+    // minimum, which a golden-section search in the bracket then finds to rounding
+    auto signed_distance = [&](double s) {
+      const Vector3d q = box.rot.transpose() * (c.pos + s * h * c.rot.col(2) - box.pos);
+      const Vector3d excess = q.cwiseAbs() - half;
+      return (excess.maxCoeff() > 0 ? excess.cwiseMax(0.0).norm() : excess.maxCoeff()) - r;
+    };
+    constexpr int kSamples = 2000;
+    int best = 0;
+    for (int k = 1; k <= kSamples; ++k)
+      if (signed_distance(-1 + 2.0 * k / kSamples) < signed_distance(-1 + 2.0 * best / kSamples)) best = k;
+    double lo = -1 + 2.0 * std::max(best - 1, 0) / kSamples, hi = -1 + 2.0 * std::min(best + 1, kSamples) / kSamples;
+    for (int it = 0; it < 200; ++it) {
+      const double m1 = lo + (hi - lo) / 3, m2 = hi - (hi - lo) / 3;
+      if (signed_distance(m1) < signed_distance(m2)) hi = m2;
+      else lo = m1;
+    }
+    const double exact = signed_distance(0.5 * (lo + hi));
+    EXPECT_NEAR(closest, exact, 1e-12) << "signed distance, pose " << i;
+    axis_inside += exact + r < 0;
+  }
+  EXPECT_GT(axis_inside, 50);
   // a pen-like capsule lying on a table top, 0.1 mm deep: two points, one at each end
   const GeomPose table{Vector3d(0, 0, 0.3), Eigen::Matrix3d::Identity()};
   const GeomPose pen{Vector3d(0.02, 0.01, 0.6 + 0.011 - 1e-4), Eigen::AngleAxisd(M_PI / 2, Vector3d::UnitX()).toRotationMatrix()};
