@@ -403,6 +403,10 @@ int collide_capsule_box(const GeomPose& c, double radius, double half_length, co
   // the segment in the box frame
   const Vector3d a = box.rot.transpose() * (c.pos - half_length * c.rot.col(2) - box.pos);
   const Vector3d b = box.rot.transpose() * (c.pos + half_length * c.rot.col(2) - box.pos);
+  // no point within the margin if the segment's bounds, grown by radius and margin, miss the box
+  // on an axis of the box frame (a box near a finger usually ends here)
+  const Vector3d reach = half.array() + (radius + margin);
+  if ((a.cwiseMin(b).array() >= reach.array()).any() || (a.cwiseMax(b).array() <= -reach.array()).any()) return 0;
   auto sd = [&](double t, Vector3d& n) { return box_signed_distance(a + t * (b - a), half, n); };
   const double t_min = deepest_segment_point(a, b - a, half);
   Vector3d n0, n1, nm;
