@@ -133,7 +133,7 @@ void BM_ContactStep(benchmark::State& state) {
   const int saved = engine_threads();
   set_engine_threads(threads);
   prepare(m, cm, d, c);
-  double contacts = 0, rows = 0, sweeps = 0;
+  double contacts = 0, rows = 0, sweeps = 0, residual = 0;
 #ifdef SAFEHANDS_WITH_MUJOCO
   const MujocoRate before = mujoco_rate();
 #endif
@@ -143,6 +143,7 @@ void BM_ContactStep(benchmark::State& state) {
     contacts += mean_contacts(c);
     rows += c.stats[0].rows;
     sweeps += c.stats[0].sweeps;
+    residual += c.stats[0].residual;
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   set_engine_threads(saved);
@@ -151,6 +152,7 @@ void BM_ContactStep(benchmark::State& state) {
   state.counters["contacts"] = contacts / state.iterations();
   state.counters["rows_env0"] = rows / state.iterations();
   state.counters["sweeps_env0"] = sweeps / state.iterations();
+  state.counters["residual_env0"] = residual / state.iterations();  // m/s, the solver's final row velocity error
   state.counters["faults"] = static_cast<double>(c.total_faults());
 #ifdef SAFEHANDS_WITH_MUJOCO
   const MujocoRate after = mujoco_rate();

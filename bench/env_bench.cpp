@@ -1,8 +1,8 @@
 // Env-steps per second of the task environments with random actions, for env and thread counts
 // given as arguments, with the share of time in physics, observations and resets; and MuJoCo
-// 2.2.2 stepping the same Hand Over scene (hands and egg, contacts on, the same 2 substeps per
-// control step), for ratio_vs_mujoco = ours per core / MuJoCo per core, MuJoCo timed just before
-// and after each Hand Over run (bench/side_by_side.hpp).
+// 2.2.2 stepping the same task scene (exported with its contacts, the same 2 substeps per control
+// step), for ratio_vs_mujoco = ours per core / MuJoCo per core, MuJoCo timed just before and
+// after each run (bench/side_by_side.hpp).
 //   env_bench --benchmark_format=json
 #include <benchmark/benchmark.h>
 
@@ -11,6 +11,8 @@
 #include <random>
 
 #include "engine/parallel.hpp"
+#include "robots/shadow_hand.hpp"
+#include "tasks/floating_hands.hpp"
 #include "tasks/vec_env.hpp"
 #ifdef SAFEHANDS_WITH_MUJOCO
 #include <mujoco/mujoco.h>
@@ -23,28 +25,103 @@ namespace safehands {
 namespace {
 
 #ifdef SAFEHANDS_WITH_MUJOCO
-// MuJoCo control steps per second on one core over ~0.25 s: the Hand Over scene with gravity on
-// for the hands (MuJoCo 2.2.2 has no per-body switch; the hands are on fixed bases and hold their
-// pose), random targets each control step, loaded once per process.
-double mujoco_control_steps_per_second() {
-  static const bench::MujocoScene scene = [] {
-    Model m = build_scene(Task::kHandOver).model;
-    for (auto& g : m.body_gravity) g = 1;
-    std::string error;
-    mjModel* mm = load_into_mujoco(m, {.contacts = true}, error);
-    if (!mm) std::fprintf(stderr, "MuJoCo could not load the exported Hand Over scene: %s\n", error.c_str());
-    return bench::make_mujoco_scene(mm, [](const mjModel*, mjData*) {});
-  }();
-  if (!scene) return 0.0;
-  static std::mt19937 rng(1);
-  std::uniform_real_distribution<double> u(0, 1);
-  const mjModel* mm = scene.model;
-  mjData* md = scene.data;
+// MuJoCo's side: the task's scene exported with its contacts, random actions each control step
+// as in our loop (finger targets; for the floating hands also the forearm's force and torque by
+// our action law), 2 physics steps per control step, back in the reset state at the end of every
+// episode. MuJoCo 2.2.2 has neither a per-body gravity switch nor link damping, so the floating
+// hands get gravity on and a constant force m g at each hand body's centre of mass cancelling it,
+// and PhysX's link damping c (1/s) becomes joint damping c M_ii on each of a damped body's DoFs
+// (M_ii the mass matrix's diagonal at the reset state: exact for a single free body, the same
+// order for a finger link). Hand Over's hands sit on fixed bases and hold their pose with
+// gravity on (its objects fall either way).
+struct MujocoTask {
+  bench::MujocoScene scene;
+  std::vector<double> qpos0;                  // the reset state, in MuJoCo's order
+  std::vector<int> forearm;                   // per floating hand, its forearm's MuJoCo body
+  std::vector<std::pair<int, double>> lifted;  // (MuJoCo body, m g) of bodies without gravity
+  double force_scale = 0, torque_scale = 0;
+  int episode_steps = 0;
+  std::mt19937 rng{1};
+  long control_steps = 0;
+};
+
+// MuJoCo's warnings, counted instead of written to MUJOCO_LOG.TXT: with the pen squeezed by the
+// hands' random forces MuJoCo sometimes finds its state unstable, resets it and warns.
+long mujoco_warnings = 0;
+void count_mujoco_warning(const char*) { ++mujoco_warnings; }
+
+MujocoTask make_mujoco_task(Task task, const VecEnv& env) {
+  mju_user_warning = count_mujoco_warning;
+  MujocoTask t;
+  const Scene& sc = env.scene();
+  Model m = sc.model;
+  std::vector<int> lifted;
+  for (int b = 0; b < m.nbody; ++b)
+    if (!m.body_gravity[b]) lifted.push_back(b), m.body_gravity[b] = 1;
+  std::string error;
+  mjModel* mm = load_into_mujoco(m, {.contacts = true}, error);
+  if (!mm) {
+    std::fprintf(stderr, "MuJoCo could not load the exported %s scene: %s\n", task_name(task), error.c_str());
+    return t;
+  }
+  t.scene = bench::make_mujoco_scene(mm, [](const mjModel*, mjData*) {});
+  mjData* md = t.scene.data;
+  t.qpos0.assign(mm->qpos0, mm->qpos0 + mm->nq);
+  for (int j = 0; j < m.njnt; ++j) {
+    const int mj_j = mj_name2id(mm, mjOBJ_JOINT, m.jnt_name[j].c_str());
+    if (mj_j < 0) continue;  // a fixed joint, welded
+    for (int k = 0; k < joint_nq(m.jnt_type[j]); ++k) t.qpos0[mm->jnt_qposadr[mj_j] + k] = sc.qpos_initial[m.jnt_qposadr[j] + k];
+  }
+  std::copy(t.qpos0.begin(), t.qpos0.end(), md->qpos);
+  mj_forward(mm, md);
+  for (int b = 0; b < m.nbody; ++b) {
+    const double c = std::max(m.body_linear_damping[b], m.body_angular_damping[b]);
+    const int mj_b = mj_name2id(mm, mjOBJ_BODY, m.body_name[b].c_str());
+    if (c == 0 || mj_b < 0) continue;
+    for (int i = 0; i < mm->nv; ++i)
+      if (mm->dof_bodyid[i] == mj_b) mm->dof_damping[i] += c * md->qM[mm->dof_Madr[i]];
+  }
+  for (int b : lifted) {
+    const int mj_b = mj_name2id(mm, mjOBJ_BODY, m.body_name[b].c_str());
+    if (mj_b >= 0) t.lifted.emplace_back(mj_b, mm->body_mass[mj_b] * -m.opt.gravity[2]);
+  }
+  if (auto* floating = dynamic_cast<const FloatingHandsEnv*>(&env)) {
+    for (int h = 0; h < 2; ++h)
+      t.forearm.push_back(
+          mj_name2id(mm, mjOBJ_BODY, m.body_name[sc.hand_mount_body[h] + shadow_hand::kForearmBody].c_str()));
+    t.force_scale = floating->base_force_scale();
+    t.torque_scale = floating->base_torque_scale();
+  }
+  t.episode_steps = env.max_episode_steps();
+  mj_resetData(mm, md);
+  std::copy(t.qpos0.begin(), t.qpos0.end(), md->qpos);
+  return t;
+}
+
+// MuJoCo control steps per second on one core over ~0.25 s.
+double mujoco_control_steps_per_second(MujocoTask& t) {
+  if (!t.scene) return 0.0;
+  std::uniform_real_distribution<double> u(-1, 1);
+  const mjModel* mm = t.scene.model;
+  mjData* md = t.scene.data;
   return bench::calls_per_second([&] {
-    for (int a = 0; a < mm->nu; ++a)
-      md->ctrl[a] = mm->actuator_ctrlrange[2 * a] + u(rng) * (mm->actuator_ctrlrange[2 * a + 1] - mm->actuator_ctrlrange[2 * a]);
+    if (++t.control_steps % t.episode_steps == 0) {
+      mj_resetData(mm, md);
+      std::copy(t.qpos0.begin(), t.qpos0.end(), md->qpos);
+    }
+    for (int a = 0; a < mm->nu; ++a) {
+      const double lo = mm->actuator_ctrlrange[2 * a], hi = mm->actuator_ctrlrange[2 * a + 1];
+      md->ctrl[a] = lo + (u(t.rng) + 1) / 2 * (hi - lo);
+    }
+    for (int b : t.forearm)
+      for (int k = 0; k < 3; ++k) {
+        md->xfrc_applied[6 * b + k] = t.force_scale * u(t.rng);
+        md->xfrc_applied[6 * b + 3 + k] = t.torque_scale * u(t.rng);
+      }
+    for (const auto& [b, weight] : t.lifted) md->xfrc_applied[6 * b + 2] += weight;
     mj_step(mm, md);
     mj_step(mm, md);
+    for (const auto& [b, weight] : t.lifted) md->xfrc_applied[6 * b + 2] -= weight;
   });
 }
 #endif
@@ -68,10 +145,13 @@ void BM_Env(benchmark::State& state) {
   }
   env->times = {};
 #ifdef SAFEHANDS_WITH_MUJOCO
+  static MujocoTask mujoco_task = make_mujoco_task(kTask, *env);  // once per task and process
   bench::SideBySide mujoco;
-  if (kTask == Task::kHandOver) mujoco.before = mujoco_control_steps_per_second();
+  const long warnings_before = mujoco_warnings;
+  mujoco.before = mujoco_control_steps_per_second(mujoco_task);
 #endif
-  double contacts = 0, rows = 0, sweeps = 0;  // per env and physics step, sampled after each step
+  // per env and physics step, sampled after each step; residual: the solver's final row velocity error, m/s
+  double contacts = 0, rows = 0, sweeps = 0, residual = 0;
   const auto t0 = std::chrono::steady_clock::now();
   for (auto _ : state) {
     for (float& x : a) x = u(rng);
@@ -81,11 +161,12 @@ void BM_Env(benchmark::State& state) {
       contacts += static_cast<double>(c.contacts(e).size());
       rows += c.stats[e].rows;
       sweeps += c.stats[e].sweeps;
+      residual += c.stats[e].residual;
     }
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 #ifdef SAFEHANDS_WITH_MUJOCO
-  if (kTask == Task::kHandOver) mujoco.after = mujoco_control_steps_per_second();
+  mujoco.after = mujoco_control_steps_per_second(mujoco_task);
 #endif
   set_engine_threads(saved);
   state.SetItemsProcessed(state.iterations() * nenv);
@@ -99,11 +180,17 @@ void BM_Env(benchmark::State& state) {
   state.counters["contacts"] = contacts / samples;
   state.counters["rows"] = rows / samples;
   state.counters["sweeps"] = sweeps / samples;
+  state.counters["residual"] = residual / samples;
+  const VecEnv::Footprint bytes = env->bytes_per_env();
+  state.counters["physics_bytes_per_env"] = static_cast<double>(bytes.physics);
+  state.counters["contact_bytes_per_env"] = static_cast<double>(bytes.contacts);
+  state.counters["buffer_bytes_per_env"] = static_cast<double>(bytes.buffers);
 #ifdef SAFEHANDS_WITH_MUJOCO
-  if (kTask == Task::kHandOver) {
+  if (mujoco_task.scene) {
     const double ours_per_core = static_cast<double>(state.iterations()) * nenv / seconds / threads;
     state.counters["mujoco_steps_per_s"] = mujoco.rate();
     state.counters["ratio_vs_mujoco"] = ours_per_core / mujoco.rate();
+    state.counters["mujoco_warnings"] = static_cast<double>(mujoco_warnings - warnings_before);
   }
 #else
   (void)seconds;

@@ -146,6 +146,12 @@ long ContactData::total_faults() const {
   return n;
 }
 
+size_t ContactData::bytes_per_env() const {
+  const size_t per_env = 2 * size_t(capacity) * sizeof(Contact) + size_t(njoint_row_) * sizeof(double) +
+                         3 * sizeof(int) + sizeof(SolverStats) + sizeof(int) + sizeof(char) + sizeof(long);
+  return per_env;
+}
+
 void ContactData::ensure_workspaces(const Model& m, const ContactModel& cm, int nthread) {
   while (static_cast<int>(workspace.size()) < nthread) workspace.emplace_back(m, cm);
 }

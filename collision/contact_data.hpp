@@ -39,6 +39,9 @@ struct SolverStats {
   int rows = 0;            // constraint rows of the last solve
   int sweeps = 0;          // Gauss-Seidel sweeps it took
   double improvement = 0;  // dual cost decrease of the last sweep, J
+  // the final impulses' largest row velocity error, m/s (constraint_solver.cpp); a diagnostic,
+  // not in snapshots (0 after a load until the next solve)
+  double residual = 0;
 };
 
 // Per-thread scratch of the collision and constraint stages (sizes fixed by the models).
@@ -97,6 +100,9 @@ class ContactData {
   std::vector<char> fault;              // [nenv] 1 if the env went bad (NaN, runaway speed) this step
   std::vector<long> fault_count;        // [nenv] steps flagged so far
   long total_faults() const;
+  // Bytes that grow with the env count, per env: both contact lists, joint impulses, statistics
+  // and fault records (the per-thread workspaces do not grow with it).
+  size_t bytes_per_env() const;
 
   // Per-thread scratch; step() grows it to the engine's thread count before its parallel loop.
   std::vector<ConstraintWorkspace> workspace;

@@ -342,6 +342,30 @@ bool refine_active_set(std::span<const Contact> con, ConstraintWorkspace& ws, in
   return false;
 }
 
+// How far the final impulses are from the problem's optimality conditions, as the largest
+// velocity error of any row (m/s): D_i |lambda_i - P(lambda_i - g_i / D_i)| with g = b + (A + R)
+// lambda the dual gradient in ws.residual (a row's velocity error), D its diagonal and P the
+// projection onto the row's bounds (a contact's friction pair onto its disc |t| <= mu lambda_n).
+// Zero exactly at the solution; PGS stops at a cost tolerance, so this says what that leaves.
+double optimality_residual(std::span<const Contact> con, const ConstraintWorkspace& ws, int n) {
+  double worst = 0;
+  auto row_error = [&](int r, double projected) { return ws.AR(r, r) * std::abs(ws.lambda[r] - projected); };
+  for (int r = 0; r < n; ++r) {
+    const double step = ws.lambda[r] - ws.residual[r] / ws.AR(r, r);
+    if (ws.row_kind[r] != kRowNormal) {
+      worst = std::max(worst, row_error(r, std::clamp(step, ws.lo[r], ws.hi[r])));
+      continue;
+    }
+    worst = std::max(worst, row_error(r, std::max(step, 0.0)));
+    double t1 = ws.lambda[r + 1] - ws.residual[r + 1] / ws.AR(r + 1, r + 1);
+    double t2 = ws.lambda[r + 2] - ws.residual[r + 2] / ws.AR(r + 2, r + 2);
+    project_cone(con[ws.row_source[r]].friction, ws.lambda[r], t1, t2);
+    worst = std::max({worst, row_error(r + 1, t1), row_error(r + 2, t2)});
+    r += 2;
+  }
+  return worst;
+}
+
 // One env: rows, Delassus, references, warm start, PGS, and the velocity change in ws.dv.
 // load_factor() fills ws.H, only called when there are rows. Returns false if there were none.
 template <class LoadFactor>
@@ -358,6 +382,7 @@ bool solve_env(const Model& m, const ContactModel& cm, ConstraintWorkspace& ws, 
     std::fill(joint_impulse.begin(), joint_impulse.end(), 0.0);
     st.sweeps = 0;
     st.improvement = 0;
+    st.residual = 0;
     return false;
   }
   load_factor();
@@ -382,7 +407,12 @@ bool solve_env(const Model& m, const ContactModel& cm, ConstraintWorkspace& ws, 
     cost = 0;
   }
   cost = pgs(m, con, ws, n, cost, st);
-  if (st.sweeps > 1) refine_active_set(con, ws, n, cost);
+  if (st.sweeps > 1 && refine_active_set(con, ws, n, cost)) {  // PGS's residual vector is stale
+    auto res = ws.residual.head(n);
+    res = ws.b.head(n);
+    res.noalias() += ws.AR.topLeftCorner(n, n) * ws.lambda.head(n);
+  }
+  st.residual = optimality_residual(con, ws, n);
 
   // v+ = v* + M-hat^-1 J' lambda
   ws.dv.noalias() = ws.J.topRows(n).transpose() * ws.lambda.head(n);

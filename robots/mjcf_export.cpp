@@ -27,6 +27,7 @@ std::string to_mjcf(const Model& m, const MjcfOptions& opt) {
     if (!m.body_gravity[b]) throw ModelError("to_mjcf: body '" + m.body_name[b] + "' has gravity off");
   std::vector<std::vector<int>> children(m.nbody);
   for (int b = 1; b < m.nbody; ++b) children[m.body_parent[b]].push_back(b);
+  auto locked = [&](int j) { return m.jnt_limited[j] && m.jnt_range[j][0] == m.jnt_range[j][1]; };
   std::ostringstream os;
   os << "<mujoco model=\"safehands\">\n"
      << "  <compiler angle=\"radian\" inertiafromgeom=\"false\"/>\n"
@@ -100,8 +101,8 @@ std::string to_mjcf(const Model& m, const MjcfOptions& opt) {
         const bool slide = m.jnt_type[j] == JointType::kPrismatic;
         os << ind << "  <joint name=\"" << m.jnt_name[j] << "\" type=\"" << (slide ? "slide" : "hinge")
            << "\" pos=\"0 0 0\" axis=\"" << nums(m.jnt_axis[j]) << "\" "
-           << (opt.contacts && m.jnt_limited[j] ? "limited=\"true\" range=\"" + nums(m.jnt_range[j]) + "\""
-                                                 : std::string("limited=\"false\""))
+           << (opt.contacts && m.jnt_limited[j] && !locked(j) ? "limited=\"true\" range=\"" + nums(m.jnt_range[j]) + "\""
+                                                              : std::string("limited=\"false\""))
            << " armature=\""
            << num(m.dof_armature[dof]) << "\" damping=\"" << num(m.dof_damping[dof]) << "\"/>\n";
       }
@@ -127,6 +128,13 @@ std::string to_mjcf(const Model& m, const MjcfOptions& opt) {
           os << "    <exclude body1=\"" << m.body_name[a] << "\" body2=\"" << m.body_name[b] << "\"/>\n";
       }
     os << "  </contact>\n";
+    // MJCF rejects a range of zero width: a locked joint (the door and pen tasks' LFJ4) is held
+    // by an equality at its one position instead
+    std::ostringstream equality;
+    for (int j = 0; j < m.njnt; ++j)
+      if (locked(j))
+        equality << "    <joint joint1=\"" << m.jnt_name[j] << "\" polycoef=\"" << num(m.jnt_range[j][0]) << " 0 0 0 0\"/>\n";
+    if (!equality.str().empty()) os << "  <equality>\n" << equality.str() << "  </equality>\n";
   }
   if (m.nu > 0) {
     os << "  <actuator>\n";

@@ -20,6 +20,10 @@ class FloatingHandsEnv : public VecEnv {
  public:
   static constexpr int kObs = 218, kState = 417, kAct = 26, kHandPart = 167 + 3 + 3 + 26;
 
+  // N and N m per unit action on the forearm (the force law above)
+  double base_force_scale() const { return force_scale_; }
+  double base_torque_scale() const { return torque_scale_; }
+
  protected:
   FloatingHandsEnv(Task task, const EnvConfig& config, int max_steps, double orientation_scale);
 

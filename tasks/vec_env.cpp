@@ -58,6 +58,15 @@ void VecEnv::finish_observation(int env) {
   for (int i = 0; i < state_dim_; ++i) s[i] = std::clamp(s[i], -5.0f, 5.0f);
 }
 
+VecEnv::Footprint VecEnv::bytes_per_env() const {
+  size_t buffers = 0;
+  auto add = [&](const auto&... v) { ((buffers += v.size() * sizeof(v[0])), ...); };
+  add(obs, state, reward, cost, final_obs, final_state, terminated, truncated, success, final_success, episode_step,
+      episode, last_actions_, faulted_, fingertip_momentum_);
+  const size_t n = static_cast<size_t>(num_envs());
+  return {data_->bytes_per_env(), contacts_->bytes_per_env(), buffers / n};
+}
+
 void VecEnv::reset_all() {
   const int n = num_envs();
   std::vector<int> all(n);

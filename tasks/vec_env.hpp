@@ -89,6 +89,13 @@ class VecEnv {
     double physics = 0, observe = 0, reset = 0;  // seconds spent in step(), by part
   } times;
 
+  // Bytes that grow with the env count, per env, by part: the physics state (Data), the contact
+  // lists and solver state (ContactData), and the env's own buffers (observations, rewards, ...).
+  struct Footprint {
+    size_t physics = 0, contacts = 0, buffers = 0;
+  };
+  Footprint bytes_per_env() const;
+
   // Physics state, for tests and tools.
   Physics& physics() { return *data_; }
   const Physics& physics() const { return *data_; }

@@ -62,24 +62,35 @@ SUITES = [
       ("KB per env", num("bytes_per_env", "{:.1f}", 1 / 1024))]),
     ("contact", "Full step with contacts (contact_bench)",
      "A palm box with five 3-link capsule fingers (15 PD hinges) closed around a free ball, nv = 21. "
-     "MuJoCo 2.2.2 on the same scene exported with its contacts (Newton solver, elliptic cone).",
+     "MuJoCo 2.2.2 on the same scene exported with its contacts (Newton solver, elliptic cone). Rows, "
+     "sweeps and the residual (the solver's largest row velocity error at its final impulses) of env 0.",
      [("benchmark", lambda b: b["name"].split("/real_time")[0]),
       ("env-steps/s", rate),
       ("per core vs MuJoCo", num("ratio_vs_mujoco", "{:.1f}x")),
       ("contacts", num("contacts", "{:.1f}")),
-      ("rows", num("rows", "{:.1f}")),
-      ("sweeps", num("sweeps", "{:.1f}"))]),
+      ("rows", num("rows_env0", "{:.1f}")),
+      ("sweeps", num("sweeps_env0", "{:.1f}")),
+      ("residual mm/s", num("residual_env0", "{:.2f}", 1e3))]),
     ("env", "Task environments (env_bench)",
      "Random actions at the reference env counts, 60 Hz control (2 physics steps per env-step). "
-     "Contacts, solver rows and Gauss-Seidel sweeps per env and physics step. MuJoCo 2.2.2 steps the "
-     "same Hand Over scene (exported with its contacts) alongside.",
+     "Contacts, solver rows, Gauss-Seidel sweeps and the solver's residual (its largest row velocity "
+     "error at the final impulses) per env and physics step. MuJoCo 2.2.2 steps the same task scene "
+     "(exported with its contacts; for the floating hands, gravity cancelled by a force and PhysX's link "
+     "damping as joint damping, bench/env_bench.cpp) alongside, on one core. Memory that grows with the "
+     "env count, per env: physics state, contact lists, the env's buffers.",
      [("task", name_part(1)), ("envs", name_part(2)), ("threads", name_part(3)),
       ("env-steps/s", rate),
       ("physics share", num("physics_share", "{:.0%}")),
       ("contacts", num("contacts", "{:.1f}")),
       ("rows", num("rows", "{:.1f}")),
       ("sweeps", num("sweeps", "{:.1f}")),
-      ("per core vs MuJoCo", num("ratio_vs_mujoco", "{:.1f}x"))]),
+      ("residual mm/s", num("residual", "{:.2f}", 1e3)),
+      ("MuJoCo env-steps/s", lambda b: rate(b, "mujoco_steps_per_s")),
+      ("per core vs MuJoCo", num("ratio_vs_mujoco", "{:.1f}x")),
+      ("KB per env: physics / contacts / buffers",
+       lambda b: None if "physics_bytes_per_env" not in b else
+       "{:.1f} / {:.1f} / {:.1f}".format(*(b[k] / 1024 for k in
+                                           ("physics_bytes_per_env", "contact_bytes_per_env", "buffer_bytes_per_env"))))]),
     ("learner", "Learner (learner_bench)",
      "Hand Over sizes (obs 211, state 398, 20 actions), 2,048 samples per agent; an update is the "
      "algorithm's full pass (5 epochs of actor and both critics as the reference). "

@@ -96,5 +96,32 @@ TEST(Resting, ThreeStackedBoxesStayStacked) {
               sim.contacts.stats[0].sweeps);
 }
 
+// The solver's residual (SolverStats::residual, the largest row velocity error at its final
+// impulses) is what it says: at the optimum of a resting stack it vanishes, and one sweep from a
+// cold start leaves the stack's coupled rows far from it.
+TEST(Resting, SolverResidualVanishesAtTheOptimumAndNotBefore) {
+  ModelBuilder b;
+  add_ground(b);
+  const double hz = 0.025;
+  for (int i = 0; i < 3; ++i)
+    add_free_shape(b, "box" + std::to_string(i), GeomType::kBox, {0.05, 0.05, hz}, 0.5, {0, 0, hz + 2 * hz * i});
+  Model model = b.compile();
+  model.opt.contact.solver_iterations = 1;
+  Sim<double> one_sweep(model);
+  one_sweep.step();
+  model.opt.contact.solver_iterations = 5000;
+  model.opt.contact.solver_tolerance = 0;  // sweep until a sweep no longer lowers the cost
+  Sim<double> converged(model);
+  for (int i = 0; i < 60; ++i) converged.step();
+  const SolverStats& loose = one_sweep.contacts.stats[0];
+  const SolverStats& tight = converged.contacts.stats[0];
+  ASSERT_GT(loose.rows, 12);
+  ASSERT_EQ(tight.rows, loose.rows);
+  EXPECT_GT(loose.residual, 1e-3) << "m/s";
+  EXPECT_LT(tight.residual, 1e-9) << "m/s";
+  std::printf("stack: residual after one sweep %.3g m/s, at the optimum %.3g m/s (%d sweeps)\n", loose.residual,
+              tight.residual, tight.sweeps);
+}
+
 }  // namespace
 }  // namespace safehands::testing
