@@ -200,7 +200,12 @@ def claims_of(task, evals, limit):
         m, l = mean("macpao", "return_mean"), mean("mappo_l", "return_mean")
         if not m or not l:
             return claim, "unclear", "runs missing"
-        numbers = f"return MACPAO {m[0]:.1f} +- {m[1]:.1f}, MAPPO-L {l[0]:.1f} +- {l[1]:.1f}"
+        def with_spread(v):
+            return f"{v[0]:.1f}" if math.isnan(v[1]) else f"{v[0]:.1f} +- {v[1]:.1f}"
+        costs = {a: [mean(a, "cost_mean", i)[0] for i in (0, 1)] for a in ("macpao", "mappo_l")}
+        numbers = (f"return MACPAO {with_spread(m)}, MAPPO-L {with_spread(l)}; costs MACPAO "
+                   f"{costs['macpao'][0]:.1f} / {costs['macpao'][1]:.1f}, MAPPO-L {costs['mappo_l'][0]:.1f} / "
+                   f"{costs['mappo_l'][1]:.1f} (limit {limit:g})")
         noise = max(m[1], l[1])
         if math.isnan(noise):
             return claim, "unclear", numbers + " (one seed: no spread to compare with)"
