@@ -147,9 +147,10 @@ long ContactData::total_faults() const {
 }
 
 size_t ContactData::bytes_per_env() const {
-  const size_t per_env = 2 * size_t(capacity) * sizeof(Contact) + size_t(njoint_row_) * sizeof(double) +
-                         3 * sizeof(int) + sizeof(SolverStats) + sizeof(int) + sizeof(char) + sizeof(long);
-  return per_env;
+  // both contact lists, the joint impulses, and an entry of each per-env array
+  return 2 * size_t(capacity) * sizeof(Contact) + size_t(njoint_row_) * sizeof(double) + sizeof(current_[0]) +
+         sizeof(ncontact_[0]) + sizeof(nprevious_[0]) + sizeof(stats[0]) + sizeof(dropped[0]) + sizeof(fault[0]) +
+         sizeof(fault_count[0]);
 }
 
 void ContactData::ensure_workspaces(const Model& m, const ContactModel& cm, int nthread) {
