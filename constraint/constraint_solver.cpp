@@ -222,6 +222,14 @@ double dual_cost(const ConstraintWorkspace& ws, int n) {
   return f;
 }
 
+// ws.residual = b + (A+R) lambda, the dual gradient at the current impulses (each row's velocity
+// error), computed exactly.
+void update_residual(ConstraintWorkspace& ws, int n) {
+  auto res = ws.residual.head(n);
+  res = ws.b.head(n);
+  res.noalias() += ws.AR.topLeftCorner(n, n) * ws.lambda.head(n);
+}
+
 // Projected Gauss-Seidel; records sweeps used and the last sweep's cost decrease.
 // `cost` is the dual cost at the starting impulses; returns the cost at the end.
 // The residual b + (A+R) lambda is kept as a vector: a row's update reads its entry and adds its
@@ -267,10 +275,7 @@ double pgs(const Model& m, std::span<const Contact> con, ConstraintWorkspace& ws
     // alternate the sweep direction so that no row is always first (order bias, PGS asymmetry);
     // a contact's three rows form a block: normal then its friction pair
     const bool forward = sweep % 2 == 0;
-    if (sweep % 8 == 0) {  // exact again now and then: the updates' rounding does not build up
-      res = ws.b.head(n);
-      res.noalias() += ws.AR.topLeftCorner(n, n) * ws.lambda.head(n);
-    }
+    if (sweep % 8 == 0) update_residual(ws, n);  // exact again now and then: the rounding does not build up
     for (int k = 0; k < nblock; ++k) {
       const int r = ws.block_row[forward ? k : nblock - 1 - k];
       if (ws.row_kind[r] != kRowNormal) {
@@ -292,7 +297,8 @@ double pgs(const Model& m, std::span<const Contact> con, ConstraintWorkspace& ws
 // are solved exactly with the others held at their PGS values, (A+R)_FF x_F = -(b_F + (A+R)_FC x_C).
 // Accepted only if the result is feasible and lowers the dual cost. PGS converges slowly on the
 // redundant rows of flat contacts (a box has 4 normals for 3 DoFs); this step removes the
-// remaining error in one solve, so resting stacks do not jitter.
+// remaining error in one solve, so resting stacks do not jitter. When accepted, ws.residual is
+// brought up to the refined impulses.
 bool refine_active_set(std::span<const Contact> con, ConstraintWorkspace& ws, int n, double cost_before) {
   int nf = 0;
   for (int r = 0; r < n; ++r) {
@@ -337,7 +343,10 @@ bool refine_active_set(std::span<const Contact> con, ConstraintWorkspace& ws, in
       feasible = ws.lambda[r] >= ws.lo[r] && ws.lambda[r] <= ws.hi[r];
     }
   }
-  if (feasible && dual_cost(ws, n) <= cost_before) return true;
+  if (feasible && dual_cost(ws, n) <= cost_before) {
+    update_residual(ws, n);
+    return true;
+  }
   for (int i = 0; i < nf; ++i) ws.lambda[ws.free_rows[i]] = ws.lambda_saved[i];
   return false;
 }
@@ -407,11 +416,7 @@ bool solve_env(const Model& m, const ContactModel& cm, ConstraintWorkspace& ws, 
     cost = 0;
   }
   cost = pgs(m, con, ws, n, cost, st);
-  if (st.sweeps > 1 && refine_active_set(con, ws, n, cost)) {  // PGS's residual vector is stale
-    auto res = ws.residual.head(n);
-    res = ws.b.head(n);
-    res.noalias() += ws.AR.topLeftCorner(n, n) * ws.lambda.head(n);
-  }
+  if (st.sweeps > 1) refine_active_set(con, ws, n, cost);
   st.residual = optimality_residual(con, ws, n);
 
   // v+ = v* + M-hat^-1 J' lambda
