@@ -43,6 +43,11 @@ struct MujocoTask {
   int episode_steps = 0;
   std::mt19937 rng{1};
   long control_steps = 0;
+  // back to the reset state
+  void reset() const {
+    mj_resetData(scene.model, scene.data);
+    std::copy(qpos0.begin(), qpos0.end(), scene.data->qpos);
+  }
 };
 
 // MuJoCo's warnings, counted instead of written to MUJOCO_LOG.TXT: with the pen squeezed by the
@@ -72,8 +77,8 @@ MujocoTask make_mujoco_task(Task task, const VecEnv& env) {
     if (mj_j < 0) continue;  // a fixed joint, welded
     for (int k = 0; k < joint_nq(m.jnt_type[j]); ++k) t.qpos0[mm->jnt_qposadr[mj_j] + k] = sc.qpos_initial[m.jnt_qposadr[j] + k];
   }
-  std::copy(t.qpos0.begin(), t.qpos0.end(), md->qpos);
-  mj_forward(mm, md);
+  t.reset();
+  mj_forward(mm, md);  // the mass matrix at the reset state, for the damping below
   for (int b = 0; b < m.nbody; ++b) {
     const double c = std::max(m.body_linear_damping[b], m.body_angular_damping[b]);
     const int mj_b = mj_name2id(mm, mjOBJ_BODY, m.body_name[b].c_str());
@@ -93,8 +98,6 @@ MujocoTask make_mujoco_task(Task task, const VecEnv& env) {
     t.torque_scale = floating->base_torque_scale();
   }
   t.episode_steps = env.max_episode_steps();
-  mj_resetData(mm, md);
-  std::copy(t.qpos0.begin(), t.qpos0.end(), md->qpos);
   return t;
 }
 
@@ -105,10 +108,7 @@ double mujoco_control_steps_per_second(MujocoTask& t) {
   const mjModel* mm = t.scene.model;
   mjData* md = t.scene.data;
   return bench::calls_per_second([&] {
-    if (++t.control_steps % t.episode_steps == 0) {
-      mj_resetData(mm, md);
-      std::copy(t.qpos0.begin(), t.qpos0.end(), md->qpos);
-    }
+    if (++t.control_steps % t.episode_steps == 0) t.reset();
     for (int a = 0; a < mm->nu; ++a) {
       const double lo = mm->actuator_ctrlrange[2 * a], hi = mm->actuator_ctrlrange[2 * a + 1];
       md->ctrl[a] = lo + (u(t.rng) + 1) / 2 * (hi - lo);

@@ -4,8 +4,9 @@
 // servos with damping (gain kp, bias -kp q - kd qdot, force range = effort limit). By default
 // contacts and all constraints are disabled (smooth dynamics only). With contacts = true the
 // geoms (friction, contype/conaffinity), joint limits (a locked joint, range of zero width, as
-// an equality at its position), explicit pairs and excludes are written too, with excludes for every body pair inside one articulation (our filter), an elliptic
-// cone (ours is circular) and MuJoCo's default solver: the same scene for benchmarks.
+// an equality at its position), explicit pairs and excludes are written too, with excludes for
+// every body pair inside one articulation (our filter), an elliptic cone (ours is circular) and
+// MuJoCo's default solver: the same scene for benchmarks.
 #pragma once
 
 #include <string>
