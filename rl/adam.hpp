@@ -22,7 +22,7 @@ class Adam {
     }
   }
 
-  void step(Views params, const Views& grads) {
+  void step(Views& params, const Views& grads) {
     ++t;
     const S c1 = S(1) - std::pow(beta1, S(t)), c2 = S(1) - std::pow(beta2, S(t));
     for (size_t k = 0; k < params.size(); ++k) {
@@ -40,7 +40,7 @@ class Adam {
 
 // Returns the norm before clipping.
 template <class S>
-S clip_grad_norm(std::vector<Eigen::Map<Eigen::Matrix<S, Eigen::Dynamic, 1>>> grads, S max_norm) {
+S clip_grad_norm(std::vector<Eigen::Map<Eigen::Matrix<S, Eigen::Dynamic, 1>>>& grads, S max_norm) {
   S sq = 0;
   for (const auto& g : grads) sq += g.squaredNorm();
   const S norm = std::sqrt(sq);

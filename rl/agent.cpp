@@ -14,6 +14,13 @@ Mlp<float> build(int in, int out, const NetworkConfig& c, float head_gain, std::
   net.gemm_backend = c.gemm;
   return net;
 }
+// The actor's tensors (or their gradients) as its Adam sees them: the MLP's, then the std
+// parameters' (or their gradient).
+std::vector<Eigen::Map<Eigen::VectorXf>> views_with(std::vector<Eigen::Map<Eigen::VectorXf>> views,
+                                                    Eigen::VectorXf& last) {
+  views.emplace_back(last.data(), last.size());
+  return views;
+}
 }  // namespace
 
 Agent::Agent(int obs_dim, int state_dim, int act_dim, const NetworkConfig& c, std::uint64_t seed)
@@ -31,19 +38,19 @@ Agent::Agent(int obs_dim, int state_dim, int act_dim, const NetworkConfig& c, st
         return build(state_dim, 1, c, 0.0f, rng);
       }()),
       dist(act_dim),
-      actor_opt(actor_params(), c.actor_lr, c.adam_eps),
+      actor_opt(views_with(actor.parameters(), dist.p), c.actor_lr, c.adam_eps),
       critic_r_opt(critic_r.parameters(), c.critic_lr, c.adam_eps),
       critic_c_opt(critic_c.parameters(), c.critic_lr, c.adam_eps) {}
 
-std::vector<Eigen::Map<Eigen::VectorXf>> Agent::actor_params() {
+std::vector<Eigen::Map<Eigen::VectorXf>>& Agent::actor_params() {
   log_prob_pass_ = -1;
-  auto p = actor.parameters();
-  p.emplace_back(dist.p.data(), dist.p.size());
+  auto& p = actor_param_views_.views;
+  if (p.empty()) p = views_with(actor.parameters(), dist.p);
   return p;
 }
-std::vector<Eigen::Map<Eigen::VectorXf>> Agent::actor_grads() {
-  auto g = actor.gradients();
-  g.emplace_back(dist.gp.data(), dist.gp.size());
+std::vector<Eigen::Map<Eigen::VectorXf>>& Agent::actor_grads() {
+  auto& g = actor_grad_views_.views;
+  if (g.empty()) g = views_with(actor.gradients(), dist.gp);
   return g;
 }
 
@@ -51,24 +58,28 @@ float Agent::critic_step(bool cost, const ConstRef& state, const float* v_old, c
   Mlp<float>& net = cost ? critic_c : critic_r;
   ValueNormalizer& norm = cost ? norm_c : norm_r;
   Adam<float>& opt = cost ? critic_c_opt : critic_r_opt;
+  std::vector<float>& target = critic_target_[cost];
+  Mat& grad = critic_grad_[cost];
   norm.update(ret, n, *comm);
-  std::vector<float> target(n), grad(n);
+  target.resize(size_t(n)), grad.resize(1, n);
   for (int i = 0; i < n; ++i) target[i] = static_cast<float>(norm.normalize(ret[i]));
   const Mat& v = net.forward(state);
   const float loss = clipped_value_loss(v.data(), v_old, target.data(), n, config.value_clip, config.huber_delta,
                                         config.reference_huber, grad.data());
   net.zero_grad();
-  net.backward(Eigen::Map<const Mat>(grad.data(), 1, n));
+  net.backward(grad);
   comm->average(net.gradients());
   clip_grad_norm<float>(net.gradients(), config.max_grad_norm);
   opt.step(net.parameters(), net.gradients());
   return loss;
 }
 
-Eigen::MatrixXf Agent::log_prob(const ConstRef& obs, const ConstRef& actions) {
+const Eigen::MatrixXf& Agent::log_prob(const ConstRef& obs, const ConstRef& actions) {
   const Mat& mu = actor.forward(obs);
   log_prob_pass_ = actor.passes();
-  return dist.log_prob(mu, actions);
+  logp_.resize(mu.rows(), mu.cols());
+  dist.log_prob(mu, actions, logp_);
+  return logp_;
 }
 
 // Gradient of sum_i scale * w_i * log_ratio_i into the actor's and the std's gradient buffers,
@@ -83,9 +94,10 @@ void Agent::accumulate_log_ratio_gradient(const ConstRef& actions, const float* 
   actor.zero_grad();
   dist.gp.setZero();
   // d log_ratio_i / d logp(d, i) = 1 for every action dimension d
-  Mat w(dist.p.size(), n);
-  for (int i = 0; i < n; ++i) w.col(i).setConstant(scale * weight[i]);
-  actor.backward(dist.backward_log_prob(mu, actions, w));
+  log_prob_weight_.resize(dist.p.size(), n);
+  for (int i = 0; i < n; ++i) log_prob_weight_.col(i).setConstant(scale * weight[i]);
+  dist.backward_log_prob(mu, actions, log_prob_weight_, dmean_);
+  actor.backward(dmean_);
 }
 
 float Agent::policy_step(const ConstRef& actions, const float* weight, float entropy_coef) {
@@ -97,25 +109,17 @@ float Agent::policy_step(const ConstRef& actions, const float* weight, float ent
   return norm;
 }
 
-PolicyVector<float> Agent::policy_gradient(const ConstRef& actions, const float* weight) {
+void Agent::policy_gradient(const ConstRef& actions, const float* weight, PolicyVector<float>& g) {
   accumulate_log_ratio_gradient(actions, weight, 1.0f);
   comm->average(actor_grads());
-  PolicyVector<float> g;
-  for (const auto& v : actor.gradients()) g.net.emplace_back(v);
-  g.p = dist.gp;
-  return g;
+  g.assign(actor.gradients(), dist.gp);
 }
 
-PolicyVector<float> Agent::policy_parameters() {
-  PolicyVector<float> t;
-  for (const auto& v : actor.parameters()) t.net.emplace_back(v);
-  t.p = dist.p;
-  return t;
-}
+void Agent::policy_parameters(PolicyVector<float>& theta) { theta.assign(actor.parameters(), dist.p); }
 
 void Agent::set_policy_parameters(const PolicyVector<float>& theta) {
   log_prob_pass_ = -1;
-  auto params = actor.parameters();
+  auto& params = actor.parameters();
   for (size_t k = 0; k < params.size(); ++k) params[k] = theta.net[k];
   dist.p = theta.p;
 }

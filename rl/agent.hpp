@@ -52,10 +52,11 @@ class Agent {
   // Returns the loss before the step.
   float critic_step(bool cost, const ConstRef& state, const float* v_old, const float* ret, int n);
 
-  // Per-dimension log-probs [act_dim x B] of actions under the current actor. The actor keeps
-  // this forward pass, and policy_step() and policy_gradient() back-propagate through it rather
-  // than repeat it (an epoch evaluates the ratio and then its gradient on the same batch).
-  Mat log_prob(const ConstRef& obs, const ConstRef& actions);
+  // Per-dimension log-probs [act_dim x B] of actions under the current actor, valid until the
+  // next log_prob(). The actor keeps this forward pass, and policy_step() and policy_gradient()
+  // back-propagate through it rather than repeat it (an epoch evaluates the ratio and then its
+  // gradient on the same batch).
+  const Mat& log_prob(const ConstRef& obs, const ConstRef& actions);
 
   // One Adam step on the actor for the loss -sum_i w_i * log_ratio_i (+ -entropy_coef * H), where
   // w = d surrogate / d log_ratio from surrogate.hpp; log_ratio_i = sum_d (logp_new - logp_old),
@@ -66,9 +67,9 @@ class Agent {
   // The gradient of sum_i w_i log_ratio_i with respect to (network parameters, std parameters)
   // on the batch of the last log_prob(), without a step (MACPO's natural-gradient direction
   // starts from it). The same precondition as policy_step().
-  PolicyVector<float> policy_gradient(const ConstRef& actions, const float* weight);
+  void policy_gradient(const ConstRef& actions, const float* weight, PolicyVector<float>& gradient);
   // Parameters as a vector, and setting them back (line searches).
-  PolicyVector<float> policy_parameters();
+  void policy_parameters(PolicyVector<float>& theta);
   void set_policy_parameters(const PolicyVector<float>& theta);
 
   NetworkConfig config;
@@ -83,12 +84,18 @@ class Agent {
 
   // The actor's trainable tensors: the MLP's, then the std parameters (as its Adam sees them).
   // The views are writable, so the pass of the last log_prob() counts as stale after this.
-  std::vector<Eigen::Map<Eigen::VectorXf>> actor_params();
+  std::vector<Eigen::Map<Eigen::VectorXf>>& actor_params();
 
  private:
-  std::vector<Eigen::Map<Eigen::VectorXf>> actor_grads();
+  std::vector<Eigen::Map<Eigen::VectorXf>>& actor_grads();
   void accumulate_log_ratio_gradient(const ConstRef& actions, const float* weight, float scale);
   long log_prob_pass_ = -1;  // actor.passes() right after the last log_prob(), -1 once stale
+  // What the steps write, kept from call to call: an iteration allocates nothing once the
+  // batch sizes have been seen.
+  TensorViews<Eigen::VectorXf> actor_param_views_, actor_grad_views_;
+  Mat logp_, log_prob_weight_, dmean_;
+  std::vector<float> critic_target_[2];  // per critic (they step on two threads)
+  Mat critic_grad_[2];
 };
 
 // An agent's complete learnable state (weights, std parameters, Adam moments and step counts,

@@ -24,16 +24,16 @@ double Communicator::average(double x) const {
   return x;
 }
 
-void Communicator::average(std::vector<Eigen::Map<Eigen::VectorXf>> tensors) const {
+void Communicator::average(std::vector<Eigen::Map<Eigen::VectorXf>>& tensors) const {
   if (size() == 1) return;
   size_t total = 0;
   for (const auto& t : tensors) total += size_t(t.size());
-  std::vector<float> packed(total);
+  packed_.resize(total);
   size_t at = 0;
-  for (const auto& t : tensors) std::copy_n(t.data(), t.size(), packed.data() + at), at += size_t(t.size());
-  average(packed.data(), total);
+  for (const auto& t : tensors) std::copy_n(t.data(), t.size(), packed_.data() + at), at += size_t(t.size());
+  average(packed_.data(), total);
   at = 0;
-  for (auto& t : tensors) std::copy_n(packed.data() + at, t.size(), t.data()), at += size_t(t.size());
+  for (auto& t : tensors) std::copy_n(packed_.data() + at, t.size(), t.data()), at += size_t(t.size());
 }
 
 const Communicator& single_process() {

@@ -34,7 +34,10 @@ class Communicator {
   void average(double* x, size_t n) const;
   double average(double x) const;
   // The mean of a set of tensors (a network's gradients), as one reduction.
-  void average(std::vector<Eigen::Map<Eigen::VectorXf>> tensors) const;
+  void average(std::vector<Eigen::Map<Eigen::VectorXf>>& tensors) const;
+
+ private:
+  mutable std::vector<float> packed_;  // average()'s tensors side by side, kept between calls
 };
 
 // The communicator of a process that runs alone.

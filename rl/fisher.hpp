@@ -14,8 +14,16 @@ namespace safehands::rl {
 
 template <class S>
 struct PolicyVector {  // a vector in (network parameters, std parameters) space
-  std::vector<typename Mlp<S>::Vec> net;
-  typename Mlp<S>::Vec p;
+  using Vec = typename Mlp<S>::Vec;
+  std::vector<Vec> net;
+  Vec p;
+  // The values of a network's tensors (views) and the std parameters' (allocates only when this
+  // vector does not hold those sizes yet).
+  void assign(const std::vector<Eigen::Map<Vec>>& tensors, const Vec& std_part) {
+    net.resize(tensors.size());
+    for (size_t k = 0; k < tensors.size(); ++k) net[k] = tensors[k];
+    p = std_part;
+  }
   S dot(const PolicyVector& o) const {
     S d = p.dot(o.p);
     for (size_t k = 0; k < net.size(); ++k) d += net[k].dot(o.net[k]);
@@ -31,52 +39,64 @@ struct PolicyVector {  // a vector in (network parameters, std parameters) space
   }
 };
 
-// F v + damping v, over the batch of the network's last forward pass.
+// F v + damping v, over the batch of the network's last forward pass, into `out`. The network's
+// gradient buffers are used for J' w and given back as they were; `saved` and `weighted` are
+// the caller's kept scratch.
 template <class S>
-PolicyVector<S> fisher_vector_product(Mlp<S>& actor, const DiagGaussian<S>& pi, const PolicyVector<S>& v, S damping) {
+struct FisherProduct {
   using Mat = typename Mlp<S>::Mat;
-  const Mat jv = actor.jvp(v.net);
-  const S batch = static_cast<S>(jv.cols());
   using Vec = typename Mlp<S>::Vec;
-  // Vec, not auto: an Eigen expression over the temporaries std() and dstd_dp() return would
-  // outlive them
-  const Vec s = pi.std();
-  const Mat weighted = (jv.array().colwise() / s.array().square()).matrix() / batch;
-  // keep the caller's gradients: compute J' w in the gradient buffers, then restore them
-  std::vector<typename Mlp<S>::Vec> saved;
-  for (auto& g : actor.gradients()) saved.emplace_back(g);
-  actor.zero_grad();
-  actor.backward(weighted);
-  PolicyVector<S> out;
-  auto grads = actor.gradients();
-  for (size_t k = 0; k < grads.size(); ++k) {
-    out.net.emplace_back(grads[k] + damping * v.net[k]);
-    grads[k] = saved[k];
-  }
-  const Vec ratio = (pi.dstd_dp().array() / s.array()).matrix();
-  out.p = (2 * ratio.array().square() * v.p.array()).matrix() + damping * v.p;
-  return out;
-}
+  std::vector<Vec> saved;
+  Mat weighted;
+  Vec variance;
 
-// Solves A x = b for symmetric positive definite A given as a product, `iterations` steps of
-// conjugate gradient (Hestenes and Stiefel) or until the residual norm^2 < tol.
-template <class V, class Product>
-V conjugate_gradient(const Product& A, const V& b, int iterations, double tol = 1e-10) {
-  V x = b;
-  x.scale(0);
-  V r = b, d = b;
-  double rr = r.dot(r);
-  for (int it = 0; it < iterations && rr > tol; ++it) {
-    const V Ad = A(d);
-    const double alpha = rr / d.dot(Ad);
-    x.axpy(alpha, d);
-    r.axpy(-alpha, Ad);
-    const double rr_new = r.dot(r);
-    d.scale(rr_new / rr);
-    d.axpy(1, r);
-    rr = rr_new;
+  void operator()(Mlp<S>& actor, const DiagGaussian<S>& pi, const PolicyVector<S>& v, S damping,
+                  PolicyVector<S>& out) {
+    const Mat& jv = actor.jvp(v.net);
+    const S batch = static_cast<S>(jv.cols());
+    variance = pi.std().array().square().matrix();
+    weighted.resize(jv.rows(), jv.cols());
+    weighted = (jv.array().colwise() / variance.array()).matrix() / batch;
+    // keep the caller's gradients: compute J' w in the gradient buffers, then restore them
+    auto& grads = actor.gradients();
+    saved.resize(grads.size());
+    for (size_t k = 0; k < grads.size(); ++k) saved[k] = grads[k];
+    actor.zero_grad();
+    actor.backward(weighted);
+    out.net.resize(grads.size());
+    for (size_t k = 0; k < grads.size(); ++k) {
+      out.net[k] = grads[k] + damping * v.net[k];
+      grads[k] = saved[k];
+    }
+    // F_p = diag(2 (ds/dp / s)^2)
+    out.p = (2 * (pi.dstd_dp().array() / pi.std().array()).square() * v.p.array()).matrix() + damping * v.p;
   }
-  return x;
-}
+};
+
+// Solves A x = b for symmetric positive definite A given as a product A(d, out) (out = A d),
+// `iterations` steps of conjugate gradient (Hestenes and Stiefel) or until the residual norm^2
+// < tol. Its residual and directions are kept from solve to solve.
+template <class V>
+struct ConjugateGradient {
+  V r, d, Ad;
+
+  template <class Product>
+  void solve(const Product& A, const V& b, int iterations, V& x, double tol = 1e-10) {
+    x = b;
+    x.scale(0);
+    r = b, d = b;
+    double rr = r.dot(r);
+    for (int it = 0; it < iterations && rr > tol; ++it) {
+      A(d, Ad);
+      const double alpha = rr / d.dot(Ad);
+      x.axpy(alpha, d);
+      r.axpy(-alpha, Ad);
+      const double rr_new = r.dot(r);
+      d.scale(rr_new / rr);
+      d.axpy(1, r);
+      rr = rr_new;
+    }
+  }
+};
 
 }  // namespace safehands::rl

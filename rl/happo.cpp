@@ -15,25 +15,23 @@ float happo_objective(const PolicyBatch& p, float* grad) {
 void update_happo(UpdateContext& ctx) {
   RolloutBuffer& b = ctx.buffer;
   const int n = b.T * b.N;
-  const std::vector<int> order = random_agent_order(ctx);
-  std::vector<float> factor(n, 1.0f), w(n), scratch(2 * size_t(n));
-  for (int a : order) {
+  UpdateWorkspace& ws = ctx.work.begin(n);
+  for (int a : random_agent_order(ctx)) {
     Agent& agent = ctx.agents[a];
     AgentStats& stats = ctx.stats.agent[a];
     const auto obs = b.obs_matrix(a, 0, b.T), act = b.action_matrix(a), logp_buf = b.logp_matrix(a);
-    Eigen::MatrixXf logp_old;  // before this agent's update: its first epoch's log-probs
-    const std::vector<float> adv = normalized_reward_advantage(ctx, a, 1e-5f);
+    const std::vector<float>& adv = normalized_reward_advantage(ctx, a, 1e-5f);
     for (int epoch = 0; epoch < ctx.config.ppo_epochs; ++epoch) {
-      const Eigen::MatrixXf logp = agent.log_prob(obs, act);
-      if (epoch == 0) logp_old = logp;
-      const std::vector<float> lr = log_ratio(logp, logp_buf);
-      const PolicyBatch batch{n, lr.data(), factor.data(), adv.data(), nullptr, 0, ctx.config.clip, scratch.data()};
-      stats.policy_loss = -happo_objective(batch, w.data());
-      stats.grad_norm = agent.policy_step(act, w.data(), ctx.config.entropy_coef);
+      const Eigen::MatrixXf& logp = agent.log_prob(obs, act);
+      if (epoch == 0) ws.logp_old = logp;  // before this agent's update: its first epoch's log-probs
+      const std::vector<float>& lr = log_ratio(logp, logp_buf, ws.log_ratio);
+      const PolicyBatch batch{n, lr.data(), ws.factor.data(), adv.data(), nullptr, 0, ctx.config.clip, ws.scratch.data()};
+      stats.policy_loss = -happo_objective(batch, ws.weight.data());
+      stats.grad_norm = agent.policy_step(act, ws.weight.data(), ctx.config.entropy_coef);
       critic_steps(agent, b, a, false, stats);
     }
     // M <- M * this agent's ratio, full batch, unclipped
-    finish_agent_turn(ctx, a, obs, act, logp_buf, logp_old, ctx.config.clip, factor);
+    finish_agent_turn(ctx, a, obs, act, logp_buf, ws.logp_old, ctx.config.clip);
   }
 }
 

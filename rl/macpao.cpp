@@ -38,30 +38,32 @@ void update_macpao(UpdateContext& ctx) {
   const TrainConfig& c = ctx.config;
   const bool paper = c.macpao_mode == MacpaoMode::kPaper;
   const int n = b.T * b.N, agents = static_cast<int>(ctx.agents.size());
-  const std::vector<int> order = c.agent_order == AgentOrder::kRandom ? random_agent_order(ctx) : advantage_agent_order(b, ctx.comm);
-  std::vector<float> M(n, 1.0f), w(n), f(n), scratch(2 * size_t(n));
+  UpdateWorkspace& ws = ctx.work.begin(n);
+  const std::vector<int>& order =
+      c.agent_order == AgentOrder::kRandom ? random_agent_order(ctx) : advantage_agent_order(b, ctx.comm, ws);
+  const std::vector<float>& M = ws.factor;
   for (int k = 0; k < agents; ++k) {
     const int a = order[k];
     Agent& agent = ctx.agents[a];
     AgentStats& stats = ctx.stats.agent[a];
     const float eps = macpao_clip(c, k, agents);
     const auto obs = b.obs_matrix(a, 0, b.T), act = b.action_matrix(a), logp_buf = b.logp_matrix(a);
-    Eigen::MatrixXf logp_old;  // before this agent's update: its first epoch's log-probs
-    const std::vector<float> adv_r = normalized_reward_advantage(ctx, a, 1e-8f);
-    const std::vector<float> adv_c = normalized_cost_advantage(ctx, a, 1e-8f);
+    const std::vector<float>& adv_r = normalized_reward_advantage(ctx, a, 1e-8f);
+    const std::vector<float>& adv_c = normalized_cost_advantage(ctx, a, 1e-8f);
     for (int epoch = 0; epoch < c.ppo_epochs; ++epoch) {
-      const Eigen::MatrixXf logp = agent.log_prob(obs, act);
-      if (epoch == 0) logp_old = logp;
-      const std::vector<float> lr = log_ratio(logp, logp_buf);
+      const Eigen::MatrixXf& logp = agent.log_prob(obs, act);
+      if (epoch == 0) ws.logp_old = logp;  // before this agent's update: its first epoch's log-probs
+      const std::vector<float>& lr = log_ratio(logp, logp_buf, ws.log_ratio);
       // the dual step reads the ratio the surrogate clips: f = rho h (paper), rho (code)
+      std::vector<float>& f = ws.ratio;
       for (int i = 0; i < n; ++i) f[i] = std::exp(lr[i]) * (paper ? std::clamp(M[i], 1 - eps / 2, 1 + eps / 2) : 1.0f);
-      const PolicyBatch batch{n, lr.data(), M.data(), adv_r.data(), adv_c.data(), agent.lambda, eps, scratch.data()};
-      stats.policy_loss = -macpao_objective(c.macpao_mode, batch, w.data());
-      stats.grad_norm = agent.policy_step(act, w.data(), c.entropy_coef);
+      const PolicyBatch batch{n, lr.data(), M.data(), adv_r.data(), adv_c.data(), agent.lambda, eps, ws.scratch.data()};
+      stats.policy_loss = -macpao_objective(c.macpao_mode, batch, ws.weight.data());
+      stats.grad_norm = agent.policy_step(act, ws.weight.data(), c.entropy_coef);
       lagrange_step(agent, c, ctx.last_ep_cost[a], f, adv_c);
       critic_steps(agent, b, a, true, stats);
     }
-    finish_agent_turn(ctx, a, obs, act, logp_buf, logp_old, eps, M);
+    finish_agent_turn(ctx, a, obs, act, logp_buf, ws.logp_old, eps);
   }
 }
 

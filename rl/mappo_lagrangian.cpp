@@ -17,28 +17,26 @@ float mappo_l_objective(const PolicyBatch& p, float* grad) {
 void update_mappo_lagrangian(UpdateContext& ctx) {
   RolloutBuffer& b = ctx.buffer;
   const int n = b.T * b.N;
-  const std::vector<int> order = random_agent_order(ctx);
-  std::vector<float> factor(n, 1.0f), w(n), ratio(n), scratch(2 * size_t(n));
-  for (int a : order) {
+  UpdateWorkspace& ws = ctx.work.begin(n);
+  for (int a : random_agent_order(ctx)) {
     Agent& agent = ctx.agents[a];
     AgentStats& stats = ctx.stats.agent[a];
     const auto obs = b.obs_matrix(a, 0, b.T), act = b.action_matrix(a), logp_buf = b.logp_matrix(a);
-    Eigen::MatrixXf logp_old;  // before this agent's update: its first epoch's log-probs
-    const std::vector<float> adv_r = normalized_reward_advantage(ctx, a, 1e-8f);
-    const std::vector<float> adv_c = normalized_cost_advantage(ctx, a, 1e-8f);
+    const std::vector<float>& adv_r = normalized_reward_advantage(ctx, a, 1e-8f);
+    const std::vector<float>& adv_c = normalized_cost_advantage(ctx, a, 1e-8f);
     for (int epoch = 0; epoch < ctx.config.ppo_epochs; ++epoch) {
-      const Eigen::MatrixXf logp = agent.log_prob(obs, act);
-      if (epoch == 0) logp_old = logp;
-      const std::vector<float> lr = log_ratio(logp, logp_buf);
-      for (int i = 0; i < n; ++i) ratio[i] = std::exp(lr[i]);
-      const PolicyBatch batch{n, lr.data(), factor.data(), adv_r.data(), adv_c.data(), agent.lambda, ctx.config.clip,
-                              scratch.data()};
-      stats.policy_loss = -mappo_l_objective(batch, w.data());
-      stats.grad_norm = agent.policy_step(act, w.data(), ctx.config.entropy_coef);
-      lagrange_step(agent, ctx.config, ctx.last_ep_cost[a], ratio, adv_c);
+      const Eigen::MatrixXf& logp = agent.log_prob(obs, act);
+      if (epoch == 0) ws.logp_old = logp;  // before this agent's update: its first epoch's log-probs
+      const std::vector<float>& lr = log_ratio(logp, logp_buf, ws.log_ratio);
+      for (int i = 0; i < n; ++i) ws.ratio[i] = std::exp(lr[i]);
+      const PolicyBatch batch{n, lr.data(), ws.factor.data(), adv_r.data(), adv_c.data(), agent.lambda, ctx.config.clip,
+                              ws.scratch.data()};
+      stats.policy_loss = -mappo_l_objective(batch, ws.weight.data());
+      stats.grad_norm = agent.policy_step(act, ws.weight.data(), ctx.config.entropy_coef);
+      lagrange_step(agent, ctx.config, ctx.last_ep_cost[a], ws.ratio, adv_c);
       critic_steps(agent, b, a, true, stats);
     }
-    finish_agent_turn(ctx, a, obs, act, logp_buf, logp_old, ctx.config.clip, factor);
+    finish_agent_turn(ctx, a, obs, act, logp_buf, ws.logp_old, ctx.config.clip);
   }
 }
 

@@ -31,6 +31,7 @@ void Mlp<S>::add_linear(int in, int out, S gain, std::mt19937_64& rng) {
   if (layers.empty()) in_ = in;
   out_ = out;
   layers.push_back(std::move(l));
+  parameter_views_.views.clear(), gradient_views_.views.clear();  // a new layer: views are built again
 }
 
 template <class S>
@@ -53,6 +54,7 @@ void Mlp<S>::add_layer_norm(int n) {
   if (layers.empty()) in_ = n;
   out_ = n;
   layers.push_back(std::move(l));
+  parameter_views_.views.clear(), gradient_views_.views.clear();
 }
 
 template <class S>
@@ -393,48 +395,62 @@ const typename Mlp<S>::Mat& Mlp<S>::backward_through(const Mat& dy, bool to_inpu
 }
 
 template <class S>
-typename Mlp<S>::Mat Mlp<S>::jvp(const std::vector<Vec>& tangent) const {
-  Mat t = Mat::Zero(in_, batch_);
+const typename Mlp<S>::Mat& Mlp<S>::jvp(const std::vector<Vec>& tangent) {
+  // the tangent of layer i's input is tangents[i], of its output tangents[i + 1]: each keeps its
+  // shape from call to call
+  jvp_.tangents.resize(layers.size() + 1);
+  jvp_.terms.resize(layers.size());
+  jvp_.bias.resize(layers.size());
+  jvp_.tangents[0].setZero(in_, batch_);
   size_t k = 0;
   for (size_t i = 0; i < layers.size(); ++i) {
     const Layer& l = layers[i];
+    const Mat& t = jvp_.tangents[i];
+    Mat& next = jvp_.tangents[i + 1];
     switch (l.kind) {
       case Layer::kLinear: {
-        // t is the tangent of the layer's input; behind a LayerNorm that input, gamma . xhat +
-        // beta, is not stored and enters through xhat
+        // behind a LayerNorm the layer's input, gamma . xhat + beta, is not stored and enters
+        // through xhat
         const Eigen::Map<const Mat> dW(tangent[k].data(), l.W.rows(), l.W.cols());
-        Mat next = l.W * t;
+        next.resize(l.W.rows(), t.cols());
+        next.noalias() = l.W * t;
         if (behind_norm(i)) {
           const Layer& norm = layers[i - 1];
-          next.noalias() += (dW * norm.gamma.asDiagonal()) * norm.xhat;
-          next.colwise() += dW * norm.b;
+          Mat& folded = jvp_.terms[i];
+          folded.noalias() = dW * norm.gamma.asDiagonal();
+          next.noalias() += folded * norm.xhat;
+          jvp_.bias[i].noalias() = dW * norm.b;
+          next.colwise() += jvp_.bias[i];
         } else {
           next.noalias() += dW * input_of(i);
         }
         next.colwise() += tangent[k + 1];
-        t = std::move(next);
         k += 2;
         break;
       }
       case Layer::kActivation:
-        multiply_by_activation_slope(l, 0, t.cols(), t, t);
+        next.resize(t.rows(), t.cols());
+        multiply_by_activation_slope(l, 0, t.cols(), t, next);
         break;
       case Layer::kLayerNorm: {
         // d xhat = inv_std (dx - mean(dx) - xhat mean(xhat dx)); dy = dgamma xhat + gamma dxhat + dbeta
-        const Eigen::Matrix<S, 1, Eigen::Dynamic> m1 = t.colwise().mean();
-        const Eigen::Matrix<S, 1, Eigen::Dynamic> m2 = t.cwiseProduct(l.xhat).colwise().mean();
-        Mat dxhat = t.rowwise() - m1;
-        dxhat -= l.xhat * m2.asDiagonal();
-        dxhat = dxhat * l.inv_std.asDiagonal();
-        Mat next = tangent[k].asDiagonal() * l.xhat + l.gamma.asDiagonal() * dxhat;
+        jvp_.m1.noalias() = t.colwise().mean();
+        jvp_.m2.noalias() = t.cwiseProduct(l.xhat).colwise().mean();
+        Mat& dxhat = jvp_.terms[i];
+        dxhat.resize(t.rows(), t.cols());
+        dxhat = t.rowwise() - jvp_.m1;
+        dxhat.noalias() -= l.xhat * jvp_.m2.asDiagonal();
+        dxhat.array().rowwise() *= l.inv_std.transpose().array();
+        next.resize(l.xhat.rows(), l.xhat.cols());
+        next.noalias() = tangent[k].asDiagonal() * l.xhat;
+        next.noalias() += l.gamma.asDiagonal() * dxhat;
         next.colwise() += tangent[k + 1];
-        t = std::move(next);
         k += 2;
         break;
       }
     }
   }
-  return t;
+  return jvp_.tangents.back();
 }
 
 template <class S>
@@ -446,8 +462,9 @@ void Mlp<S>::zero_grad() {
 }
 
 template <class S>
-std::vector<Eigen::Map<typename Mlp<S>::Vec>> Mlp<S>::parameters() {
-  std::vector<Eigen::Map<Vec>> p;
+std::vector<Eigen::Map<typename Mlp<S>::Vec>>& Mlp<S>::parameters() {
+  std::vector<Eigen::Map<Vec>>& p = parameter_views_.views;
+  if (!p.empty()) return p;
   for (Layer& l : layers) {
     if (l.kind == Layer::kLinear) {
       p.emplace_back(l.W.data(), l.W.size());
@@ -461,8 +478,9 @@ std::vector<Eigen::Map<typename Mlp<S>::Vec>> Mlp<S>::parameters() {
 }
 
 template <class S>
-std::vector<Eigen::Map<typename Mlp<S>::Vec>> Mlp<S>::gradients() {
-  std::vector<Eigen::Map<Vec>> g;
+std::vector<Eigen::Map<typename Mlp<S>::Vec>>& Mlp<S>::gradients() {
+  std::vector<Eigen::Map<Vec>>& g = gradient_views_.views;
+  if (!g.empty()) return g;
   for (Layer& l : layers) {
     if (l.kind == Layer::kLinear) {
       g.emplace_back(l.gW.data(), l.gW.size());

@@ -18,6 +18,23 @@ namespace safehands::rl {
 
 enum class Activation { kElu, kRelu, kTanh };
 
+// Flat views over a set of tensors, built once and kept, so that the optimizer, the clipping and
+// the reductions of every step read them without building a list. A copy starts empty (its
+// views would point into the original) and its owner builds its own; a move keeps them (the
+// tensors' storage moves with it).
+template <class Vec>
+struct TensorViews {
+  TensorViews() = default;
+  TensorViews(const TensorViews&) {}
+  TensorViews& operator=(const TensorViews&) {
+    views.clear();
+    return *this;
+  }
+  TensorViews(TensorViews&&) = default;
+  TensorViews& operator=(TensorViews&&) = default;
+  std::vector<Eigen::Map<Vec>> views;
+};
+
 template <class S>
 class Mlp {
  public:
@@ -81,14 +98,16 @@ class Mlp {
   void backward(const Mat& dy);
   const Mat& backward_to_input(const Mat& dy);
   // Forward-mode derivative at the last forward input: the change of the output for parameter
-  // tangents laid out as parameters() (the input held fixed). With backward() it gives exact
-  // Jacobian-vector and vector-Jacobian products, hence the Fisher-vector product.
-  Mat jvp(const std::vector<Vec>& tangent) const;
+  // tangents laid out as parameters() (the input held fixed), valid until the next jvp(). With
+  // backward() it gives exact Jacobian-vector and vector-Jacobian products, hence the
+  // Fisher-vector product.
+  const Mat& jvp(const std::vector<Vec>& tangent);
   void zero_grad();
 
-  // Flat views over parameters and gradients, in a fixed order (for Adam, clipping, checkpoints).
-  std::vector<Eigen::Map<Vec>> parameters();
-  std::vector<Eigen::Map<Vec>> gradients();
+  // Flat views over parameters and gradients, in a fixed order (for Adam, clipping, checkpoints),
+  // kept by the network (TensorViews).
+  std::vector<Eigen::Map<Vec>>& parameters();
+  std::vector<Eigen::Map<Vec>>& gradients();
   int num_parameters() const;
 
   std::vector<Layer> layers;
@@ -120,6 +139,14 @@ class Mlp {
   void use_buffers_for(Eigen::Index batch);
   int in_ = 0, out_ = 0;
   long passes_ = 0;
+  TensorViews<Vec> parameter_views_, gradient_views_;
+  // jvp()'s tangents (of the input, then of each layer's output) and each layer's terms (a
+  // Linear's folded weight tangent and bias term, a LayerNorm's d xhat), kept from call to call
+  struct JvpScratch {
+    std::vector<Mat> tangents, terms;
+    std::vector<Vec> bias;
+    Eigen::Matrix<S, 1, Eigen::Dynamic> m1, m2;
+  } jvp_;
   Eigen::Index batch_ = 0;        // samples in the last forward pass (the buffers in use)
   Eigen::Index spare_batch_ = 0;  // the size the spare buffers hold
 };

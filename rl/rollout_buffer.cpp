@@ -43,25 +43,21 @@ Eigen::Map<Eigen::MatrixXf> RolloutBuffer::logp_matrix(int agent) {
   return {logp.data() + size_t(agent) * T * N * act_dim, act_dim, long(T) * N};
 }
 
-void RolloutBuffer::compute_returns(const std::vector<ValueNormalizer>& reward_norm,
-                                    const std::vector<ValueNormalizer>& cost_norm, float gamma, float lambda) {
-  std::vector<float> values(size_t(T + 1) * N);
+void RolloutBuffer::compute_returns(int a, const ValueNormalizer& reward_norm, const ValueNormalizer& cost_norm,
+                                    float gamma, float lambda) {
   const size_t tn = size_t(T) * N;
-  std::vector<float> x(tn);
-  for (int a = 0; a < agents; ++a) {
-    const float* v_final_r = truncated_value_r.data() + a * tn;
-    const float* v_final_c = truncated_value_c.data() + a * tn;
-    for (size_t i = 0; i < values.size(); ++i) values[i] = float(reward_norm[a].denormalize(value_r_at(a, 0)[i]));
-    std::copy_n(reward.data(), tn, x.data());
-    for (int k = 0; k < ntruncated; ++k)
-      x[truncated_sample[k]] += gamma * float(reward_norm[a].denormalize(v_final_r[k]));
-    gae(T, N, x.data(), values.data(), mask.data(), gamma, lambda, adv_r.data() + a * tn, ret_r.data() + a * tn);
-    for (size_t i = 0; i < values.size(); ++i) values[i] = float(cost_norm[a].denormalize(value_c_at(a, 0)[i]));
-    std::copy_n(cost.data() + a * tn, tn, x.data());
-    for (int k = 0; k < ntruncated; ++k)
-      x[truncated_sample[k]] += gamma * float(cost_norm[a].denormalize(v_final_c[k]));
-    gae(T, N, x.data(), values.data(), mask.data(), gamma, lambda, adv_c.data() + a * tn, ret_c.data() + a * tn);
-  }
+  std::vector<float>&values = values_, &x = rewards_;
+  values.resize(size_t(T + 1) * N), x.resize(tn);
+  const float* v_final_r = truncated_value_r.data() + a * tn;
+  const float* v_final_c = truncated_value_c.data() + a * tn;
+  for (size_t i = 0; i < values.size(); ++i) values[i] = float(reward_norm.denormalize(value_r_at(a, 0)[i]));
+  std::copy_n(reward.data(), tn, x.data());
+  for (int k = 0; k < ntruncated; ++k) x[truncated_sample[k]] += gamma * float(reward_norm.denormalize(v_final_r[k]));
+  gae(T, N, x.data(), values.data(), mask.data(), gamma, lambda, adv_r.data() + a * tn, ret_r.data() + a * tn);
+  for (size_t i = 0; i < values.size(); ++i) values[i] = float(cost_norm.denormalize(value_c_at(a, 0)[i]));
+  std::copy_n(cost.data() + a * tn, tn, x.data());
+  for (int k = 0; k < ntruncated; ++k) x[truncated_sample[k]] += gamma * float(cost_norm.denormalize(v_final_c[k]));
+  gae(T, N, x.data(), values.data(), mask.data(), gamma, lambda, adv_c.data() + a * tn, ret_c.data() + a * tn);
 }
 
 void RolloutBuffer::after_update() {

@@ -29,7 +29,10 @@ struct RolloutBuffer {
   std::vector<int> truncated_sample;
   std::vector<float> truncated_state, truncated_value_r, truncated_value_c;
   void add_truncated(int t, int n, const float* final_state);  // during a rollout
-  Eigen::Map<Eigen::MatrixXf> truncated_state_matrix() { return {truncated_state.data(), state_dim, ntruncated}; }
+  // columns first .. first + count - 1 of the truncated states' storage (T N columns)
+  Eigen::Map<Eigen::MatrixXf> truncated_state_matrix(int first, int count) {
+    return {truncated_state.data() + size_t(first) * state_dim, state_dim, count};
+  }
 
   // Views of one agent's data as matrices with one sample per column.
   Eigen::Map<Eigen::MatrixXf> obs_matrix(int agent, int t0, int steps);
@@ -39,12 +42,15 @@ struct RolloutBuffer {
   float* value_r_at(int agent, int t) { return value_r.data() + (size_t(agent) * (T + 1) + t) * N; }
   float* value_c_at(int agent, int t) { return value_c.data() + (size_t(agent) * (T + 1) + t) * N; }
 
-  // GAE for reward and cost of every agent, from its denormalised values (gamma, lambda); a
+  // GAE for reward and cost of one agent, from its denormalised values (gamma, lambda); a
   // truncated episode's last reward and cost get gamma V(final state) added (its bootstrap).
-  void compute_returns(const std::vector<ValueNormalizer>& reward_norm, const std::vector<ValueNormalizer>& cost_norm,
-                       float gamma, float lambda);
+  void compute_returns(int agent, const ValueNormalizer& reward_norm, const ValueNormalizer& cost_norm, float gamma,
+                       float lambda);
   // The last slot becomes the first of the next rollout; the truncation list empties.
   void after_update();
+
+ private:
+  std::vector<float> values_, rewards_;  // compute_returns' denormalised values [T + 1][N], rewards [T][N]
 };
 
 }  // namespace safehands::rl

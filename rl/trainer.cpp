@@ -105,7 +105,8 @@ Trainer::Trainer(MultiAgentEnv& env, const TrainConfig& c, const Communicator& c
 
 void Trainer::collect(IterationStats& stats) {
   const int T = buffer.T, N = buffer.N, od = buffer.obs_dim, sd = buffer.state_dim, ad = buffer.act_dim;
-  std::vector<float> actions(size_t(N) * 2 * ad);
+  std::vector<float>& actions = actions_;
+  actions.resize(size_t(N) * 2 * ad);
   double ret_sum = 0, cost_sum[2] = {0, 0};
   int successes = 0;
   const std::int64_t nan_before = env_.nan_actions(), faults_before = env_.physics_faults();
@@ -114,13 +115,13 @@ void Trainer::collect(IterationStats& stats) {
     for (int a = 0; a < 2; ++a) {
       Agent& ag = agents[a];
       const auto obs = buffer.obs_matrix(a, t, 1);
-      const Eigen::MatrixXf mean = ag.mean(obs);
-      const Eigen::VectorXf s = ag.dist.std();
+      const Eigen::MatrixXf& mean = ag.mean(obs);
+      const Eigen::VectorXf& s = ag.dist.std();
       Eigen::Map<Eigen::MatrixXf> act(buffer.action.data() + (size_t(a) * T + t) * N * ad, ad, N);
       for (int n = 0; n < N; ++n)
         for (int d = 0; d < ad; ++d)
           act(d, n) = mean(d, n) + s[d] * float(counter_normal(config.seed, iteration_, t, first_env + n, a, d));
-      Eigen::Map<Eigen::MatrixXf>(buffer.logp.data() + (size_t(a) * T + t) * N * ad, ad, N) = ag.dist.log_prob(mean, act);
+      ag.dist.log_prob(mean, act, Eigen::Map<Eigen::MatrixXf>(buffer.logp.data() + (size_t(a) * T + t) * N * ad, ad, N));
       for (int n = 0; n < N; ++n)
         for (int d = 0; d < ad; ++d) actions[(size_t(n) * 2 + a) * ad + d] = act(d, n);
     }
@@ -146,19 +147,27 @@ void Trainer::collect(IterationStats& stats) {
       }
     }
   }
-  // the critics' values of the states s_0 .. s_T, after the rollout in one batch per critic:
-  // the critics do not change during a rollout, and one batch of (T + 1) N states runs at the
-  // GEMM's rate on every core, where T batches of N do not
-  const auto states = buffer.state_matrix(0, T + 1);
+  // the critics' values of the states s_0 .. s_T, after the rollout: the critics do not change
+  // during a rollout, and one batch of the T N states s_0 .. s_{T-1} runs at the GEMM's rate on
+  // every core, where T batches of N do not. The batches are the update's T N and the
+  // rollout's N (s_T, then the final states of the episodes cut by their time limit, N at a
+  // time), the two sizes whose buffers the networks keep (Mlp::use_buffers_for).
   const size_t tn = size_t(T) * N;
   for (int a = 0; a < 2; ++a) {
-    Eigen::Map<Eigen::MatrixXf>(buffer.value_r_at(a, 0), 1, (T + 1) * N) = agents[a].value_r(states);
-    Eigen::Map<Eigen::MatrixXf>(buffer.value_c_at(a, 0), 1, (T + 1) * N) = agents[a].value_c(states);
-    if (buffer.ntruncated == 0) continue;
-    // and at the final states of the episodes cut by their time limit, their bootstraps
-    const auto finals = buffer.truncated_state_matrix();
-    Eigen::Map<Eigen::MatrixXf>(buffer.truncated_value_r.data() + a * tn, 1, buffer.ntruncated) = agents[a].value_r(finals);
-    Eigen::Map<Eigen::MatrixXf>(buffer.truncated_value_c.data() + a * tn, 1, buffer.ntruncated) = agents[a].value_c(finals);
+    auto values = [&](bool cost, const Agent::ConstRef& states, float* out, int count) {
+      const Eigen::MatrixXf& v = cost ? agents[a].value_c(states) : agents[a].value_r(states);
+      std::copy_n(v.data(), count, out);
+    };
+    for (bool cost : {false, true}) {
+      const auto value_at = [&](int t) { return cost ? buffer.value_c_at(a, t) : buffer.value_r_at(a, t); };
+      values(cost, buffer.state_matrix(0, T), value_at(0), T * N);
+      values(cost, buffer.state_matrix(T, 1), value_at(T), N);
+      // the bootstraps: the truncated states' storage holds T N columns, so every block of N
+      // lies inside it; the values of the columns past the last truncated state are not read
+      float* bootstrap = (cost ? buffer.truncated_value_c : buffer.truncated_value_r).data() + a * tn;
+      for (int k = 0; k < buffer.ntruncated; k += N)
+        values(cost, buffer.truncated_state_matrix(k, N), bootstrap + k, std::min(N, buffer.ntruncated - k));
+    }
   }
   for (int a = 0; a < 2; ++a) {
     double sum = 0;
@@ -257,12 +266,12 @@ IterationStats Trainer::iterate() {
   const auto t0 = std::chrono::steady_clock::now();
   collect(stats);
   const auto t1 = std::chrono::steady_clock::now();
-  buffer.compute_returns({agents[0].norm_r, agents[1].norm_r}, {agents[0].norm_c, agents[1].norm_c}, config.gamma,
-                         config.gae_lambda);
+  for (int a = 0; a < 2; ++a)
+    buffer.compute_returns(a, agents[a].norm_r, agents[a].norm_c, config.gamma, config.gae_lambda);
   const bool has_lambda = config.algorithm == Algorithm::kMappoL || config.algorithm == Algorithm::kMacpao;
   if (has_lambda && stats.episodes > 0)
     for (int a = 0; a < 2; ++a) lagrange_iteration_step(agents[a], config, stats.ep_cost[a]);
-  UpdateContext ctx{config, agents, buffer, last_ep_cost, iteration_, stats, comm_};
+  UpdateContext ctx{config, agents, buffer, last_ep_cost, iteration_, stats, comm_, work_};
   kUpdates[static_cast<size_t>(config.algorithm)](ctx);
   reduce_stats(stats);
   if (stats.episodes > 0)

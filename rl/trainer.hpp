@@ -87,6 +87,27 @@ struct IterationStats {
   double rollout_seconds = 0, update_seconds = 0;  // wall time of the two halves of the iteration
 };
 
+// What an update writes besides the agents, kept by the trainer from iteration to iteration: an
+// iteration allocates nothing once it has seen its sizes (tests/rl/allocation_test.cpp).
+struct UpdateWorkspace {
+  std::vector<int> order;             // the agents in the order of their turns
+  std::vector<double> mean_advantage; // per agent (MACPAO's order)
+  // per sample: the product of the earlier agents' ratios, the objective's weights, the ratio
+  // the dual step reads, the log ratios of an epoch and of a turn's end, the objective's scratch
+  // [2 n], the normalised advantages
+  std::vector<float> factor, weight, ratio, log_ratio, turn_log_ratio, scratch, adv_r, adv_c;
+  Eigen::MatrixXf logp_old;  // an agent's log-probs before its update
+  struct Cpo {               // MACPO's step in the policy's parameter space
+    PolicyVector<float> g, b, vg, vb, x, theta0, theta;
+    FisherProduct<float> fisher;
+    ConjugateGradient<PolicyVector<float>> cg;
+    Eigen::MatrixXf mean_old, kl;
+    Eigen::VectorXf std_old;
+  } cpo;
+  // The per-sample vectors sized for a batch of n: factor all ones, the others as they come.
+  UpdateWorkspace& begin(int n);
+};
+
 // Constructing a Trainer tunes the process's allocator once (rl/memory.hpp).
 // Data-parallel over the ranks of `comm`: each rank steps its own env (the same size on every
 // rank; rank r's envs are the global envs r N .. r N + N - 1, so their action noise is what those
@@ -123,6 +144,8 @@ class Trainer {
   const Communicator& comm_;
   long iteration_ = 0;
   std::vector<double> ret_acc_, cost_acc_;  // [N], [N][2] running episode sums
+  std::vector<float> actions_;              // [N][2][act_dim], a rollout step's
+  UpdateWorkspace work_;
 };
 
 // Bytes the learner will allocate for an env of these sizes and this config: the rollout buffer,
@@ -141,6 +164,7 @@ struct UpdateContext {
   long iteration;
   IterationStats& stats;
   const Communicator& comm;  // the ranks every batch quantity is summed over
+  UpdateWorkspace& work;
 };
 void update_happo(UpdateContext& ctx);
 void update_mappo_lagrangian(UpdateContext& ctx);
@@ -170,22 +194,24 @@ float macpao_objective(MacpaoMode mode, const PolicyBatch& p, float* grad);
 float macpao_clip(const TrainConfig& c, int k, int agents);
 
 // Helpers the updates share (update_common.cpp).
-// A random permutation of the agents, seeded by (seed, iteration): HAPPO, MAPPO-L and MACPO.
-std::vector<int> random_agent_order(const UpdateContext& ctx);
+// A random permutation of the agents, seeded by (seed, iteration): HAPPO, MAPPO-L and MACPO
+// (into ctx.work.order).
+const std::vector<int>& random_agent_order(UpdateContext& ctx);
 // MACPAO's order: agents by their mean raw reward advantage over the batch, largest first, ties
-// to the larger id (the reference code's sort).
-std::vector<int> advantage_agent_order(const RolloutBuffer& b, const Communicator& comm = single_process());
+// to the larger id (the reference code's sort), into work.order.
+const std::vector<int>& advantage_agent_order(const RolloutBuffer& b, const Communicator& comm, UpdateWorkspace& work);
 // Advantages of agent a from the buffer, normalised over the batch: (A - mean) / (std + eps)
-// (std the unbiased batch std), with std replaced by max(std, std_floor) (0: none).
+// (std the unbiased batch std), with std replaced by max(std, std_floor) (0: none), into out.
 // The mean and std are over the batch of every rank of `comm`.
-std::vector<float> normalized_advantage(const RolloutBuffer& b, int agent, bool cost, float eps, float std_floor = 0,
-                                        const Communicator& comm = single_process());
-// agent a's reward advantages, normalised over the batch of every rank
-std::vector<float> normalized_reward_advantage(const UpdateContext& ctx, int agent, float eps);
-// agent a's cost advantages, normalised with the config's floor (every safe learner)
-std::vector<float> normalized_cost_advantage(const UpdateContext& ctx, int agent, float eps);
-// sum over action dims of (logp_new - logp_ref) per sample.
-std::vector<float> log_ratio(const Agent::ConstRef& logp_new, const Agent::ConstRef& logp_ref);
+void normalized_advantage(const RolloutBuffer& b, int agent, bool cost, float eps, float std_floor,
+                          const Communicator& comm, std::vector<float>& out);
+// agent a's reward advantages, normalised over the batch of every rank (into ctx.work.adv_r)
+const std::vector<float>& normalized_reward_advantage(UpdateContext& ctx, int agent, float eps);
+// agent a's cost advantages, normalised with the config's floor, every safe learner (ctx.work.adv_c)
+const std::vector<float>& normalized_cost_advantage(UpdateContext& ctx, int agent, float eps);
+// sum over action dims of (logp_new - logp_ref) per sample, into out.
+const std::vector<float>& log_ratio(const Agent::ConstRef& logp_new, const Agent::ConstRef& logp_ref,
+                                    std::vector<float>& out);
 // Both critics' steps for agent a (reward, and cost when `with_cost`); records their losses.
 void critic_steps(Agent& agent, RolloutBuffer& b, int a, bool with_cost, AgentStats& stats);
 // KL, clip fraction and entropy of agent a's updated policy against the rollout's, from the
@@ -195,10 +221,10 @@ void record_policy_stats(UpdateContext& ctx, int a, const Agent::ConstRef& logp_
                          const Agent::ConstRef& logp_rollout, float eps);
 // The end of agent a's turn in a sequential update: its policy stats against the rollout's
 // (record_policy_stats, `eps` its clip range), and factor *= its ratio updated / before its update
-// (logp_old), sample by sample: the next agent's product of the updated agents' ratios.
+// (logp_old), sample by sample, on ctx.work.factor: the next agent's product of the updated
+// agents' ratios.
 void finish_agent_turn(UpdateContext& ctx, int a, const Agent::ConstRef& obs, const Agent::ConstRef& act,
-                       const Agent::ConstRef& logp_rollout, const Agent::ConstRef& logp_old, float eps,
-                       std::vector<float>& factor);
+                       const Agent::ConstRef& logp_rollout, const Agent::ConstRef& logp_old, float eps);
 // The reference rule's Lagrange step after an actor step (nothing under the adam rule).
 void lagrange_step(Agent& agent, const TrainConfig& c, double ep_cost, const std::vector<float>& ratio,
                    const std::vector<float>& adv_c);

@@ -9,30 +9,40 @@
 
 namespace safehands::rl {
 
-std::vector<int> random_agent_order(const UpdateContext& ctx) {
-  std::vector<int> order(ctx.agents.size());
+UpdateWorkspace& UpdateWorkspace::begin(int n) {
+  factor.assign(size_t(n), 1.0f);
+  for (std::vector<float>* v : {&weight, &ratio, &log_ratio, &turn_log_ratio, &adv_r, &adv_c}) v->resize(size_t(n));
+  scratch.resize(2 * size_t(n));
+  return *this;
+}
+
+const std::vector<int>& random_agent_order(UpdateContext& ctx) {
+  std::vector<int>& order = ctx.work.order;
+  order.resize(ctx.agents.size());
   std::iota(order.begin(), order.end(), 0);
   std::mt19937_64 rng(ctx.config.seed * 1000003 + ctx.iteration);
   std::shuffle(order.begin(), order.end(), rng);
   return order;
 }
 
-std::vector<int> advantage_agent_order(const RolloutBuffer& b, const Communicator& comm) {
+const std::vector<int>& advantage_agent_order(const RolloutBuffer& b, const Communicator& comm, UpdateWorkspace& work) {
   const int n = b.T * b.N;
-  std::vector<double> mean_adv(b.agents, 0.0);
+  std::vector<double>& mean_adv = work.mean_advantage;
+  mean_adv.assign(size_t(b.agents), 0.0);
   for (int a = 0; a < b.agents; ++a)
     for (int i = 0; i < n; ++i) mean_adv[a] += b.adv_r[size_t(a) * n + i];
   comm.sum(mean_adv.data(), mean_adv.size());
   for (int a = 0; a < b.agents; ++a) mean_adv[a] /= double(n) * comm.size();
-  std::vector<int> order(b.agents);
+  std::vector<int>& order = work.order;
+  order.resize(size_t(b.agents));
   std::iota(order.begin(), order.end(), 0);
   std::sort(order.begin(), order.end(),
             [&](int x, int y) { return mean_adv[x] != mean_adv[y] ? mean_adv[x] > mean_adv[y] : x > y; });
   return order;
 }
 
-std::vector<float> normalized_advantage(const RolloutBuffer& b, int agent, bool cost, float eps, float std_floor,
-                                        const Communicator& comm) {
+void normalized_advantage(const RolloutBuffer& b, int agent, bool cost, float eps, float std_floor,
+                          const Communicator& comm, std::vector<float>& out) {
   const size_t n = size_t(b.T) * b.N;
   const double total = double(n) * comm.size();  // the batch over every rank
   const float* adv = (cost ? b.adv_c : b.adv_r).data() + agent * n;
@@ -43,23 +53,25 @@ std::vector<float> normalized_advantage(const RolloutBuffer& b, int agent, bool 
   for (size_t i = 0; i < n; ++i) sq += (adv[i] - mean) * (adv[i] - mean);
   comm.sum(&sq, 1);
   const double std = std::max<double>(std::sqrt(sq / std::max<double>(1, total - 1)), std_floor);  // unbiased, as torch.std
-  std::vector<float> out(n);
+  out.resize(n);
   for (size_t i = 0; i < n; ++i) out[i] = float((adv[i] - mean) / (std + eps));
-  return out;
 }
 
-std::vector<float> normalized_reward_advantage(const UpdateContext& ctx, int agent, float eps) {
-  return normalized_advantage(ctx.buffer, agent, false, eps, 0, ctx.comm);
+const std::vector<float>& normalized_reward_advantage(UpdateContext& ctx, int agent, float eps) {
+  normalized_advantage(ctx.buffer, agent, false, eps, 0, ctx.comm, ctx.work.adv_r);
+  return ctx.work.adv_r;
 }
 
-std::vector<float> normalized_cost_advantage(const UpdateContext& ctx, int agent, float eps) {
-  return normalized_advantage(ctx.buffer, agent, true, eps, ctx.config.cost_advantage_std_floor, ctx.comm);
+const std::vector<float>& normalized_cost_advantage(UpdateContext& ctx, int agent, float eps) {
+  normalized_advantage(ctx.buffer, agent, true, eps, ctx.config.cost_advantage_std_floor, ctx.comm, ctx.work.adv_c);
+  return ctx.work.adv_c;
 }
 
-std::vector<float> log_ratio(const Agent::ConstRef& logp_new, const Agent::ConstRef& logp_ref) {
+const std::vector<float>& log_ratio(const Agent::ConstRef& logp_new, const Agent::ConstRef& logp_ref,
+                                    std::vector<float>& r) {
   // summed in the order of the action dimensions: Eigen's reductions start their packets at the
   // first aligned element, and a rollout buffer's columns lie where its allocation put them
-  std::vector<float> r(size_t(logp_new.cols()));
+  r.resize(size_t(logp_new.cols()));
   for (Eigen::Index i = 0; i < logp_new.cols(); ++i) {
     float sum = 0;
     for (Eigen::Index d = 0; d < logp_new.rows(); ++d) sum += logp_new(d, i) - logp_ref(d, i);
@@ -82,8 +94,10 @@ void critic_steps(Agent& agent, RolloutBuffer& b, int a, bool with_cost, AgentSt
   // thread whole: the GEMMs of these shapes reach a larger share of a core alone than split
   // over two. A step inside a section runs its GEMMs and layer loops on its own thread (OpenMP
   // does not nest), so the result does not depend on which thread takes which critic. With one
-  // thread the if clause runs the two sections in order on it.
-#pragma omp parallel sections num_threads(2) if (omp_get_max_threads() > 1)
+  // thread the if clause runs the two sections in order on it; so it does with ranks, whose
+  // gradient reductions are collectives that one thread at a time may enter (MPI's funneled
+  // mode), in the same order on every rank.
+#pragma omp parallel sections num_threads(2) if (omp_get_max_threads() > 1 && agent.comm->size() == 1)
   {
 #pragma omp section
     reward_step();
@@ -95,7 +109,7 @@ void critic_steps(Agent& agent, RolloutBuffer& b, int a, bool with_cost, AgentSt
 void record_policy_stats(UpdateContext& ctx, int a, const Agent::ConstRef& logp_updated,
                          const Agent::ConstRef& logp_rollout, float eps) {
   Agent& agent = ctx.agents[a];
-  const std::vector<float> lr = log_ratio(logp_updated, logp_rollout);
+  const std::vector<float>& lr = log_ratio(logp_updated, logp_rollout, ctx.work.turn_log_ratio);
   double kl = 0;
   long clipped = 0;
   for (float x : lr) {
@@ -110,11 +124,11 @@ void record_policy_stats(UpdateContext& ctx, int a, const Agent::ConstRef& logp_
 }
 
 void finish_agent_turn(UpdateContext& ctx, int a, const Agent::ConstRef& obs, const Agent::ConstRef& act,
-                       const Agent::ConstRef& logp_rollout, const Agent::ConstRef& logp_old, float eps,
-                       std::vector<float>& factor) {
-  const Eigen::MatrixXf logp_new = ctx.agents[a].log_prob(obs, act);  // once, for both uses
+                       const Agent::ConstRef& logp_rollout, const Agent::ConstRef& logp_old, float eps) {
+  const Eigen::MatrixXf& logp_new = ctx.agents[a].log_prob(obs, act);  // once, for both uses
   record_policy_stats(ctx, a, logp_new, logp_rollout, eps);
-  const std::vector<float> change = log_ratio(logp_new, logp_old);
+  const std::vector<float>& change = log_ratio(logp_new, logp_old, ctx.work.turn_log_ratio);
+  std::vector<float>& factor = ctx.work.factor;
   for (size_t i = 0; i < factor.size(); ++i) factor[i] *= std::exp(change[i]);
 }
 

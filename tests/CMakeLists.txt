@@ -101,9 +101,9 @@ add_test(NAME Models.EveryUrdfParsesInANamespaceAwareParser
 # a binary of its own: it interposes malloc to count allocations (not under the sanitizers,
 # which interpose malloc themselves)
 if(NOT SAFEHANDS_SANITIZE)
-  add_executable(allocation_tests tasks/allocation_test.cpp)
+  add_executable(allocation_tests support/allocation_counter.cpp tasks/allocation_test.cpp rl/allocation_test.cpp)
   target_include_directories(allocation_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(allocation_tests PRIVATE safehands_constraint GTest::gtest_main)
+  target_link_libraries(allocation_tests PRIVATE safehands_constraint safehands_rl GTest::gtest_main)
   gtest_discover_tests(allocation_tests DISCOVERY_TIMEOUT 60)
 endif()
 

@@ -86,12 +86,13 @@ TEST(Agent, PolicyStepsUseTheLogProbPassOfTheirBatchOrRefuse) {
   std::vector<float> w(12);
   for (int i = 0; i < 12; ++i) w[i] = 0.1f * float(i) - 0.5f;
   // the gradient after unrelated passes in between equals the one right after log_prob
+  PolicyVector<float> g1, g2, g3;
   agent.log_prob(obs, actions);
-  const PolicyVector<float> g1 = agent.policy_gradient(actions, w.data());
+  agent.policy_gradient(actions, w.data(), g1);
   agent.mean(other);
   agent.log_prob(obs, actions);
-  const PolicyVector<float> g2 = agent.policy_gradient(actions, w.data());
-  const PolicyVector<float> g3 = agent.policy_gradient(actions, w.data());  // the pass survives a gradient
+  agent.policy_gradient(actions, w.data(), g2);
+  agent.policy_gradient(actions, w.data(), g3);  // the pass survives a gradient
   EXPECT_GT(g1.dot(g1), 0.0f);
   for (const PolicyVector<float>* g : {&g2, &g3}) {
     EXPECT_EQ(g->p, g1.p);
@@ -103,10 +104,11 @@ TEST(Agent, PolicyStepsUseTheLogProbPassOfTheirBatchOrRefuse) {
   agent.policy_step(actions, w.data(), 0.0f);
   EXPECT_THROW(agent.policy_step(actions, w.data(), 0.0f), std::logic_error) << "the step changed the actor";
   agent.log_prob(obs, actions);
-  agent.set_policy_parameters(agent.policy_parameters());
-  EXPECT_THROW(agent.policy_gradient(actions, w.data()), std::logic_error) << "parameters were set";
+  agent.policy_parameters(g1);
+  agent.set_policy_parameters(g1);
+  EXPECT_THROW(agent.policy_gradient(actions, w.data(), g2), std::logic_error) << "parameters were set";
   agent.log_prob(obs, actions);
-  EXPECT_THROW(agent.policy_gradient(batch(2, 7, 13), w.data()), std::logic_error) << "another batch size";
+  EXPECT_THROW(agent.policy_gradient(batch(2, 7, 13), w.data(), g2), std::logic_error) << "another batch size";
 }
 
 // The multiplier and everything its rules remember come back from an archive: a PID memory

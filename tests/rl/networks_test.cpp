@@ -338,9 +338,11 @@ TEST(DiagGaussian, LogProbEntropyKlAndTheirGradients) {
   EXPECT_NEAR(pi.gp[0], (e_up - q.entropy()) / (2 * h), 1e-8);
   // KL: zero for identical distributions, the closed form otherwise
   const VecD s_old = pi.std();
-  EXPECT_LT(diag_gaussian_kl<double>(mean, s_old, mean, s_old).norm(), 1e-15);
+  MatD kl(mean.rows(), mean.cols());
+  diag_gaussian_kl<double>(mean, s_old, mean, s_old, kl);
+  EXPECT_LT(kl.norm(), 1e-15);
   const VecD s_new = s_old * 1.3;
-  const MatD kl = diag_gaussian_kl<double>(mean, s_old, a, s_new);
+  diag_gaussian_kl<double>(mean, s_old, a, s_new, kl);
   const double expect = std::log(1.3) + (s_old[0] * s_old[0] + std::pow(mean(0, 0) - a(0, 0), 2)) / (2 * s_new[0] * s_new[0]) - 0.5;
   EXPECT_NEAR(kl(0, 0), expect, 1e-12);
 }
@@ -459,7 +461,8 @@ TEST(Fisher, ProductMatchesTheExplicitFisherOfATinyPolicy) {
   v.p = VecD::Random(2);
   net.forward(x);
   net.zero_grad();
-  const PolicyVector<double> Fv = fisher_vector_product(net, pi, v, 0.1);
+  PolicyVector<double> Fv;
+  FisherProduct<double>()(net, pi, v, 0.1, Fv);
   const VecD expect = F * flat + 0.1 * flat;
   col = 0;
   for (const auto& block : Fv.net)
@@ -471,7 +474,7 @@ TEST(Fisher, ProductMatchesTheExplicitFisherOfATinyPolicy) {
   for (const auto& g : net.gradients()) EXPECT_EQ(g.norm(), 0.0) << "the caller's gradients are kept";
 }
 
-struct PlainVector {  // the interface conjugate_gradient needs, over Eigen
+struct PlainVector {  // the interface ConjugateGradient needs, over Eigen
   VecD x;
   double dot(const PlainVector& o) const { return x.dot(o.x); }
   void axpy(double a, const PlainVector& o) { x += a * o.x; }
@@ -483,7 +486,9 @@ TEST(ConjugateGradient, SolvesRandomSpdSystems) {
     const MatD R = random_batch(20, 20, seed);
     const MatD A = R * R.transpose() + 0.5 * MatD::Identity(20, 20);
     const PlainVector b{random_batch(20, 1, seed + 10).col(0)};
-    const PlainVector x = conjugate_gradient([&](const PlainVector& d) { return PlainVector{A * d.x}; }, b, 60, 1e-24);
+    PlainVector x;
+    ConjugateGradient<PlainVector>().solve([&](const PlainVector& d, PlainVector& out) { out.x = A * d.x; }, b, 60, x,
+                                           1e-24);
     EXPECT_LT((A * x.x - b.x).norm(), 1e-8 * b.x.norm()) << "seed " << seed;
   }
 }

@@ -23,7 +23,7 @@ TEST(RolloutBuffer, LayoutsAndPerAgentReturns) {
   for (int a = 0; a < 2; ++a)
     for (int i = 0; i < 8; ++i) buf.value_r_at(a, 0)[i] = 0.5f * (a + 1), buf.value_c_at(a, 0)[i] = 0;
   std::vector<ValueNormalizer> rn(2), cn(2);  // at init: denormalise = x 0.1
-  buf.compute_returns(rn, cn, 0.9f, 0.8f);
+  for (int a = 0; a < 2; ++a) buf.compute_returns(a, rn[a], cn[a], 0.9f, 0.8f);
   // the same GAE by hand on agent 1's denormalised values (0.1 x 1.0)
   std::vector<float> v(8, 0.1f), adv(6), ret(6);
   gae(3, 2, buf.reward.data(), v.data(), buf.mask.data(), 0.9f, 0.8f, adv.data(), ret.data());

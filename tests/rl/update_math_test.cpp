@@ -109,10 +109,15 @@ RolloutBuffer buffer_with_advantages(const std::vector<float>& adv0, const std::
   return b;
 }
 
+std::vector<int> advantage_order(const RolloutBuffer& b) {
+  UpdateWorkspace work;
+  return advantage_agent_order(b, single_process(), work);
+}
+
 TEST(AgentOrder, ByMeanRewardAdvantageTiesToTheLargerId) {
-  EXPECT_EQ(advantage_agent_order(buffer_with_advantages({0.1f, 0.1f}, {0.3f, 0.3f})), (std::vector<int>{1, 0}));
-  EXPECT_EQ(advantage_agent_order(buffer_with_advantages({0.5f, 0.3f}, {0.3f, 0.3f})), (std::vector<int>{0, 1}));
-  EXPECT_EQ(advantage_agent_order(buffer_with_advantages({0.2f, 0.2f}, {0.2f, 0.2f})), (std::vector<int>{1, 0}));
+  EXPECT_EQ(advantage_order(buffer_with_advantages({0.1f, 0.1f}, {0.3f, 0.3f})), (std::vector<int>{1, 0}));
+  EXPECT_EQ(advantage_order(buffer_with_advantages({0.5f, 0.3f}, {0.3f, 0.3f})), (std::vector<int>{0, 1}));
+  EXPECT_EQ(advantage_order(buffer_with_advantages({0.2f, 0.2f}, {0.2f, 0.2f})), (std::vector<int>{1, 0}));
 }
 
 TEST(AgentOrder, RandomIsAPermutationSeededByTheIteration) {
@@ -126,8 +131,9 @@ TEST(AgentOrder, RandomIsAPermutationSeededByTheIteration) {
   IterationStats stats;
   const double cost[2] = {0, 0};
   std::set<std::vector<int>> seen;
+  UpdateWorkspace work;
   for (long it = 0; it < 20; ++it) {
-    UpdateContext ctx{c, agents, b, cost, it, stats, single_process()};
+    UpdateContext ctx{c, agents, b, cost, it, stats, single_process(), work};
     const std::vector<int> order = random_agent_order(ctx);
     EXPECT_EQ(std::set<int>(order.begin(), order.end()), (std::set<int>{0, 1}));
     EXPECT_EQ(order, random_agent_order(ctx)) << "the same iteration, the same order";
@@ -143,16 +149,20 @@ TEST(NormalizedAdvantage, BatchMeanUnbiasedStdAndFloor) {
   const float a[4] = {1, 2, 3, 4};
   std::copy(a, a + 4, b.adv_c.begin());
   const double sd = std::sqrt(5.0 / 3.0);
-  const std::vector<float> plain = normalized_advantage(b, 0, true, 0.0f);
-  const std::vector<float> floored = normalized_advantage(b, 0, true, 0.0f, 2.0f);
+  const auto normalized = [&](float eps, float floor) {
+    std::vector<float> out;
+    normalized_advantage(b, 0, true, eps, floor, single_process(), out);
+    return out;
+  };
+  const std::vector<float> plain = normalized(0.0f, 0), floored = normalized(0.0f, 2.0f);
   for (int i = 0; i < 4; ++i) {
     EXPECT_NEAR(plain[i], (a[i] - 2.5) / sd, 1e-6);
     EXPECT_NEAR(floored[i], (a[i] - 2.5) / 2.0, 1e-6);
   }
   // a batch without cost: the critic's output noise (A of order 1e-3) stays of order 1e-3
   for (int i = 0; i < 4; ++i) b.adv_c[i] = 1e-3f * a[i];
-  EXPECT_LT(std::abs(normalized_advantage(b, 0, true, 1e-8f, 1.0f)[0]), 2e-3f);
-  EXPECT_GT(std::abs(normalized_advantage(b, 0, true, 1e-8f)[0]), 1.0f) << "without the floor it is unit-scale";
+  EXPECT_LT(std::abs(normalized(1e-8f, 1.0f)[0]), 2e-3f);
+  EXPECT_GT(std::abs(normalized(1e-8f, 0)[0]), 1.0f) << "without the floor it is unit-scale";
 }
 
 // lambda <- max(0, lambda + lr ((J_c - d)(1 - gamma) + mean(rho A_C))): gamma 0.96, d 25, lr 0.1:
@@ -268,7 +278,7 @@ TEST(Gae, TruncatedEpisodeBootstrapsFromItsFinalStateAndATerminatedOneDoesNot) {
     }
     ValueNormalizer identity;
     identity.m1 = 0, identity.m2 = 1, identity.debias = 1;  // mean 0, var 1
-    b.compute_returns({identity}, {identity}, 0.9f, 0.8f);
+    b.compute_returns(0, identity, identity, 0.9f, 0.8f);
     const double delta2 = 1 + 0.9 * 4 - 3, delta1 = truncated ? 1 + 0.9 * 10 - 2 : 1 - 2.0;
     const double delta0 = 1 + 0.9 * 2 - 1;
     EXPECT_NEAR(b.adv_r[2], delta2, 1e-5);
