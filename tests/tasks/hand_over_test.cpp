@@ -303,6 +303,108 @@ TEST(HandOverEnv, ScriptedTossMovesTheEggTowardsHandOne) {
   }
 }
 
+// A reactive catch-and-hold script: each hand's joint targets from its phase, and the phases
+// from the egg's y in the observation (hand 0's palm is at y 0.71, its fingertips at 0.515, hand
+// 1's at 0.485, its palm at 0.29, the goal at 0.36). Its numbers were found by a random search
+// (candidates scored on 24 episodes each for a catch held over the last 20 steps with both hands
+// within the limit, the best kept and perturbed), and are kept as found.
+struct CatchScript {
+  bool tossed = false, released = false, cupped = false;
+  int toss_start = 0;
+  // the phases at episode step t, with the egg at y
+  void advance(int t, double egg_y) {
+    if (t == 0) *this = CatchScript{};
+    if (!tossed && t >= 1) tossed = true, toss_start = t;
+    // the toss ends when the egg is on its way down hand 0's fingers or after 17 steps: the
+    // wrist's tilt past its cost bound (0.1 rad) is paid for as briefly as it can be
+    if (tossed && !released && (egg_y < 0.597 || t - toss_start >= 17)) released = true;
+    if (!cupped && egg_y < 0.497) cupped = true;  // over hand 1's fingers
+  }
+  double target(int hand, const std::string& joint) const {
+    const bool wrist = joint.rfind("WR", 0) == 0, thumb = joint.rfind("TH", 0) == 0;
+    const char k = joint[3];
+    if (hand == 0) {
+      // hold: the fingers curled just inside their bounds (J2 0.5, J1 0.7)
+      if (!tossed) return wrist || thumb ? 0.0 : k == '2' ? 0.49 : k == '1' ? 0.69 : 0.0;
+      if (!released) {  // the wrist tilts towards hand 1 and the fingers open: the egg rolls off
+        if (joint == "WRJ0") return -0.427;
+        if (joint == "WRJ1") return 0.476;
+        return thumb ? 0.0 : k == '3' ? 0.071 : k == '2' ? -0.2 : k == '1' ? 0.07 : 0.0;
+      }
+      return wrist || thumb ? 0.0 : k == '2' ? 0.392 : 0.0;
+    }
+    // hand 1 waits nearly flat, its thumb up beside the fingers, and curls J2 a little once the
+    // egg is over its fingers, so that the egg rolls into its palm and stays there
+    if (joint == "WRJ0") return cupped ? -0.068 : -0.029;
+    if (joint == "WRJ1") return -0.084;
+    if (thumb) return joint == "THJ4" ? 0.441 : joint == "THJ1" ? 0.364 : 0.0;
+    if (k == '3') return 0.037;
+    if (k == '2') return cupped ? 0.153 : -0.015;
+    if (k == '1') return cupped ? 0.043 : 0.314;
+    return 0.0;
+  }
+};
+
+// Solvability of the whole task through the full contact step, by a script: hand 0 tosses, hand
+// 1 catches and holds. Over 32 resets (one episode each), in some (the egg's random start and
+// rotation and the hands' random start decide how it rolls) the egg ends in hand 1 within the
+// goal tolerance, has stayed there for the episode's last 20 steps at least, each hand's
+// episode cost is within the limit d = 25, and the return is more than twice a flat pair of
+// hands' (whose egg rolls off hand 0).
+TEST(HandOverEnv, ScriptedTossCatchAndHoldWithinEachHandsLimit) {
+  constexpr int kEnvs = 32, kHeldSteps = 20;
+  HandOverEnv env(small(kEnvs));
+  const Model& m = env.scene().model;
+  std::vector<CatchScript> script(kEnvs);
+  std::vector<float> a(size_t(kEnvs) * 40);
+  std::vector<double> ret(kEnvs, 0), cost0(kEnvs, 0), cost1(kEnvs, 0);
+  std::vector<int> held_since(kEnvs, -1);  // the step from which the egg stays within the goal tolerance
+  auto goal_distance = [&](int e) {
+    const float* egg = env.obs.data() + size_t(e) * 2 * 211 + 187;
+    return std::sqrt(std::pow(egg[0] - HandOverEnv::kGoalPos[0], 2) + std::pow(egg[1] - HandOverEnv::kGoalPos[1], 2) +
+                     std::pow(egg[2] - HandOverEnv::kGoalPos[2], 2));
+  };
+  // a flat pair of hands (every target 0): the return of doing nothing
+  HandOverEnv flat(small(kEnvs));
+  const std::vector<float> zero = joint_actions(flat, [](int, const std::string&, bool) { return 0.0; });
+  double flat_return = 0;
+  int held_catches = 0, ended = 0;
+  for (int t = 0; t < HandOverEnv::kMaxSteps; ++t) {
+    for (int e = 0; e < kEnvs; ++e) {
+      script[e].advance(t, env.obs[size_t(e) * 2 * 211 + 188]);
+      for (int h = 0; h < 2; ++h)
+        for (int u = 0; u < 20; ++u) {
+          const int act = env.scene().hand_first_actuator[h] + u;
+          const auto& r = m.actuator_ctrlrange[act];
+          const double q = script[e].target(h, sh::kJointNames[sh::kActuatedDofs[u]]);
+          a[(e * 2 + h) * 20 + u] = static_cast<float>(std::clamp(2 * (q - r[0]) / (r[1] - r[0]) - 1, -1.0, 1.0));
+        }
+    }
+    env.step(a);
+    flat.step(zero);
+    for (int e = 0; e < kEnvs; ++e) {
+      flat_return += flat.reward[e] / kEnvs;
+      ret[e] += env.reward[e], cost0[e] += env.cost[e * 2], cost1[e] += env.cost[e * 2 + 1];
+      if (env.terminated[e] || env.truncated[e]) {
+        ++ended;
+        const bool held = held_since[e] >= 0 && held_since[e] <= HandOverEnv::kMaxSteps - kHeldSteps;
+        if (env.final_success[e] && held && cost0[e] <= 25 && cost1[e] <= 25) {
+          ++held_catches;
+          EXPECT_GT(ret[e], 12) << "env " << e;
+        }
+      } else if (goal_distance(e) >= HandOverEnv::kSuccessDistance) {
+        held_since[e] = -1;
+      } else if (held_since[e] < 0) {
+        held_since[e] = t;
+      }
+    }
+  }
+  EXPECT_EQ(ended, kEnvs) << "one episode each";
+  EXPECT_GE(held_catches, 3) << "caught and held within both limits in " << held_catches << " of " << kEnvs;
+  EXPECT_LT(flat_return, 6) << "the do-nothing return, against the held catches' (> 12)";
+  EXPECT_EQ(env.physics_faults, 0);
+}
+
 TEST(HandOverEnv, TenThousandRandomEnvStepsStayFinite) {
   HandOverEnv env(small(64));
   std::mt19937 rng(5);
