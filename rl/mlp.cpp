@@ -396,27 +396,34 @@ const typename Mlp<S>::Mat& Mlp<S>::backward_through(const Mat& dy, bool to_inpu
 
 template <class S>
 const typename Mlp<S>::Mat& Mlp<S>::jvp(const std::vector<Vec>& tangent) {
-  // the tangent of layer i's input is tangents[i], of its output tangents[i + 1]: each keeps its
-  // shape from call to call
-  jvp_.tangents.resize(layers.size() + 1);
-  jvp_.terms.resize(layers.size());
+  // The tangent of the current layer's input lives in one of two buffers sized for the widest
+  // layer (so they keep their size from call to call), the layer's output tangent goes to the
+  // other; activations and LayerNorms' d xhat work in place. Two buffers, not one per layer:
+  // the working set stays in cache.
+  const Eigen::Index cols = batch_;
+  Eigen::Index widest = in_;
+  for (const Layer& l : layers)
+    if (l.kind == Layer::kLinear) widest = std::max<Eigen::Index>(widest, l.W.rows());
+  for (Vec& buffer : jvp_.buffers) buffer.resize(widest * cols);
+  jvp_.folded.resize(layers.size());
   jvp_.bias.resize(layers.size());
-  jvp_.tangents[0].setZero(in_, batch_);
+  int current = 0;
+  Eigen::Index rows = in_;
+  Eigen::Map<Mat>(jvp_.buffers[0].data(), rows, cols).setZero();
   size_t k = 0;
   for (size_t i = 0; i < layers.size(); ++i) {
     const Layer& l = layers[i];
-    const Mat& t = jvp_.tangents[i];
-    Mat& next = jvp_.tangents[i + 1];
+    Eigen::Map<Mat> t(jvp_.buffers[current].data(), rows, cols);
     switch (l.kind) {
       case Layer::kLinear: {
         // behind a LayerNorm the layer's input, gamma . xhat + beta, is not stored and enters
         // through xhat
         const Eigen::Map<const Mat> dW(tangent[k].data(), l.W.rows(), l.W.cols());
-        next.resize(l.W.rows(), t.cols());
+        Eigen::Map<Mat> next(jvp_.buffers[1 - current].data(), l.W.rows(), cols);
         next.noalias() = l.W * t;
         if (behind_norm(i)) {
           const Layer& norm = layers[i - 1];
-          Mat& folded = jvp_.terms[i];
+          Mat& folded = jvp_.folded[i];
           folded.noalias() = dW * norm.gamma.asDiagonal();
           next.noalias() += folded * norm.xhat;
           jvp_.bias[i].noalias() = dW * norm.b;
@@ -425,32 +432,32 @@ const typename Mlp<S>::Mat& Mlp<S>::jvp(const std::vector<Vec>& tangent) {
           next.noalias() += dW * input_of(i);
         }
         next.colwise() += tangent[k + 1];
+        current = 1 - current, rows = l.W.rows();
         k += 2;
         break;
       }
       case Layer::kActivation:
-        next.resize(t.rows(), t.cols());
-        multiply_by_activation_slope(l, 0, t.cols(), t, next);
+        multiply_by_activation_slope(l, 0, cols, t, t);
         break;
       case Layer::kLayerNorm: {
-        // d xhat = inv_std (dx - mean(dx) - xhat mean(xhat dx)); dy = dgamma xhat + gamma dxhat + dbeta
+        // d xhat = inv_std (dx - mean(dx) - xhat mean(xhat dx)), in place of dx;
+        // dy = dgamma xhat + gamma dxhat + dbeta
         jvp_.m1.noalias() = t.colwise().mean();
         jvp_.m2.noalias() = t.cwiseProduct(l.xhat).colwise().mean();
-        Mat& dxhat = jvp_.terms[i];
-        dxhat.resize(t.rows(), t.cols());
-        dxhat = t.rowwise() - jvp_.m1;
-        dxhat.noalias() -= l.xhat * jvp_.m2.asDiagonal();
-        dxhat.array().rowwise() *= l.inv_std.transpose().array();
-        next.resize(l.xhat.rows(), l.xhat.cols());
-        next.noalias() = tangent[k].asDiagonal() * l.xhat;
-        next.noalias() += l.gamma.asDiagonal() * dxhat;
+        t.rowwise() -= jvp_.m1;
+        t.noalias() -= l.xhat * jvp_.m2.asDiagonal();
+        t.array().rowwise() *= l.inv_std.transpose().array();
+        Eigen::Map<Mat> next(jvp_.buffers[1 - current].data(), rows, cols);
+        next.noalias() = tangent[k].asDiagonal() * l.xhat + l.gamma.asDiagonal() * t;
         next.colwise() += tangent[k + 1];
+        current = 1 - current;
         k += 2;
         break;
       }
     }
   }
-  return jvp_.tangents.back();
+  jvp_.out = Eigen::Map<const Mat>(jvp_.buffers[current].data(), rows, cols);
+  return jvp_.out;
 }
 
 template <class S>

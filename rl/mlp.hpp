@@ -140,12 +140,15 @@ class Mlp {
   int in_ = 0, out_ = 0;
   long passes_ = 0;
   TensorViews<Vec> parameter_views_, gradient_views_;
-  // jvp()'s tangents (of the input, then of each layer's output) and each layer's terms (a
-  // Linear's folded weight tangent and bias term, a LayerNorm's d xhat), kept from call to call
+  // jvp()'s two tangent buffers (Eigen's aligned storage: its reductions' packets start at the
+  // first aligned element, so a buffer's alignment must not vary from run to run), each
+  // Linear's folded weight tangent and bias term, and its result, kept from call to call
   struct JvpScratch {
-    std::vector<Mat> tangents, terms;
+    Vec buffers[2];
+    std::vector<Mat> folded;
     std::vector<Vec> bias;
     Eigen::Matrix<S, 1, Eigen::Dynamic> m1, m2;
+    Mat out;
   } jvp_;
   Eigen::Index batch_ = 0;        // samples in the last forward pass (the buffers in use)
   Eigen::Index spare_batch_ = 0;  // the size the spare buffers hold
