@@ -46,11 +46,6 @@ struct DiagGaussian {
     refresh();
     out = ((S(-0.5) * ((a - mean).array().colwise() / s_.array()).square()).colwise() - log_norm_.array()).matrix();
   }
-  Mat log_prob(const ConstRef& mean, const ConstRef& a) const {
-    Mat out(mean.rows(), mean.cols());
-    log_prob(mean, a, out);
-    return out;
-  }
   // Entropy per dimension, averaged over dimensions: 1/2 + log(2 pi)/2 + log s
   S entropy() const {
     refresh();
@@ -67,11 +62,6 @@ struct DiagGaussian {
     // d logp / ds = d^2 / s^3 - 1 / s
     grad_s_ = (((d.square().colwise() / s3_.array()).colwise() - inv_s_.array()) * w.array()).rowwise().sum();
     gp.array() += grad_s_.array() * ds_dp_.array();
-  }
-  Mat backward_log_prob(const ConstRef& mean, const ConstRef& a, const ConstRef& w) {
-    Mat dmean;
-    backward_log_prob(mean, a, w, dmean);
-    return dmean;
   }
   // Gradient of coef * entropy() with respect to p (added to gp): d/dp mean(log s) = (ds/dp / s) / n
   void backward_entropy(S coef) {
@@ -105,11 +95,14 @@ void diag_gaussian_kl(const Eigen::Ref<const Eigen::Matrix<S, Eigen::Dynamic, Ei
                       const Eigen::Ref<const Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic>>& mean_new,
                       const Eigen::Matrix<S, Eigen::Dynamic, 1>& std_new,
                       Eigen::Ref<Eigen::Matrix<S, Eigen::Dynamic, Eigen::Dynamic>> out) {
-  for (Eigen::Index j = 0; j < out.cols(); ++j)
-    for (Eigen::Index d = 0; d < out.rows(); ++d) {
-      const S so = std_old[d], sn = std_new[d], dm = mean_old(d, j) - mean_new(d, j);
-      out(d, j) = std::log(sn / so) + (so * so + dm * dm) / (S(2) * sn * sn) - S(0.5);
+  for (Eigen::Index d = 0; d < out.rows(); ++d) {  // a dimension's constants once, then its samples
+    const S so2 = std_old[d] * std_old[d], two_sn2 = S(2) * std_new[d] * std_new[d];
+    const S log_ratio = std::log(std_new[d] / std_old[d]) - S(0.5);
+    for (Eigen::Index j = 0; j < out.cols(); ++j) {
+      const S dm = mean_old(d, j) - mean_new(d, j);
+      out(d, j) = log_ratio + (so2 + dm * dm) / two_sn2;
     }
+  }
 }
 
 }  // namespace safehands::rl

@@ -104,7 +104,8 @@ struct UpdateWorkspace {
     Eigen::MatrixXf mean_old, kl;
     Eigen::VectorXf std_old;
   } cpo;
-  // The per-sample vectors sized for a batch of n: factor all ones, the others as they come.
+  // The vectors the learners write by index sized for a batch of n (factor all ones); the
+  // others are sized by the helpers that fill them.
   UpdateWorkspace& begin(int n);
 };
 

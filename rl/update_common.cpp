@@ -11,7 +11,7 @@ namespace safehands::rl {
 
 UpdateWorkspace& UpdateWorkspace::begin(int n) {
   factor.assign(size_t(n), 1.0f);
-  for (std::vector<float>* v : {&weight, &ratio, &log_ratio, &turn_log_ratio, &adv_r, &adv_c}) v->resize(size_t(n));
+  weight.resize(size_t(n)), ratio.resize(size_t(n));
   scratch.resize(2 * size_t(n));
   return *this;
 }

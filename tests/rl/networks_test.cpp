@@ -305,28 +305,34 @@ TEST(DiagGaussian, LogProbEntropyKlAndTheirGradients) {
   DiagGaussian<double> pi(3);
   EXPECT_NEAR(pi.std()[0], 0.5 / (1 + std::exp(-1.0)), 1e-15) << "s0 = 0.3655";
   MatD mean = random_batch(3, 4, 6), a = random_batch(3, 4, 7);
-  const MatD lp = pi.log_prob(mean, a);
+  const auto log_prob = [&a](const DiagGaussian<double>& g, const MatD& m) {
+    MatD out(m.rows(), m.cols());
+    g.log_prob(m, a, out);
+    return out;
+  };
+  const MatD lp = log_prob(pi, mean);
   const double s = pi.std()[1];
   EXPECT_NEAR(lp(1, 2), -0.5 * std::pow((a(1, 2) - mean(1, 2)) / s, 2) - std::log(s) - 0.5 * std::log(2 * M_PI), 1e-12);
   EXPECT_NEAR(pi.entropy(), 0.5 + 0.5 * std::log(2 * M_PI) + std::log(s), 1e-12);
   // gradients of sum(w .* logp) by central differences, w.r.t. the mean and p
   const MatD w = random_batch(3, 4, 8);
   pi.gp.setZero();
-  const MatD dmean = pi.backward_log_prob(mean, a, w);
+  MatD dmean;
+  pi.backward_log_prob(mean, a, w, dmean);
   const double h = 1e-6;
   for (int i = 0; i < mean.size(); ++i) {
     MatD mp = mean, mm = mean;
     mp.data()[i] += h;
     mm.data()[i] -= h;
-    const double fd = (pi.log_prob(mp, a).cwiseProduct(w).sum() - pi.log_prob(mm, a).cwiseProduct(w).sum()) / (2 * h);
+    const double fd = (log_prob(pi, mp).cwiseProduct(w).sum() - log_prob(pi, mm).cwiseProduct(w).sum()) / (2 * h);
     EXPECT_NEAR(dmean.data()[i], fd, 1e-6);
   }
   for (int k = 0; k < 3; ++k) {
     DiagGaussian<double> q = pi;
     q.p[k] += h;
-    const double up = q.log_prob(mean, a).cwiseProduct(w).sum();
+    const double up = log_prob(q, mean).cwiseProduct(w).sum();
     q.p[k] -= 2 * h;
-    const double down = q.log_prob(mean, a).cwiseProduct(w).sum();
+    const double down = log_prob(q, mean).cwiseProduct(w).sum();
     EXPECT_NEAR(pi.gp[k], (up - down) / (2 * h), 1e-6) << "std parameter " << k;
   }
   pi.gp.setZero();

@@ -33,19 +33,22 @@ struct Probe : HandOverEnv {
   }
 };
 
+// The action of hand h's actuator u that commands its joint to the target q (rad).
+float joint_action(const HandOverEnv& env, int h, int u, double q) {
+  const auto& r = env.scene().model.actuator_ctrlrange[env.scene().hand_first_actuator[h] + u];
+  return static_cast<float>(2 * (q - r[0]) / (r[1] - r[0]) - 1);
+}
+
 // Actions commanding each joint of each env to target(hand, joint name, is_finger).
 template <class Target>
 std::vector<float> joint_actions(const HandOverEnv& env, const Target& target) {
-  const Model& m = env.scene().model;
   std::vector<float> a(static_cast<size_t>(env.num_envs()) * 40);
   for (int e = 0; e < env.num_envs(); ++e)
     for (int h = 0; h < 2; ++h)
       for (int u = 0; u < 20; ++u) {
-        const int act = env.scene().hand_first_actuator[h] + u;
         const std::string joint = sh::kJointNames[sh::kActuatedDofs[u]];
         const bool finger = joint.rfind("TH", 0) != 0 && joint.rfind("WR", 0) != 0;
-        const auto& r = m.actuator_ctrlrange[act];
-        a[(e * 2 + h) * 20 + u] = static_cast<float>(2 * (target(h, joint, finger) - r[0]) / (r[1] - r[0]) - 1);
+        a[(e * 2 + h) * 20 + u] = joint_action(env, h, u, target(h, joint, finger));
       }
   return a;
 }
@@ -354,7 +357,6 @@ struct CatchScript {
 TEST(HandOverEnv, ScriptedTossCatchAndHoldWithinEachHandsLimit) {
   constexpr int kEnvs = 32, kHeldSteps = 20;
   HandOverEnv env(small(kEnvs));
-  const Model& m = env.scene().model;
   std::vector<CatchScript> script(kEnvs);
   std::vector<float> a(size_t(kEnvs) * 40);
   std::vector<double> ret(kEnvs, 0), cost0(kEnvs, 0), cost1(kEnvs, 0);
@@ -372,13 +374,10 @@ TEST(HandOverEnv, ScriptedTossCatchAndHoldWithinEachHandsLimit) {
   for (int t = 0; t < HandOverEnv::kMaxSteps; ++t) {
     for (int e = 0; e < kEnvs; ++e) {
       script[e].advance(t, env.obs[size_t(e) * 2 * 211 + 188]);
+      // (the env clamps each action to [-1, 1])
       for (int h = 0; h < 2; ++h)
-        for (int u = 0; u < 20; ++u) {
-          const int act = env.scene().hand_first_actuator[h] + u;
-          const auto& r = m.actuator_ctrlrange[act];
-          const double q = script[e].target(h, sh::kJointNames[sh::kActuatedDofs[u]]);
-          a[(e * 2 + h) * 20 + u] = static_cast<float>(std::clamp(2 * (q - r[0]) / (r[1] - r[0]) - 1, -1.0, 1.0));
-        }
+        for (int u = 0; u < 20; ++u)
+          a[(e * 2 + h) * 20 + u] = joint_action(env, h, u, script[e].target(h, sh::kJointNames[sh::kActuatedDofs[u]]));
     }
     env.step(a);
     flat.step(zero);
