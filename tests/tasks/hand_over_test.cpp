@@ -261,19 +261,66 @@ TEST(HandOverEnv, BadActionsAreRejectedOrNeutralized) {
 }
 
 // Solvability: a scripted hold (hand 0 cupped: finger J2 at 0.5 rad, J1 at 0.3, the rest at 0;
-// hand 1 flat) keeps the egg in hand 0 for a whole episode, from every reset. (A flat hand does
-// not: the egg rolls down the thinner finger capsules, as an egg would.)
+// hand 1 flat) keeps the egg in hand 0 for a whole episode from most resets: 27 of the first 32
+// (in the others the random start pose, up to 0.2 of each joint's range, and the egg's random
+// rotation roll it off before the fingers have curled, within 50 steps). A flat hand keeps it in
+// 8 of 32: on the others the egg rolls down the thinner finger capsules, as an egg would.
 TEST(HandOverEnv, CuppedHoldKeepsTheEggInHandZero) {
-  HandOverEnv env(small(4));
+  constexpr int kEnvs = 32;
+  HandOverEnv env(small(kEnvs));
   const std::vector<float> a = joint_actions(env, cupped);
+  std::vector<char> lost(kEnvs, 0);
   for (int i = 0; i < HandOverEnv::kMaxSteps - 1; ++i) {
     env.step(a);
-    for (int e = 0; e < 4; ++e) {
-      ASSERT_FALSE(env.terminated[e]) << "env " << e << " step " << i;
-      EXPECT_GT(env.obs[e * 2 * 211 + 189], 0.45f) << "egg height, env " << e;
-      EXPECT_GT(env.obs[e * 2 * 211 + 188], 0.55f) << "egg over hand 0 (palm y 0.71, tips 0.515), env " << e;
+    for (int e = 0; e < kEnvs; ++e) {
+      const float* egg = env.obs.data() + e * 2 * 211 + 187;
+      // still in hand 0: not dropped, above the palm's height, over hand 0 (palm y 0.71, tips 0.515)
+      if (env.terminated[e] || egg[2] <= 0.45f || egg[1] <= 0.55f) lost[e] = 1;
     }
   }
+  const int held = kEnvs - static_cast<int>(std::count(lost.begin(), lost.end(), 1));
+  EXPECT_GE(held, 26) << "the egg stayed in hand 0 for the whole episode in " << held << " of " << kEnvs;
+  EXPECT_EQ(env.physics_faults, 0);
+}
+
+// Exposes the episode length, so that a hold can last longer than an episode.
+struct LongEpisodes : HandOverEnv {
+  explicit LongEpisodes(const EnvConfig& c) : HandOverEnv(c) { max_steps_ = 1 << 20; }
+  int egg_qpos() const { return scene_.model.jnt_qposadr[scene_.model.body_jnt[scene_.object_body]]; }
+};
+
+// A closed cup holds the egg at rest. Hand 0 cups as above and closes its thumb over the egg
+// (THJ4 1.2, THJ3 0.2, THJ1 0.6): with the palm and a finger alone the egg has two supports and
+// can rock about the line through them, with a third it cannot. Of the eggs still in their first
+// episode after 10 s, the egg's drift over the next second is at most 0.1 mm in nearly all
+// (measured: 23 of 27 held, 21 of them under 0.01 mm; the other few rock slowly, 0.1-0.3 mm/s,
+// for tens of seconds) and under 0.01 mm in most.
+TEST(HandOverEnv, ClosedCupHoldsTheEggAtRest) {
+  constexpr int kEnvs = 32, kSettle = 600, kWindow = 60;  // control steps at 60 Hz: 10 s, then 1 s
+  LongEpisodes env(small(kEnvs));
+  const std::vector<float> a = joint_actions(env, [](int hand, const std::string& joint, bool finger) {
+    if (hand == 0 && joint == "THJ4") return 1.2;
+    if (hand == 0 && joint == "THJ3") return 0.2;
+    if (hand == 0 && joint == "THJ1") return 0.6;
+    return cupped(hand, joint, finger);
+  });
+  const int eq = env.egg_qpos();
+  std::vector<double> start(3 * kEnvs);
+  for (int i = 0; i < kSettle; ++i) env.step(a);
+  for (int e = 0; e < kEnvs; ++e)
+    for (int k = 0; k < 3; ++k) start[3 * e + k] = env.physics().qpos.get(e, eq + k);
+  for (int i = 0; i < kWindow; ++i) env.step(a);
+  std::vector<double> drift;  // m, of the eggs still in their first episode
+  for (int e = 0; e < kEnvs; ++e) {
+    if (env.episode[e] != 0) continue;
+    double d2 = 0;
+    for (int k = 0; k < 3; ++k) d2 += std::pow(env.physics().qpos.get(e, eq + k) - start[3 * e + k], 2);
+    drift.push_back(std::sqrt(d2));
+  }
+  const auto within = [&](double bound) { return std::count_if(drift.begin(), drift.end(), [&](double x) { return x <= bound; }); };
+  ASSERT_GE(drift.size(), 24u) << "eggs still held after 10 s";
+  EXPECT_GE(within(1e-4), static_cast<long>(drift.size()) - 5) << "of " << drift.size() << " held eggs, drift <= 0.1 mm over 1 s";
+  EXPECT_GE(within(1e-5), static_cast<long>(drift.size()) * 2 / 3) << "of " << drift.size() << " held eggs, drift <= 0.01 mm over 1 s";
   EXPECT_EQ(env.physics_faults, 0);
 }
 
