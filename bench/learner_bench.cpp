@@ -7,15 +7,18 @@
 //                       fraction of that backend's peak
 //   BM_Update/algo/hidden/backend  one full update of both agents on a filled rollout buffer
 //                       (T 8 x N 256), samples per second per agent
-//   BM_HandOverIteration/threads/backend   one training iteration (rollout of 256 Hand Over
-//                       envs + MACPAO update, default network): the learner's share of the wall time
+//   BM_HandOverIteration/threads/backend/envs   one training iteration (rollout of 256 or 8192
+//                       Hand Over envs + MACPAO update, default network): the learner's share of
+//                       the wall time, and the bytes per env of the env and the learner by part
 // The reference network is 3 x 512, the CPU default 3 x 128.
 //   learner_bench --benchmark_format=json
 #include <benchmark/benchmark.h>
 
 #include <chrono>
+#include <fstream>
 #include <map>
 #include <random>
+#include <string>
 
 #include "engine/parallel.hpp"
 #include "rl/trainer.hpp"
@@ -182,13 +185,21 @@ BENCHMARK_CAPTURE(BM_Update, happo, "happo")->Args({128, 0})->MinTime(2)->UseRea
 BENCHMARK_CAPTURE(BM_Update, mappo_l, "mappo_l")->Args({128, 0})->MinTime(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Update, macpo, "macpo")->Args({128, 0})->MinTime(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 
+// The process's peak resident size so far (VmHWM), bytes.
+double peak_resident_bytes() {
+  std::ifstream status("/proc/self/status");
+  for (std::string line; std::getline(status, line);)
+    if (line.rfind("VmHWM:", 0) == 0) return 1024.0 * std::stod(line.substr(6));  // kB
+  return 0;
+}
+
 void BM_HandOverIteration(benchmark::State& state) {
-  const int threads = int(state.range(0));
+  const int threads = int(state.range(0)), envs = int(state.range(2));
   const rl::GemmBackend backend = backend_of(state.range(1));
   const int saved = engine_threads();
   set_engine_threads(threads);
   EnvConfig ec;
-  ec.num_envs = kEnvs;
+  ec.num_envs = envs;
   auto env = make_env(Task::kHandOver, ec);
   TaskEnv adapter(*env);
   rl::TrainConfig c;
@@ -202,13 +213,15 @@ void BM_HandOverIteration(benchmark::State& state) {
     update += s.update_seconds;
   }
   // The learner's GEMM work per iteration (MACPAO, rl/macpao.cpp): per agent and epoch a
-  // forward and backward of the actor and both critics, then one actor forward to end its turn.
+  // forward and backward of the actor and both critics, then one actor forward to end its turn;
+  // on a batch of several passes (network.max_batch) the actor's step passes the batch again.
   const rl::Agent& agent = trainer.agents[0];
-  const int batch = kRollout * kEnvs;
+  const int batch = kRollout * envs;
   const double actor_forward = 2.0 * batch * double(linear_macs(agent.actor));
+  const double repeated = batch > c.network.max_batch ? c.ppo_epochs * actor_forward : 0;
   const double learner_flops = double(trainer.agents.size()) *
       (c.ppo_epochs * (pass_flops(agent.actor, batch) + pass_flops(agent.critic_r, batch) +
-                       pass_flops(agent.critic_c, batch)) + actor_forward);
+                       pass_flops(agent.critic_c, batch)) + actor_forward + repeated);
   const double n = double(state.iterations());
   const double peak = peak_gflops(backend) * 1e9;  // on `threads` threads, like the iteration
   set_engine_threads(saved);
@@ -218,10 +231,22 @@ void BM_HandOverIteration(benchmark::State& state) {
   state.counters["learner_fraction_of_peak"] = learner_flops * n / update / peak;
   // the share the learner would still take if every one of its flops ran at the backend's peak
   state.counters["learner_share_at_peak"] = learner_flops * n / peak / (learner_flops * n / peak + rollout);
-  state.counters["env_steps_per_s"] = double(kRollout) * kEnvs * double(state.iterations()) / (rollout + update);
+  state.counters["env_steps_per_s"] = double(kRollout) * envs * double(state.iterations()) / (rollout + update);
   state.counters["threads"] = threads;
+  state.counters["envs"] = envs;
+  // what grows with the env count, per env, by part; and the process's peak resident size
+  const VecEnv::Footprint e = env->bytes_per_env();
+  const rl::Trainer::Footprint l = trainer.bytes();
+  state.counters["env_kb_per_env"] = double(e.physics + e.contacts + e.buffers) / 1024;
+  state.counters["rollout_kb_per_env"] = double(l.rollout) / envs / 1024;
+  state.counters["network_kb_per_env"] = double(l.networks) / envs / 1024;
+  state.counters["update_kb_per_env"] = double(l.update) / envs / 1024;
+  state.counters["peak_resident_mb"] = peak_resident_bytes() / 1048576;
 }
-BENCHMARK(BM_HandOverIteration)->ArgNames({"threads", "gemm"})->ArgsProduct({{1, 2}, {0, 1, 2}})->MinTime(3)
+BENCHMARK(BM_HandOverIteration)->ArgNames({"threads", "gemm", "envs"})->ArgsProduct({{1, 2}, {0, 1, 2}, {kEnvs}})
+    ->MinTime(3)->UseRealTime()->Unit(benchmark::kMillisecond);
+// thousands of envs: the update's batch (65,536 samples) in passes of network.max_batch
+BENCHMARK(BM_HandOverIteration)->ArgNames({"threads", "gemm", "envs"})->Args({2, 0, 8192})->MinTime(3)
     ->UseRealTime()->Unit(benchmark::kMillisecond);
 
 }  // namespace

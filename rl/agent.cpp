@@ -54,6 +54,21 @@ std::vector<Eigen::Map<Eigen::VectorXf>>& Agent::actor_grads() {
   return g;
 }
 
+const Eigen::MatrixXf& Agent::forward_in_passes(Mlp<float>& net, const ConstRef& x, Mat& out) {
+  if (x.cols() <= config.max_batch) return net.forward(x);
+  out.resize(net.out_dim(), x.cols());
+  for_passes(x.cols(), [&](Eigen::Index first, Eigen::Index count) {
+    out.middleCols(first, count) = net.forward(x.middleCols(first, count));
+  });
+  return out;
+}
+
+const Eigen::MatrixXf& Agent::mean(const ConstRef& obs) {
+  const Mat& mu = forward_in_passes(actor, obs, mean_);
+  mean_pass_ = {obs.data(), obs.cols(), actor.passes()};
+  return mu;
+}
+
 float Agent::critic_step(bool cost, const ConstRef& state, const float* v_old, const float* ret, int n) {
   Mlp<float>& net = cost ? critic_c : critic_r;
   ValueNormalizer& norm = cost ? norm_c : norm_r;
@@ -63,11 +78,26 @@ float Agent::critic_step(bool cost, const ConstRef& state, const float* v_old, c
   norm.update(ret, n, *comm);
   target.resize(size_t(n)), grad.resize(1, n);
   for (int i = 0; i < n; ++i) target[i] = static_cast<float>(norm.normalize(ret[i]));
-  const Mat& v = net.forward(state);
-  const float loss = clipped_value_loss(v.data(), v_old, target.data(), n, config.value_clip, config.huber_delta,
-                                        config.reference_huber, grad.data());
   net.zero_grad();
-  net.backward(grad);
+  float loss = 0;
+  if (n <= config.max_batch) {
+    const Mat& v = net.forward(state);
+    loss = clipped_value_loss(v.data(), v_old, target.data(), n, config.value_clip, config.huber_delta,
+                              config.reference_huber, grad.data());
+    net.backward(grad);
+  } else {
+    // each pass's mean loss and gradient, weighted by its share of the batch
+    Mat& pass_grad = critic_pass_grad_[cost];
+    for_passes(n, [&](Eigen::Index first, Eigen::Index count) {
+      const Mat& v = net.forward(state.middleCols(first, count));
+      pass_grad.resize(1, count);
+      const float share = float(count) / float(n);
+      loss += share * clipped_value_loss(v.data(), v_old + first, target.data() + first, int(count), config.value_clip,
+                                         config.huber_delta, config.reference_huber, pass_grad.data());
+      pass_grad *= share;
+      net.backward(pass_grad);
+    });
+  }
   comm->average(net.gradients());
   clip_grad_norm<float>(net.gradients(), config.max_grad_norm);
   opt.step(net.parameters(), net.gradients());
@@ -75,33 +105,50 @@ float Agent::critic_step(bool cost, const ConstRef& state, const float* v_old, c
 }
 
 const Eigen::MatrixXf& Agent::log_prob(const ConstRef& obs, const ConstRef& actions) {
-  const Mat& mu = actor.forward(obs);
+  logp_.resize(actions.rows(), actions.cols());
+  if (obs.cols() <= config.max_batch) {
+    dist.log_prob(actor.forward(obs), actions, logp_);
+  } else {
+    for_passes(obs.cols(), [&](Eigen::Index first, Eigen::Index count) {
+      dist.log_prob(actor.forward(obs.middleCols(first, count)), actions.middleCols(first, count),
+                    logp_.middleCols(first, count));
+    });
+  }
   log_prob_pass_ = actor.passes();
-  logp_.resize(mu.rows(), mu.cols());
-  dist.log_prob(mu, actions, logp_);
   return logp_;
 }
 
-// Gradient of sum_i scale * w_i * log_ratio_i into the actor's and the std's gradient buffers,
-// through the forward pass of the last log_prob().
-void Agent::accumulate_log_ratio_gradient(const ConstRef& actions, const float* weight, float scale) {
+// Gradient of sum_i scale * w_i * log_ratio_i into the actor's and the std's gradient buffers:
+// through the forward pass of the last log_prob() when it was one pass, else through the
+// batch passed again, a pass at a time (the parameters have not changed since).
+void Agent::accumulate_log_ratio_gradient(const ConstRef& obs, const ConstRef& actions, const float* weight,
+                                          float scale) {
   if (log_prob_pass_ != actor.passes())
     throw std::logic_error("Agent: a policy step or gradient needs the log_prob() of its batch just before it "
                            "(the actor has run another pass or changed since)");
-  const Mat& mu = actor.layers.back().output;
-  const int n = static_cast<int>(mu.cols());
-  if (actions.cols() != n) throw std::logic_error("Agent: actions are not the batch of the last log_prob()");
+  const Eigen::Index n = actions.cols();
+  if (logp_.cols() != n || obs.cols() != n)
+    throw std::logic_error("Agent: observations and actions are not the batch of the last log_prob()");
   actor.zero_grad();
   dist.gp.setZero();
   // d log_ratio_i / d logp(d, i) = 1 for every action dimension d
   log_prob_weight_.resize(dist.p.size(), n);
-  for (int i = 0; i < n; ++i) log_prob_weight_.col(i).setConstant(scale * weight[i]);
-  dist.backward_log_prob(mu, actions, log_prob_weight_, dmean_);
-  actor.backward(dmean_);
+  for (Eigen::Index i = 0; i < n; ++i) log_prob_weight_.col(i).setConstant(scale * weight[i]);
+  if (n <= config.max_batch) {
+    dist.backward_log_prob(actor.layers.back().output, actions, log_prob_weight_, dmean_);
+    actor.backward(dmean_);
+    return;
+  }
+  for_passes(n, [&](Eigen::Index first, Eigen::Index count) {
+    const Mat& mu = actor.forward(obs.middleCols(first, count));
+    dist.backward_log_prob(mu, actions.middleCols(first, count), log_prob_weight_.middleCols(first, count), dmean_);
+    actor.backward(dmean_);
+  });
+  log_prob_pass_ = actor.passes();  // the passes were of the same parameters: a next gradient may follow
 }
 
-float Agent::policy_step(const ConstRef& actions, const float* weight, float entropy_coef) {
-  accumulate_log_ratio_gradient(actions, weight, -1.0f);  // loss = -sum_i w_i log_ratio_i
+float Agent::policy_step(const ConstRef& obs, const ConstRef& actions, const float* weight, float entropy_coef) {
+  accumulate_log_ratio_gradient(obs, actions, weight, -1.0f);  // loss = -sum_i w_i log_ratio_i
   if (entropy_coef != 0) dist.backward_entropy(-entropy_coef);
   comm->average(actor_grads());
   const float norm = clip_grad_norm<float>(actor_grads(), config.max_grad_norm);
@@ -109,10 +156,18 @@ float Agent::policy_step(const ConstRef& actions, const float* weight, float ent
   return norm;
 }
 
-void Agent::policy_gradient(const ConstRef& actions, const float* weight, PolicyVector<float>& g) {
-  accumulate_log_ratio_gradient(actions, weight, 1.0f);
+void Agent::policy_gradient(const ConstRef& obs, const ConstRef& actions, const float* weight, PolicyVector<float>& g) {
+  accumulate_log_ratio_gradient(obs, actions, weight, 1.0f);
   comm->average(actor_grads());
   g.assign(actor.gradients(), dist.gp);
+}
+
+size_t Agent::batch_bytes() const {
+  size_t floats = size_t(logp_.size() + log_prob_weight_.size() + dmean_.size() + mean_.size());
+  for (int k = 0; k < 2; ++k)
+    floats += size_t(value_[k].size() + critic_grad_[k].size() + critic_pass_grad_[k].size()) +
+              critic_target_[k].size();
+  return actor.batch_bytes() + critic_r.batch_bytes() + critic_c.batch_bytes() + floats * sizeof(float);
 }
 
 void Agent::policy_parameters(PolicyVector<float>& theta) { theta.assign(actor.parameters(), dist.p); }

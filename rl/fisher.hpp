@@ -39,9 +39,10 @@ struct PolicyVector {  // a vector in (network parameters, std parameters) space
   }
 };
 
-// F v + damping v, over the batch of the network's last forward pass, into `out`. The network's
-// gradient buffers are used for J' w and given back as they were; `saved` and `weighted` are
-// the caller's kept scratch.
+// F v + damping v into `out`, over a batch of `batch` samples the network is passed over by
+// for_each_pass(f), which calls f() once per pass with the network holding it (the one-pass form
+// below: the network's last forward pass). The network's gradient buffers are used for J' w and
+// given back as they were; `saved` and `weighted` are the caller's kept scratch.
 template <class S>
 struct FisherProduct {
   using Mat = typename Mlp<S>::Mat;
@@ -50,19 +51,21 @@ struct FisherProduct {
   Mat weighted;
   Vec variance;
 
-  void operator()(Mlp<S>& actor, const DiagGaussian<S>& pi, const PolicyVector<S>& v, S damping,
-                  PolicyVector<S>& out) {
-    const Mat& jv = actor.jvp(v.net);
-    const S batch = static_cast<S>(jv.cols());
+  template <class ForEachPass>
+  void operator()(Mlp<S>& actor, const DiagGaussian<S>& pi, const PolicyVector<S>& v, S damping, PolicyVector<S>& out,
+                  Eigen::Index batch, ForEachPass&& for_each_pass) {
     variance = pi.std().array().square().matrix();
-    weighted.resize(jv.rows(), jv.cols());
-    weighted = (jv.array().colwise() / variance.array()).matrix() / batch;
     // keep the caller's gradients: compute J' w in the gradient buffers, then restore them
     auto& grads = actor.gradients();
     saved.resize(grads.size());
     for (size_t k = 0; k < grads.size(); ++k) saved[k] = grads[k];
     actor.zero_grad();
-    actor.backward(weighted);
+    for_each_pass([&] {
+      const Mat& jv = actor.jvp(v.net);
+      weighted.resize(jv.rows(), jv.cols());
+      weighted = (jv.array().colwise() / variance.array()).matrix() / static_cast<S>(batch);
+      actor.backward(weighted);
+    });
     out.net.resize(grads.size());
     for (size_t k = 0; k < grads.size(); ++k) {
       out.net[k] = grads[k] + damping * v.net[k];
@@ -70,6 +73,10 @@ struct FisherProduct {
     }
     // F_p = diag(2 (ds/dp / s)^2)
     out.p = (2 * (pi.dstd_dp().array() / pi.std().array()).square() * v.p.array()).matrix() + damping * v.p;
+  }
+  // Over the batch of the network's last forward pass.
+  void operator()(Mlp<S>& actor, const DiagGaussian<S>& pi, const PolicyVector<S>& v, S damping, PolicyVector<S>& out) {
+    (*this)(actor, pi, v, damping, out, actor.layers.back().output.cols(), [](auto&& f) { f(); });
   }
 };
 

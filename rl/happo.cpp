@@ -27,7 +27,7 @@ void update_happo(UpdateContext& ctx) {
       const std::vector<float>& lr = log_ratio(logp, logp_buf, ws.log_ratio);
       const PolicyBatch batch{n, lr.data(), ws.factor.data(), adv.data(), nullptr, 0, ctx.config.clip, ws.scratch.data()};
       stats.policy_loss = -happo_objective(batch, ws.weight.data());
-      stats.grad_norm = agent.policy_step(act, ws.weight.data(), ctx.config.entropy_coef);
+      stats.grad_norm = agent.policy_step(obs, act, ws.weight.data(), ctx.config.entropy_coef);
       critic_steps(agent, b, a, false, stats);
     }
     // M <- M * this agent's ratio, full batch, unclipped

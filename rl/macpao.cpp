@@ -59,7 +59,7 @@ void update_macpao(UpdateContext& ctx) {
       for (int i = 0; i < n; ++i) f[i] = std::exp(lr[i]) * (paper ? std::clamp(M[i], 1 - eps / 2, 1 + eps / 2) : 1.0f);
       const PolicyBatch batch{n, lr.data(), M.data(), adv_r.data(), adv_c.data(), agent.lambda, eps, ws.scratch.data()};
       stats.policy_loss = -macpao_objective(c.macpao_mode, batch, ws.weight.data());
-      stats.grad_norm = agent.policy_step(act, ws.weight.data(), c.entropy_coef);
+      stats.grad_norm = agent.policy_step(obs, act, ws.weight.data(), c.entropy_coef);
       lagrange_step(agent, c, ctx.last_ep_cost[a], f, adv_c);
       critic_steps(agent, b, a, true, stats);
     }

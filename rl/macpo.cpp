@@ -56,13 +56,14 @@ void update_macpo(UpdateContext& ctx) {
     };
     double s_r0, s_c0;
     surrogates(ws.logp_old, s_r0, s_c0);  // the gradients below run through logp_old's pass
-    agent.policy_gradient(act, wg.data(), cpo.g);
-    agent.policy_gradient(act, wb.data(), cpo.b);
-    // natural directions: the network holds the forward pass of `obs` the Fisher product needs
+    agent.policy_gradient(obs, act, wg.data(), cpo.g);
+    agent.policy_gradient(obs, act, wb.data(), cpo.b);
+    // natural directions: the Fisher product reads the actor's passes over `obs` (on a batch of
+    // one pass, the one mean() leaves)
     cpo.mean_old = agent.mean(obs);
     cpo.std_old = agent.dist.std();
     auto fvp = [&](const PolicyVector<float>& v, PolicyVector<float>& fv) {
-      cpo.fisher(agent.actor, agent.dist, v, 0.1f, fv);
+      cpo.fisher(agent.actor, agent.dist, v, 0.1f, fv, n, [&](auto&& f) { agent.for_each_actor_pass(obs, f); });
       average(ctx.comm, fv);
     };
     cpo.cg.solve(fvp, cpo.g, cfg.cg_iterations, cpo.vg);

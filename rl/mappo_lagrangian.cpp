@@ -32,7 +32,7 @@ void update_mappo_lagrangian(UpdateContext& ctx) {
       const PolicyBatch batch{n, lr.data(), ws.factor.data(), adv_r.data(), adv_c.data(), agent.lambda, ctx.config.clip,
                               ws.scratch.data()};
       stats.policy_loss = -mappo_l_objective(batch, ws.weight.data());
-      stats.grad_norm = agent.policy_step(act, ws.weight.data(), ctx.config.entropy_coef);
+      stats.grad_norm = agent.policy_step(obs, act, ws.weight.data(), ctx.config.entropy_coef);
       lagrange_step(agent, ctx.config, ctx.last_ep_cost[a], ws.ratio, adv_c);
       critic_steps(agent, b, a, true, stats);
     }

@@ -501,6 +501,19 @@ std::vector<Eigen::Map<typename Mlp<S>::Vec>>& Mlp<S>::gradients() {
 }
 
 template <class S>
+size_t Mlp<S>::batch_bytes() const {
+  size_t n = 0, rounded = 0;
+  for (const Layer& l : layers) {
+    n += size_t(l.input.size() + l.output.size() + l.grad.size() + l.xhat.size() + l.inv_std.size());
+    n += size_t(l.spare.input.size() + l.spare.output.size() + l.spare.grad.size() + l.spare.xhat.size() +
+                l.spare.inv_std.size());
+    rounded += l.input_rounded.size() + l.grad_rounded.size();
+  }
+  n += size_t(jvp_.buffers[0].size() + jvp_.buffers[1].size() + jvp_.out.size());
+  return n * sizeof(S) + rounded * sizeof(std::uint16_t);
+}
+
+template <class S>
 int Mlp<S>::num_parameters() const {
   int n = 0;
   for (const Layer& l : layers) {

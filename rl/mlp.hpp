@@ -109,6 +109,9 @@ class Mlp {
   std::vector<Eigen::Map<Vec>>& parameters();
   std::vector<Eigen::Map<Vec>>& gradients();
   int num_parameters() const;
+  // Bytes of the buffers that grow with the batch (forward caches, gradients, the spare set,
+  // forward-mode tangents): what a pass of B samples keeps, for footprints.
+  size_t batch_bytes() const;
 
   std::vector<Layer> layers;
   GemmBackend gemm_backend = GemmBackend::kOneDnn;  // the float network's products

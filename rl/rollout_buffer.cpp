@@ -72,4 +72,13 @@ void RolloutBuffer::after_update() {
   ntruncated = 0;
 }
 
+size_t RolloutBuffer::bytes() const {
+  size_t floats = 0;
+  for (const std::vector<float>* v : {&obs, &state, &action, &logp, &value_r, &value_c, &reward, &cost, &mask, &adv_r,
+                                      &ret_r, &adv_c, &ret_c, &truncated_state, &truncated_value_r, &truncated_value_c,
+                                      &values_, &rewards_})
+    floats += v->size();
+  return floats * sizeof(float) + truncated_sample.size() * sizeof(int);
+}
+
 }  // namespace safehands::rl

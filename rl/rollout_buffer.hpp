@@ -29,6 +29,7 @@ struct RolloutBuffer {
   std::vector<int> truncated_sample;
   std::vector<float> truncated_state, truncated_value_r, truncated_value_c;
   void add_truncated(int t, int n, const float* final_state);  // during a rollout
+  size_t bytes() const;  // of every array above and compute_returns' scratch
   // columns first .. first + count - 1 of the truncated states' storage (T N columns)
   Eigen::Map<Eigen::MatrixXf> truncated_state_matrix(int first, int count) {
     return {truncated_state.data() + size_t(first) * state_dim, state_dim, count};

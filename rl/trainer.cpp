@@ -61,14 +61,19 @@ double estimated_learner_bytes(int num_envs, int obs_dim, int state_dim, int act
   // a pass keeps, per block and sample, the activation's output and the normalised xhat and two
   // gradients (rl/mlp.hpp runs the other layers inside them), and per sample the input's xhat;
   // on onednn_bf16 also the rounded inputs and gradients of its products (2 bytes each). The
-  // actor's pass and both critics' (on two threads) are alive at once. The allocator keeps the
-  // peaks of the update's phases (rl/memory.hpp), which the resident size shows as 2.5 times
-  // these arrays (measured at 3 x 128 on Hand Over; the test checks it).
+  // actor's pass and both critics' (on two threads) are alive at once, each for the update's
+  // passes (at most max_batch samples) and the rollout's. The allocator keeps the peaks of the
+  // update's phases (rl/memory.hpp), which the resident size shows as 2.5 times these arrays
+  // (measured at 3 x 128 on Hand Over; the test checks it).
   constexpr double kRetainedPeaks = 2.5;
-  const double input = std::max(obs_dim, state_dim);
+  const double input = std::max(obs_dim, state_dim), max_batch = c.network.max_batch;
   const double rounded = c.network.gemm == GemmBackend::kOneDnnBf16 ? blocks * h + input / 2 : 0;
-  const double activations = kRetainedPeaks * 3 * T * N * (blocks * 4 * h + input + rounded);
-  return 4.0 * (buffer + networks + activations);
+  const double pass_samples = std::min(T * N, max_batch) + std::min(N, max_batch);
+  const double activations = kRetainedPeaks * 3 * pass_samples * (blocks * 4 * h + input + rounded);
+  // the update's whole-batch arrays per sample and agent: log-probs, their weights, the old
+  // means (MACPO) and the per-sample vectors of the update workspace
+  const double update = T * N * agents * (3 * act_dim + 10);
+  return 4.0 * (buffer + networks + activations + update);
 }
 
 Trainer::Trainer(MultiAgentEnv& env, const TrainConfig& c, const Communicator& comm)
@@ -101,6 +106,14 @@ Trainer::Trainer(MultiAgentEnv& env, const TrainConfig& c, const Communicator& c
       std::copy_n(env.obs() + (size_t(n) * 2 + a) * od, od, buffer.obs_matrix(a, 0, 1).data() + size_t(n) * od);
     std::copy_n(env.state() + size_t(n) * sd, sd, buffer.state_matrix(0, 1).data() + size_t(n) * sd);
   }
+}
+
+Trainer::Footprint Trainer::bytes() const {
+  Footprint f;
+  f.rollout = buffer.bytes() + actions_.size() * sizeof(float);
+  for (const Agent& a : agents) f.networks += a.batch_bytes();
+  f.update = work_.bytes();
+  return f;
 }
 
 void Trainer::collect(IterationStats& stats) {

@@ -107,6 +107,7 @@ struct UpdateWorkspace {
   // The vectors the learners write by index sized for a batch of n (factor all ones); the
   // others are sized by the helpers that fill them.
   UpdateWorkspace& begin(int n);
+  size_t bytes() const;  // of the per-sample arrays above
 };
 
 // Constructing a Trainer tunes the process's allocator once (rl/memory.hpp).
@@ -132,6 +133,12 @@ class Trainer {
   // Throws std::runtime_error naming the ranks whose agents (parameters, optimiser states,
   // normalisers, multipliers) differ from rank 0's; a no-op for one process.
   void check_ranks_agree();
+  // The learner's bytes that grow with the env count, by part: the rollout buffer, the agents'
+  // network buffers and batch arrays (Agent::batch_bytes), the update's per-sample workspace.
+  struct Footprint {
+    size_t rollout = 0, networks = 0, update = 0;
+  };
+  Footprint bytes() const;
 
   TrainConfig config;
   std::vector<Agent> agents;
@@ -150,10 +157,10 @@ class Trainer {
 };
 
 // Bytes the learner will allocate for an env of these sizes and this config: the rollout buffer,
-// and per agent the actor and two critics with their gradients and Adam moments and the
-// activations of a pass over the whole batch (T x N samples). An estimate from the shapes, to
-// refuse a config the machine cannot hold before allocating any of it (tested against the
-// resident size of a real run).
+// and per agent the actor and two critics with their gradients and Adam moments, the
+// activations of their passes (at most network.max_batch samples each) and the batch-wide
+// arrays. An estimate from the shapes, to refuse a config the machine cannot hold before
+// allocating any of it (tested against the resident size of a real run).
 double estimated_learner_bytes(int num_envs, int obs_dim, int state_dim, int act_dim, const TrainConfig& c);
 
 // The per-agent update of each algorithm (given advantages in the buffer).

@@ -16,6 +16,14 @@ UpdateWorkspace& UpdateWorkspace::begin(int n) {
   return *this;
 }
 
+size_t UpdateWorkspace::bytes() const {
+  size_t floats = 0;
+  for (const std::vector<float>* v : {&factor, &weight, &ratio, &log_ratio, &turn_log_ratio, &scratch, &adv_r, &adv_c})
+    floats += v->size();
+  floats += size_t(logp_old.size() + cpo.mean_old.size() + cpo.kl.size());
+  return floats * sizeof(float);
+}
+
 const std::vector<int>& random_agent_order(UpdateContext& ctx) {
   std::vector<int>& order = ctx.work.order;
   order.resize(ctx.agents.size());

@@ -59,7 +59,7 @@ add_dependencies(tools_tests safehands)
 gtest_discover_tests(tools_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(rl_tests rl/networks_test.cpp rl/gemm_test.cpp rl/rollout_test.cpp rl/agent_test.cpp rl/learning_test.cpp rl/update_math_test.cpp rl/finite_check_test.cpp
-  rl/checkpoint_test.cpp)
+  rl/checkpoint_test.cpp rl/batch_passes_test.cpp)
 target_include_directories(rl_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(rl_tests PRIVATE safehands_rl GTest::gtest_main)
 gtest_discover_tests(rl_tests DISCOVERY_TIMEOUT 60)

@@ -239,7 +239,7 @@ def report(a, plan, study):
              "beside the runs; speed itself is measured by the benchmarks (docs/performance.md).", ""]
     claims, problems = [], []
     for task in a.tasks:
-        runs_of, table, eval_table, limit, evals_of = {}, [], [], 25.0, {}
+        runs_of, table, eval_table, limit, evals_of, deterministic = {}, [], [], 25.0, {}, False
         for algo in a.algos:
             iterations, per_iteration = plan[(task, algo)]
             done, seeds, partial, solves, evals = [], [], [], [], {"latest": [], "best": []}
@@ -280,8 +280,13 @@ def report(a, plan, study):
             for checkpoint, es in evals.items():
                 if not es:
                     continue
-                n = sum(e["episodes"] for e in es)
-                p = sum(e["success_rate"] * e["episodes"] for e in es) / n
+                # a checkpoint whose episodes are all one episode (a task reset without noise,
+                # mean actions) counts as one episode: its standard error is over seeds
+                repeated = [e.get("return_std", 1) == 0 and max(e.get("cost_std", [1])) == 0 for e in es]
+                deterministic |= all(repeated)
+                weights = [1 if same else e["episodes"] for e, same in zip(es, repeated)]
+                n = sum(weights)
+                p = sum(e["success_rate"] * w for e, w in zip(es, weights)) / n
                 eval_table.append(
                     f"| {LABELS[algo]} | {checkpoint} | {len(es)} | {100 * p:.1f}% +- {100 * math.sqrt(p * (1 - p) / n):.1f}% | "
                     f"{spread([e['return_mean'] for e in es], '{:.2f}')} | "
@@ -302,6 +307,10 @@ def report(a, plan, study):
             lines += ["Evaluation of the final (latest) and best checkpoints:", "",
                       "| algorithm | checkpoint | seeds | success | return | cost agent 0 | cost agent 1 |",
                       "|---|---|---|---|---|---|---|", *eval_table, ""]
+            if deterministic:
+                lines += ["This task resets without noise (as the reference), so a checkpoint's evaluation episodes "
+                          "with mean actions are one episode repeated: each counts once, and the success's standard "
+                          "error and the spreads are over seeds alone.", ""]
         claims.append((task, *claims_of(task, evals_of, limit)))
     if claims:
         lines += ["## The paper's claims against these runs", "",

@@ -94,9 +94,13 @@ SUITES = [
     ("learner", "Learner (learner_bench)",
      "Hand Over sizes (obs 211, state 398, 20 actions), 2,048 samples per agent; an update is the "
      "algorithm's full pass (5 epochs of actor and both critics as the reference). "
-     "BM_HandOverIteration: a whole training iteration (256 envs x 8 steps) on 1 and 2 threads; *learner share "
+     "BM_HandOverIteration: a whole training iteration (256 envs x 8 steps) on 1 and 2 threads, and with 8,192 "
+     "envs (65,536 samples per update, run in passes of network.max_batch = 4,096); *learner share "
      "at peak*: the share the update would still take if all its products ran at the backend's BM_GemmPeak rate "
-     "(the bound on what faster layers can reach with this rollout).",
+     "(the bound on what faster layers can reach with this rollout). *KB per env*: what grows with the env "
+     "count, by part: the env (physics, contacts, its buffers), the rollout buffer, the networks' batch buffers "
+     "and the agents' batch arrays, the update's per-sample workspace; *peak resident*: the benchmark "
+     "process's high-water mark after the iteration (earlier benchmarks' memory included).",
      [("benchmark", learner_name),
       ("time", time_ms),
       ("GFLOP/s", num("gflops", "{:.0f}")),
@@ -106,7 +110,12 @@ SUITES = [
       ("learner share", num("learner_share", "{:.0%}")),
       ("learner share at peak", num("learner_share_at_peak", "{:.0%}")),
       ("rollout ms", num("rollout_ms", "{:.1f}")),
-      ("update ms", num("update_ms", "{:.1f}"))]),
+      ("update ms", num("update_ms", "{:.1f}")),
+      ("KB per env: env / rollout / networks / update",
+       lambda b: None if "env_kb_per_env" not in b else
+       "{:.1f} / {:.1f} / {:.1f} / {:.1f}".format(*(b[k] for k in ("env_kb_per_env", "rollout_kb_per_env",
+                                                                    "network_kb_per_env", "update_kb_per_env")))),
+      ("peak resident MB", num("peak_resident_mb", "{:.0f}"))]),
     ("mpi", "Data-parallel ranks (bench/mpi_bench.py)",
      "One training job (Hand Over, MACPAO, 256 envs x 8 steps per iteration) as one process on one "
      "and on two threads, and as two MPI ranks of 128 envs on one thread each (mpirun --bind-to core), "

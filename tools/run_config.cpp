@@ -206,6 +206,10 @@ std::vector<ConfigKey> build_keys() {
                                [](C& c) -> int& { return c.train.network.hidden; }));
   k.push_back(integer_key<int>("network.blocks", "Linear-ELU-LayerNorm blocks (the reference: 3)", 1, 64,
                                [](C& c) -> int& { return c.train.network.blocks; }));
+  k.push_back(integer_key<int>("network.max_batch",
+                               "samples per network pass: larger batches run in passes of this many, their gradients "
+                               "summed (memory per env stays bounded)",
+                               1, 1 << 24, [](C& c) -> int& { return c.train.network.max_batch; }));
   k.push_back(bool_key("network.feature_norm", "LayerNorm on the inputs",
                        [](C& c) -> bool& { return c.train.network.feature_norm; }));
   k.push_back(number_key<float>("network.actor_lr", "actor Adam step size", 0, 1,

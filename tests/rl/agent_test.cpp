@@ -51,7 +51,7 @@ TEST(Agent, PolicyStepFollowsTheSurrogateWeights) {
     clipped_surrogate(zero.data(), ones.data(), adv.data(), 32, 0.2f, w.data());
     for (int it = 0; it < 5; ++it) {
       agent.log_prob(obs, actions);
-      agent.policy_step(actions, w.data(), 0.0f);
+      agent.policy_step(obs, actions, w.data(), 0.0f);
     }
     const float change = (agent.log_prob(obs, actions) - logp0).sum();
     EXPECT_GT(sign * change, 0.0f) << "advantage sign " << sign;
@@ -67,7 +67,7 @@ TEST(Agent, GradientClippingBoundsTheReportedNorm) {
   const Eigen::MatrixXf actions = batch(2, 16, 8);
   std::vector<float> w(16, 100.0f);
   agent.log_prob(obs, actions);
-  const float norm = agent.policy_step(actions, w.data(), 0.0f);
+  const float norm = agent.policy_step(obs, actions, w.data(), 0.0f);
   EXPECT_GT(norm, 1e-2f) << "the raw gradient is large";
   // what Adam saw: the clipped gradients, left in the buffers
   double sq = agent.dist.gp.squaredNorm();
@@ -88,27 +88,28 @@ TEST(Agent, PolicyStepsUseTheLogProbPassOfTheirBatchOrRefuse) {
   // the gradient after unrelated passes in between equals the one right after log_prob
   PolicyVector<float> g1, g2, g3;
   agent.log_prob(obs, actions);
-  agent.policy_gradient(actions, w.data(), g1);
+  agent.policy_gradient(obs, actions, w.data(), g1);
   agent.mean(other);
   agent.log_prob(obs, actions);
-  agent.policy_gradient(actions, w.data(), g2);
-  agent.policy_gradient(actions, w.data(), g3);  // the pass survives a gradient
+  agent.policy_gradient(obs, actions, w.data(), g2);
+  agent.policy_gradient(obs, actions, w.data(), g3);  // the pass survives a gradient
   EXPECT_GT(g1.dot(g1), 0.0f);
   for (const PolicyVector<float>* g : {&g2, &g3}) {
     EXPECT_EQ(g->p, g1.p);
     for (size_t k = 0; k < g1.net.size(); ++k) EXPECT_EQ(g->net[k], g1.net[k]) << "tensor " << k;
   }
   agent.mean(other);
-  EXPECT_THROW(agent.policy_step(actions, w.data(), 0.0f), std::logic_error) << "another pass since log_prob";
+  EXPECT_THROW(agent.policy_step(obs, actions, w.data(), 0.0f), std::logic_error) << "another pass since log_prob";
   agent.log_prob(obs, actions);
-  agent.policy_step(actions, w.data(), 0.0f);
-  EXPECT_THROW(agent.policy_step(actions, w.data(), 0.0f), std::logic_error) << "the step changed the actor";
+  agent.policy_step(obs, actions, w.data(), 0.0f);
+  EXPECT_THROW(agent.policy_step(obs, actions, w.data(), 0.0f), std::logic_error) << "the step changed the actor";
   agent.log_prob(obs, actions);
   agent.policy_parameters(g1);
   agent.set_policy_parameters(g1);
-  EXPECT_THROW(agent.policy_gradient(actions, w.data(), g2), std::logic_error) << "parameters were set";
+  EXPECT_THROW(agent.policy_gradient(obs, actions, w.data(), g2), std::logic_error) << "parameters were set";
   agent.log_prob(obs, actions);
-  EXPECT_THROW(agent.policy_gradient(batch(2, 7, 13), w.data(), g2), std::logic_error) << "another batch size";
+  EXPECT_THROW(agent.policy_gradient(batch(5, 7, 14), batch(2, 7, 13), w.data(), g2), std::logic_error)
+      << "another batch size";
 }
 
 // The multiplier and everything its rules remember come back from an archive: a PID memory
