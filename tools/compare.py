@@ -19,8 +19,12 @@ Then the report, into OUT (default RUNS/report; docs/results only when asked wit
 OUT/<task>.png (return, success rate and each agent's cost against env-steps, mean and spread
 over seeds), OUT/<task>_wall.png (the same against wall-clock minutes), OUT/README.md (the exact
 command, per task the training and evaluation tables with time-to-solve, the paper's claims
-checked) and compact copies of the curves and evaluations in OUT/runs/, from which
-`--runs OUT/runs --report-only` redraws everything. --report-only reports the runs as they stand
+checked), per task the best evaluated policy (within the limit first, then by success and
+return) replayed in OUT/<task>_best.html (`safehands replay`) with a strip of its first
+episode's frames in OUT/<task>_best.png (`safehands render` and ffmpeg; both made only from
+run directories that keep their checkpoints, and kept as they are otherwise), and compact
+copies of the curves and evaluations in OUT/runs/, from which `--runs OUT/runs --report-only`
+redraws everything. --report-only reports the runs as they stand
 (unfinished ones marked), without training.
 
 Training values weight each logged iteration by the episodes it finished. Time-to-solve: the
@@ -219,6 +223,35 @@ def claims_of(task, evals, limit):
     return claim, "supported" if mc[0] < hc[0] and mc[1] < hc[1] else "not supported", numbers
 
 
+def best_evaluation(candidates, limit):
+    """The (run, checkpoint, evaluation) to show for a task: within the limit for both agents if any
+    is, then the highest success rate, then the highest return."""
+    def key(c):
+        e = c[2]
+        return (max(e["cost_mean"]) <= limit, e["success_rate"], e["return_mean"])
+    return max(candidates, key=key) if candidates else None
+
+
+def record_best_policy(a, task, run, checkpoint, length):
+    """OUT/<task>_best.html (`safehands replay` of the policy's mean actions) and OUT/<task>_best.png (a
+    strip of frames over its first episode from `safehands render`), when the run keeps its
+    checkpoint; True when both exist afterwards."""
+    html, strip = os.path.join(a.out, f"{task}_best.html"), os.path.join(a.out, f"{task}_best.png")
+    if os.path.exists(os.path.join(run, "checkpoints", checkpoint + ".ckpt")) and os.path.exists(a.safehands):
+        episodes = "2" if task == "hand_over" else "1"  # the door and pens reset without noise
+        subprocess.run([a.safehands, "replay", "--run", run, "--checkpoint", checkpoint, "--episodes", episodes,
+                        "--out", html], check=True, stdout=subprocess.DEVNULL)
+        video = os.path.join(a.out, f".{task}_best.mp4")
+        subprocess.run([a.safehands, "render", "--run", run, "--checkpoint", checkpoint, "--video", video,
+                        "--every", "1", "--width", "320", "--height", "214"], check=True, stdout=subprocess.DEVNULL)
+        frames, shown = max(1, int(length)), 8
+        every = max(1, math.ceil(frames / shown))
+        subprocess.run(["ffmpeg", "-v", "error", "-y", "-i", video, "-vf",
+                        f"select=not(mod(n\\,{every})),tile={shown}x1", "-frames:v", "1", strip], check=True)
+        os.remove(video)
+    return os.path.exists(html) and os.path.exists(strip)
+
+
 def report(a, plan, study):
     os.makedirs(a.out, exist_ok=True)
     compact_evals = os.path.join(a.runs, "evaluations.json")
@@ -240,6 +273,7 @@ def report(a, plan, study):
     claims, problems = [], []
     for task in a.tasks:
         runs_of, table, eval_table, limit, evals_of, deterministic = {}, [], [], 25.0, {}, False
+        candidates = []  # (run, checkpoint, evaluation, algorithm) of every evaluated checkpoint
         for algo in a.algos:
             iterations, per_iteration = plan[(task, algo)]
             done, seeds, partial, solves, evals = [], [], [], [], {"latest": [], "best": []}
@@ -263,6 +297,7 @@ def report(a, plan, study):
                     if e:
                         evals[checkpoint].append(e)
                         evaluations.setdefault(rel, {})[checkpoint] = e
+                        candidates.append((os.path.join(a.runs, rel), checkpoint, e, algo))
             if not done:
                 continue
             runs_of[algo] = done
@@ -307,6 +342,14 @@ def report(a, plan, study):
             lines += ["Evaluation of the final (latest) and best checkpoints:", "",
                       "| algorithm | checkpoint | seeds | success | return | cost agent 0 | cost agent 1 |",
                       "|---|---|---|---|---|---|---|", *eval_table, ""]
+            best = best_evaluation(candidates, limit)
+            if best and record_best_policy(a, task, best[0], best[1], best[2].get("episode_length_mean", 0)):
+                run, checkpoint, e, algo = best
+                lines += [f"The best evaluated policy, {LABELS[algo]} {os.path.relpath(run, a.runs)} ({checkpoint} "
+                          f"checkpoint: success {100 * e['success_rate']:.0f}%, return {e['return_mean']:.2f}, costs "
+                          f"{e['cost_mean'][0]:.1f} / {e['cost_mean'][1]:.1f}), replayed in "
+                          f"[{task}_best.html]({task}_best.html) (`safehands replay`); its first episode:", "",
+                          f"![{task}, the best policy's first episode]({task}_best.png)", ""]
             if deterministic:
                 lines += ["This task resets without noise (as the reference), so a checkpoint's evaluation episodes "
                           "with mean actions are one episode repeated: each counts once, and the success's standard "
