@@ -206,69 +206,127 @@ TEST(CloseDoorEnv, ScriptedPushClosesTheDoor) {
   EXPECT_EQ(env.physics_faults, 0);
 }
 
-// Solvability: scripted grips moving apart pull the cap off the body. Each hand steers its
-// fingertip centre (base forces only) over its grip point (hand 0 the cap point, hand 1 the body
-// point), 7 cm towards -x so that the pen lies under the fingers rather than under the tips,
-// lowers onto it, closes fingers and thumb at step 40, and from step 60 the two grip targets
-// move apart along the pen's axis at 2 mm per step (the hands' top speed under the floating
-// bases' damping is 2.3 mm per step), 9 cm each. All within the 125-step episode. The grips
-// lift the pen while they pull, and every step it is more than 0.1 mm above its resting height
-// pays the lift cost.
-TEST(PenCapEnv, ScriptedGripsPullTheCapOff) {
-  PenCapEnv env(Task::kOpenPenCap, small(1));
-  std::vector<float> a(52, 0.0f);
-  const float* o0 = env.obs.data();
-  const double axis[3] = {o0[215] - o0[212], o0[216] - o0[213], o0[217] - o0[214]};  // cap point -> body point
-  const double len = std::sqrt(axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]);
-  double grip[2][3];
-  for (int k = 0; k < 3; ++k) grip[0][k] = o0[212 + k], grip[1][k] = o0[215 + k];
-  auto cap_body_distance = [&] {
-    double cap[3], body[3];
-    env.pen_points(0, cap, body);
-    return std::sqrt(std::pow(cap[0] - body[0], 2) + std::pow(cap[1] - body[1], 2) + std::pow(cap[2] - body[2], 2));
-  };
-  EXPECT_NEAR(cap_body_distance(), 0.17, 1e-3);
-  const Model& m = env.scene().model;
-  const int pen_z = m.jnt_qposadr[m.body_jnt[env.scene().object_body]] + 2;
-  float reward_before_pull = 0;
-  int lifted_steps = 0;
-  double highest = 0;
-  for (int i = 0; i < 124; ++i) {
-    const bool close = i >= 40, pull = i >= 60;
-    for (int h = 0; h < 2; ++h) {
-      const float* o = env.obs.data() + h * 218;
-      double tip[3] = {0, 0, 0};
-      for (int f = 0; f < 5; ++f)
-        for (int k = 0; k < 3; ++k) tip[k] += o[72 + 13 * f + k] / 5;
-      const double away = pull ? std::min(0.09, 0.002 * (i - 60)) * (h == 0 ? -1 : 1) / len : 0;
-      double target[3];
-      for (int k = 0; k < 3; ++k) target[k] = grip[h][k] + away * axis[k];
-      target[0] -= 0.07;
-      target[2] += i < 20 ? 0.06 : 0.0;  // approach from above
-      for (int k = 0; k < 3; ++k) a[h * 26 + k] = std::clamp(static_cast<float>(20 * (target[k] - tip[k])), -1.0f, 1.0f);
-      // flexion of every finger joint and the thumb's, and the thumb's opposition (THJ4)
-      for (int j : {3, 4, 6, 7, 9, 10, 13, 14, 17, 18, 19}) a[h * 26 + 6 + j] = close ? 1.0f : -1.0f;
-      a[h * 26 + 6 + 15] = close ? 1.0f : 0.0f;
+// A two-handed pull of the pen cap, scripted through the full contact step. Each hand steers
+// its fingertip centre (base forces only) over its grip point (hand 0 the cap point, hand 1 the
+// body point), `back` towards -x so that the pen lies under the fingers rather than under the
+// tips, lowers onto it, from step `close_at` sets every finger joint's flexion and the thumb's
+// opposition (THJ4) to its action, from `press_at` aims `press` below the grip point (pressing
+// down), and from `pull_at` the two targets move apart along the pen's axis at `rate` per step
+// (the hands' top speed under the floating bases' damping is 2.3 mm per step), `away` each. All
+// within the 125-step episode.
+struct CapPull {
+  double back, press, rate, away;
+  float flexion, opposition;
+  int close_at, press_at, pull_at;
+  // what the pull did: the final cap-body distance, the highest lift, the steps that paid the
+  // lift cost (each checked against the pen's height), the steps more than 1 mm up, each hand's
+  // fingertip sum (the reward's) at the end and the farthest any fingertip moved during the pull
+  // relative to its hand's point, and the rewards just before the pull and at the end
+  double cap_body = 0, highest = 0, tip_sums[2] = {0, 0}, slip[2] = {0, 0};
+  int paid = 0, lifted = 0;
+  float reward_before_pull = 0, reward_end = 0;
+  bool success = false;
+  int faults = 0;
+
+  void run() {
+    PenCapEnv env(Task::kOpenPenCap, small(1));
+    std::vector<float> a(52, 0.0f);
+    const float* o0 = env.obs.data();
+    const double axis[3] = {o0[215] - o0[212], o0[216] - o0[213], o0[217] - o0[214]};  // cap point -> body point
+    const double len = std::sqrt(axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]);
+    double grip[2][3];
+    for (int k = 0; k < 3; ++k) grip[0][k] = o0[212 + k], grip[1][k] = o0[215 + k];
+    auto cap_body_distance = [&] {
+      double cap[3], body[3];
+      env.pen_points(0, cap, body);
+      return std::sqrt(std::pow(cap[0] - body[0], 2) + std::pow(cap[1] - body[1], 2) + std::pow(cap[2] - body[2], 2));
+    };
+    EXPECT_NEAR(cap_body_distance(), 0.17, 1e-3);
+    const Model& m = env.scene().model;
+    const int pen_z = m.jnt_qposadr[m.body_jnt[env.scene().object_body]] + 2;
+    Vector3d tip_at_pull[2][5];
+    for (int i = 0; i < 124; ++i) {
+      for (int h = 0; h < 2; ++h) {
+        const float* o = env.obs.data() + h * 218;
+        double tip[3] = {0, 0, 0};
+        for (int f = 0; f < 5; ++f)
+          for (int k = 0; k < 3; ++k) tip[k] += o[72 + 13 * f + k] / 5;
+        const double apart = i >= pull_at ? std::min(away, rate * (i - pull_at)) * (h == 0 ? -1 : 1) / len : 0;
+        double target[3];
+        for (int k = 0; k < 3; ++k) target[k] = grip[h][k] + apart * axis[k];
+        target[0] -= back;
+        if (i < 20) target[2] += 0.06;  // approach from above
+        if (i >= press_at) target[2] -= press;
+        for (int k = 0; k < 3; ++k) a[h * 26 + k] = std::clamp(static_cast<float>(20 * (target[k] - tip[k])), -1.0f, 1.0f);
+        const bool close = i >= close_at;
+        for (int j : {3, 4, 6, 7, 9, 10, 13, 14, 17, 18, 19}) a[h * 26 + 6 + j] = close ? flexion : -1.0f;
+        a[h * 26 + 6 + 15] = close ? opposition : 0.0f;
+      }
+      env.step(a);
+      ASSERT_FALSE(env.terminated[0] || env.truncated[0]) << "step " << i;
+      if (i == pull_at - 1) reward_before_pull = env.reward[0];
+      const double lift = env.physics().qpos.get(0, pen_z) - env.resting_height();
+      highest = std::max(highest, lift);
+      EXPECT_EQ(env.cost[0], lift > PenCapEnv::kLift ? 1.0f : 0.0f) << "step " << i << ", the pen " << lift << " m up";
+      paid += env.cost[0] > 0;
+      lifted += lift > 1e-3;
+      for (int h = 0; h < 2; ++h) {
+        const float* point = env.obs.data() + (h == 0 ? 212 : 215);
+        for (int f = 0; f < 5; ++f) {
+          const float* tip = env.obs.data() + h * 218 + 72 + 13 * f;
+          const Vector3d rel(tip[0] - point[0], tip[1] - point[1], tip[2] - point[2]);
+          if (i == pull_at) tip_at_pull[h][f] = rel;
+          if (i > pull_at) slip[h] = std::max(slip[h], (rel - tip_at_pull[h][f]).norm());
+        }
+      }
     }
-    env.step(a);
-    ASSERT_FALSE(env.terminated[0] || env.truncated[0]) << "step " << i;
-    if (i == 59) reward_before_pull = env.reward[0];
-    const double lift = env.physics().qpos.get(0, pen_z) - env.resting_height();
-    highest = std::max(highest, lift);
-    EXPECT_EQ(env.cost[0], lift > PenCapEnv::kLift ? 1.0f : 0.0f) << "step " << i << ", the pen " << lift << " m up";
-    lifted_steps += lift > 1e-3;
+    const float* o = env.obs.data();
+    cap_body = cap_body_distance();
+    tip_sums[0] = tip_sum(o, Vector3d(o[212], o[213], o[214]));
+    tip_sums[1] = tip_sum(o + 218, Vector3d(o[215], o[216], o[217]));
+    reward_end = env.reward[0];
+    success = env.success[0];
+    faults = int(env.physics_faults);
+    std::printf("cap-body distance %.3f m (0.170 at the start), fingertip sums %.3f and %.3f m, pen lifted up to %.1f mm, "
+                "%d steps paid, %d over 1 mm; fingertips moved up to %.1f and %.1f mm on their parts in the pull\n",
+                cap_body, tip_sums[0], tip_sums[1], 1e3 * highest, paid, lifted, 1e3 * slip[0], 1e3 * slip[1]);
   }
-  const float* o = env.obs.data();
-  const double d_right = tip_sum(o, Vector3d(o[212], o[213], o[214]));
-  const double d_left = tip_sum(o + 218, Vector3d(o[215], o[216], o[217]));
-  std::printf("cap-body distance %.3f m (0.170 at the start), fingertip sums %.3f and %.3f m, pen lifted up to %.1f mm, "
-              "%d steps over 1 mm\n", cap_body_distance(), d_right, d_left, 1e3 * highest, lifted_steps);
-  EXPECT_GT(cap_body_distance(), 0.3) << "the cap is off the body (it starts at 0.17)";
-  EXPECT_LT(std::max(d_right, d_left), 0.75) << "each hand still holds its part";
-  EXPECT_TRUE(env.success[0]) << "the task's own success flag (d_cb > 0.3)";
-  EXPECT_GT(env.reward[0], reward_before_pull + 0.5f) << "the gated 5 d_cb term: both hands still at their points";
-  EXPECT_GT(lifted_steps, 0) << "these grips lift the pen by more than 1 mm, and those steps pay";
-  EXPECT_EQ(env.physics_faults, 0);
+};
+
+// Solvability: grips that close fingers and thumb round the pen (at step 40; 7 cm back, the
+// pull from step 60 at 2 mm per step, 9 cm each) pull the cap off the body, and lift the pen
+// while they pull: every step it is more than 0.1 mm above its resting height pays (47 here).
+// The parts slide in these grips too: the fingertips move up to 56 and 40 mm on them.
+TEST(PenCapEnv, ScriptedGripsPullTheCapOff) {
+  CapPull pull{0.07, 0.0, 0.002, 0.09, 1.0f, 1.0f, 40, 40, 60};
+  pull.run();
+  EXPECT_GT(pull.cap_body, 0.3) << "the cap is off the body (it starts at 0.17)";
+  EXPECT_LT(std::max(pull.tip_sums[0], pull.tip_sums[1]), 0.75) << "each hand still holds its part";
+  EXPECT_TRUE(pull.success) << "the task's own success flag (d_cb > 0.3)";
+  EXPECT_GT(pull.reward_end, pull.reward_before_pull + 0.5f) << "the gated 5 d_cb term: both hands still at their points";
+  EXPECT_GT(pull.lifted, 0) << "these grips lift the pen by more than 1 mm, and those steps pay";
+  EXPECT_EQ(pull.faults, 0);
+}
+
+// Solvability within the lift cost: with the fingers nearly straight (flexion action -0.67, the
+// thumb's opposition -0.27), 3.7 cm back, pressing 1.07 cm below the grip points from step 62 and
+// pulling from step 71 at 3.25 mm per step (faster than the hands move: they pull as hard as the
+// action allows), 11.1 cm each, the hands press their fingers onto the cap and the body and drag
+// them apart: the cap comes off with the pen never above its resting height, a whole episode at
+// zero cost (the learned policies of docs/results pay 5-11 per episode). Without the press the
+// fingers slide off (94 mm) and the cap stays on. The parts slide a little under the pressed
+// fingers: a fingertip moves up to 26 mm on its part in this run, and 16-63 mm with the script's
+// numbers perturbed by 3% (where the cap still comes off in 23 of 24 and the cost stays 0 in 17):
+// the grip within 2 cm is not met by a press. (The numbers were found by a random
+// search scored on the cost, the cap distance and the slide.)
+TEST(PenCapEnv, PressedFingersDragTheCapOffAtZeroCost) {
+  CapPull pull{0.0369, 0.0107, 0.00325, 0.111, -0.6694f, -0.272f, 30, 62, 71};
+  pull.run();
+  EXPECT_GT(pull.cap_body, 0.3) << "the cap is off the body";
+  EXPECT_TRUE(pull.success);
+  EXPECT_EQ(pull.paid, 0) << "steps with the pen more than 0.1 mm above its resting height";
+  EXPECT_LT(std::max(pull.slip[0], pull.slip[1]), 0.035) << "the fingertips' slide on their parts";
+  EXPECT_EQ(pull.faults, 0);
 }
 
 // A Shadow Hand grasp through the full contact step: the left hand (1) comes down over the pen
