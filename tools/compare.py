@@ -20,9 +20,9 @@ OUT/<task>.png (return, success rate and each agent's cost against env-steps, me
 over seeds), OUT/<task>_wall.png (the same against wall-clock minutes), OUT/README.md (the exact
 command, per task the training and evaluation tables with time-to-solve, the paper's claims
 checked), per task the best evaluated policy (within the limit first, then by success and
-return) replayed in OUT/<task>_best.html (`safehands replay`) with a strip of its first
-episode's frames in OUT/<task>_best.png (`safehands render` and ffmpeg; both made only from
-run directories that keep their checkpoints, and kept as they are otherwise), and compact
+return) replayed in RUN/replay-<checkpoint>.html (`safehands replay`) with a strip of its
+first episode's frames in OUT/<task>_best.png (`safehands render` and ffmpeg; both made only
+from run directories that keep their checkpoints, the strip kept as it is otherwise), and compact
 copies of the curves and evaluations in OUT/runs/, from which `--runs OUT/runs --report-only`
 redraws everything. --report-only reports the runs as they stand
 (unfinished ones marked), without training.
@@ -233,10 +233,11 @@ def best_evaluation(candidates, limit):
 
 
 def record_best_policy(a, task, run, checkpoint, length):
-    """OUT/<task>_best.html (`safehands replay` of the policy's mean actions) and OUT/<task>_best.png (a
-    strip of frames over its first episode from `safehands render`), when the run keeps its
-    checkpoint; True when both exist afterwards."""
-    html, strip = os.path.join(a.out, f"{task}_best.html"), os.path.join(a.out, f"{task}_best.png")
+    """RUN/replay-<checkpoint>.html (`safehands replay` of the policy's mean actions; a page carries
+    three.js, a megabyte, so it stays with the run) and OUT/<task>_best.png (a strip of frames
+    over its first episode from `safehands render`), when the run keeps its checkpoint; True when
+    the strip exists afterwards."""
+    html, strip = os.path.join(run, f"replay-{checkpoint}.html"), os.path.join(a.out, f"{task}_best.png")
     if os.path.exists(os.path.join(run, "checkpoints", checkpoint + ".ckpt")) and os.path.exists(a.safehands):
         episodes = "2" if task == "hand_over" else "1"  # the door and pens reset without noise
         subprocess.run([a.safehands, "replay", "--run", run, "--checkpoint", checkpoint, "--episodes", episodes,
@@ -249,7 +250,7 @@ def record_best_policy(a, task, run, checkpoint, length):
         subprocess.run(["ffmpeg", "-v", "error", "-y", "-i", video, "-vf",
                         f"select=not(mod(n\\,{every})),tile={shown}x1", "-frames:v", "1", strip], check=True)
         os.remove(video)
-    return os.path.exists(html) and os.path.exists(strip)
+    return os.path.exists(strip)
 
 
 def report(a, plan, study):
@@ -347,8 +348,9 @@ def report(a, plan, study):
                 run, checkpoint, e, algo = best
                 lines += [f"The best evaluated policy, {LABELS[algo]} {os.path.relpath(run, a.runs)} ({checkpoint} "
                           f"checkpoint: success {100 * e['success_rate']:.0f}%, return {e['return_mean']:.2f}, costs "
-                          f"{e['cost_mean'][0]:.1f} / {e['cost_mean'][1]:.1f}), replayed in "
-                          f"[{task}_best.html]({task}_best.html) (`safehands replay`); its first episode:", "",
+                          f"{e['cost_mean'][0]:.1f} / {e['cost_mean'][1]:.1f}); `safehands replay --run RUN "
+                          f"--checkpoint {checkpoint}` writes its episodes as a three.js page (RUN/replay-{checkpoint}"
+                          ".html; compare.py leaves one in each such run); its first episode:", "",
                           f"![{task}, the best policy's first episode]({task}_best.png)", ""]
             if deterministic:
                 lines += ["This task resets without noise (as the reference), so a checkpoint's evaluation episodes "
