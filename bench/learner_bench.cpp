@@ -14,11 +14,11 @@
 //   learner_bench --benchmark_format=json
 #include <benchmark/benchmark.h>
 
+#include <sys/resource.h>
+
 #include <chrono>
-#include <fstream>
 #include <map>
 #include <random>
-#include <string>
 
 #include "engine/parallel.hpp"
 #include "rl/trainer.hpp"
@@ -185,12 +185,11 @@ BENCHMARK_CAPTURE(BM_Update, happo, "happo")->Args({128, 0})->MinTime(2)->UseRea
 BENCHMARK_CAPTURE(BM_Update, mappo_l, "mappo_l")->Args({128, 0})->MinTime(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Update, macpo, "macpo")->Args({128, 0})->MinTime(2)->UseRealTime()->Unit(benchmark::kMillisecond);
 
-// The process's peak resident size so far (VmHWM), bytes.
+// The process's peak resident size so far, bytes.
 double peak_resident_bytes() {
-  std::ifstream status("/proc/self/status");
-  for (std::string line; std::getline(status, line);)
-    if (line.rfind("VmHWM:", 0) == 0) return 1024.0 * std::stod(line.substr(6));  // kB
-  return 0;
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return 1024.0 * double(usage.ru_maxrss);  // Linux reports kB
 }
 
 void BM_HandOverIteration(benchmark::State& state) {

@@ -76,28 +76,20 @@ float Agent::critic_step(bool cost, const ConstRef& state, const float* v_old, c
   std::vector<float>& target = critic_target_[cost];
   Mat& grad = critic_grad_[cost];
   norm.update(ret, n, *comm);
-  target.resize(size_t(n)), grad.resize(1, n);
+  target.resize(size_t(n));
   for (int i = 0; i < n; ++i) target[i] = static_cast<float>(norm.normalize(ret[i]));
   net.zero_grad();
+  // each pass's mean loss and gradient, weighted by its share of the batch (one pass: share 1)
   float loss = 0;
-  if (n <= config.max_batch) {
-    const Mat& v = net.forward(state);
-    loss = clipped_value_loss(v.data(), v_old, target.data(), n, config.value_clip, config.huber_delta,
-                              config.reference_huber, grad.data());
+  for_passes(n, [&](Eigen::Index first, Eigen::Index count) {
+    const Mat& v = net.forward(state.middleCols(first, count));
+    grad.resize(1, count);
+    const float share = float(count) / float(n);
+    loss += share * clipped_value_loss(v.data(), v_old + first, target.data() + first, int(count), config.value_clip,
+                                       config.huber_delta, config.reference_huber, grad.data());
+    grad *= share;
     net.backward(grad);
-  } else {
-    // each pass's mean loss and gradient, weighted by its share of the batch
-    Mat& pass_grad = critic_pass_grad_[cost];
-    for_passes(n, [&](Eigen::Index first, Eigen::Index count) {
-      const Mat& v = net.forward(state.middleCols(first, count));
-      pass_grad.resize(1, count);
-      const float share = float(count) / float(n);
-      loss += share * clipped_value_loss(v.data(), v_old + first, target.data() + first, int(count), config.value_clip,
-                                         config.huber_delta, config.reference_huber, pass_grad.data());
-      pass_grad *= share;
-      net.backward(pass_grad);
-    });
-  }
+  });
   comm->average(net.gradients());
   clip_grad_norm<float>(net.gradients(), config.max_grad_norm);
   opt.step(net.parameters(), net.gradients());
@@ -106,14 +98,10 @@ float Agent::critic_step(bool cost, const ConstRef& state, const float* v_old, c
 
 const Eigen::MatrixXf& Agent::log_prob(const ConstRef& obs, const ConstRef& actions) {
   logp_.resize(actions.rows(), actions.cols());
-  if (obs.cols() <= config.max_batch) {
-    dist.log_prob(actor.forward(obs), actions, logp_);
-  } else {
-    for_passes(obs.cols(), [&](Eigen::Index first, Eigen::Index count) {
-      dist.log_prob(actor.forward(obs.middleCols(first, count)), actions.middleCols(first, count),
-                    logp_.middleCols(first, count));
-    });
-  }
+  for_passes(obs.cols(), [&](Eigen::Index first, Eigen::Index count) {
+    dist.log_prob(actor.forward(obs.middleCols(first, count)), actions.middleCols(first, count),
+                  logp_.middleCols(first, count));
+  });
   log_prob_pass_ = actor.passes();
   return logp_;
 }
@@ -165,8 +153,7 @@ void Agent::policy_gradient(const ConstRef& obs, const ConstRef& actions, const 
 size_t Agent::batch_bytes() const {
   size_t floats = size_t(logp_.size() + log_prob_weight_.size() + dmean_.size() + mean_.size());
   for (int k = 0; k < 2; ++k)
-    floats += size_t(value_[k].size() + critic_grad_[k].size() + critic_pass_grad_[k].size()) +
-              critic_target_[k].size();
+    floats += size_t(value_[k].size() + critic_grad_[k].size()) + critic_target_[k].size();
   return actor.batch_bytes() + critic_r.batch_bytes() + critic_c.batch_bytes() + floats * sizeof(float);
 }
 

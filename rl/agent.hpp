@@ -130,7 +130,7 @@ class Agent {
   TensorViews<Eigen::VectorXf> actor_param_views_, actor_grad_views_;
   Mat logp_, log_prob_weight_, dmean_, mean_, value_[2];
   std::vector<float> critic_target_[2];  // per critic (they step on two threads)
-  Mat critic_grad_[2], critic_pass_grad_[2];
+  Mat critic_grad_[2];
 };
 
 // An agent's complete learnable state (weights, std parameters, Adam moments and step counts,

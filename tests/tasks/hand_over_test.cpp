@@ -283,10 +283,9 @@ TEST(HandOverEnv, CuppedHoldKeepsTheEggInHandZero) {
   EXPECT_EQ(env.physics_faults, 0);
 }
 
-// Exposes the episode length, so that a hold can last longer than an episode.
-struct LongEpisodes : HandOverEnv {
-  explicit LongEpisodes(const EnvConfig& c) : HandOverEnv(c) { max_steps_ = 1 << 20; }
-  int egg_qpos() const { return scene_.model.jnt_qposadr[scene_.model.body_jnt[scene_.object_body]]; }
+// A probe whose episodes do not end at the time limit, so that a hold can last longer.
+struct LongEpisodes : Probe {
+  explicit LongEpisodes(const EnvConfig& c) : Probe(c) { max_steps_ = 1 << 20; }
 };
 
 // A closed cup holds the egg at rest. Hand 0 cups as above and closes its thumb over the egg
@@ -317,10 +316,14 @@ TEST(HandOverEnv, ClosedCupHoldsTheEggAtRest) {
     for (int k = 0; k < 3; ++k) d2 += std::pow(env.physics().qpos.get(e, eq + k) - start[3 * e + k], 2);
     drift.push_back(std::sqrt(d2));
   }
-  const auto within = [&](double bound) { return std::count_if(drift.begin(), drift.end(), [&](double x) { return x <= bound; }); };
+  const auto within = [&](double bound) {
+    return std::count_if(drift.begin(), drift.end(), [&](double x) { return x <= bound; });
+  };
   ASSERT_GE(drift.size(), 24u) << "eggs still held after 10 s";
-  EXPECT_GE(within(1e-4), static_cast<long>(drift.size()) - 5) << "of " << drift.size() << " held eggs, drift <= 0.1 mm over 1 s";
-  EXPECT_GE(within(1e-5), static_cast<long>(drift.size()) * 2 / 3) << "of " << drift.size() << " held eggs, drift <= 0.01 mm over 1 s";
+  EXPECT_GE(within(1e-4), static_cast<long>(drift.size()) - 5)
+      << "of " << drift.size() << " held eggs, drift <= 0.1 mm over 1 s";
+  EXPECT_GE(within(1e-5), static_cast<long>(drift.size()) * 2 / 3)
+      << "of " << drift.size() << " held eggs, drift <= 0.01 mm over 1 s";
   EXPECT_EQ(env.physics_faults, 0);
 }
 
