@@ -206,27 +206,40 @@ TEST(CloseDoorEnv, ScriptedPushClosesTheDoor) {
   EXPECT_EQ(env.physics_faults, 0);
 }
 
-// A two-handed pull of the pen cap, scripted through the full contact step. Each hand steers
-// its fingertip centre (base forces only) over its grip point (hand 0 the cap point, hand 1 the
-// body point), `back` towards -x so that the pen lies under the fingers rather than under the
-// tips, lowers onto it, from step `close_at` sets every finger joint's flexion and the thumb's
-// opposition (THJ4) to its action, from `press_at` aims `press` below the grip point (pressing
-// down), and from `pull_at` the two targets move apart along the pen's axis at `rate` per step
-// (the hands' top speed under the floating bases' damping is 2.3 mm per step), `away` each. All
-// within the 125-step episode.
+// A two-handed pull of the pen cap, scripted through the full contact step. Each hand steers a
+// point of its own (its palm point, or the centre of its fingertips) to its grip point (hand 0 the
+// cap point, hand 1 the body point) shifted by `shift[h]`, coming down from `approach` above it
+// over the first 20 steps; the finger joints take the actions `open` and from step `close_at` the
+// actions `grip`; from `press_at` the target sinks `press` (pressing down), and from `pull_at` the
+// two targets move apart along the pen's axis at `rate` per step (the hands' top speed under the
+// floating bases' damping is 2.3 mm per step), `away` each. Base torques hold each hand's
+// orientation with gain `hold` (none when 0). All within the 125-step episode.
 struct CapPull {
-  double back, press, rate, away;
-  float flexion, opposition;
-  int close_at, press_at, pull_at;
+  std::array<Vector3d, 2> shift;
+  bool steer_palm = false;
+  double approach = 0.06, press = 0, rate = 0, away = 0, hold = 0;
+  std::array<float, 20> open{}, grip{};
+  int close_at = 0, press_at = 0, pull_at = 0;
   // what the pull did: the final cap-body distance, the highest lift, the steps that paid the
   // lift cost (each checked against the pen's height), the steps more than 1 mm up, each hand's
-  // fingertip sum (the reward's) at the end and the farthest any fingertip moved during the pull
-  // relative to its hand's point, and the rewards just before the pull and at the end
-  double cap_body = 0, highest = 0, tip_sums[2] = {0, 0}, slip[2] = {0, 0};
+  // fingertip sum (the reward's) at the end, the farthest any fingertip moved during the pull
+  // relative to its hand's point, the fingertips touching their hand's part when the pull starts
+  // and the farthest any of those moved, and the rewards just before the pull and at the end
+  double cap_body = 0, highest = 0, tip_sums[2] = {0, 0}, slip[2] = {0, 0}, grip_slide = 0;
   int paid = 0, lifted = 0;
+  std::array<std::array<bool, 5>, 2> touching{};
   float reward_before_pull = 0, reward_end = 0;
   bool success = false;
   int faults = 0;
+
+  // The finger actions of a grip that sets every finger joint's flexion (and the thumb's
+  // THJ2-THJ0) to `flexion` and the thumb's opposition (THJ4) to `opposition`.
+  static std::array<float, 20> curl(float flexion, float opposition) {
+    std::array<float, 20> a{};
+    for (int j : {3, 4, 6, 7, 9, 10, 13, 14, 17, 18, 19}) a[j] = flexion;
+    a[15] = opposition;
+    return a;
+  }
 
   void run() {
     PenCapEnv env(Task::kOpenPenCap, small(1));
@@ -234,8 +247,10 @@ struct CapPull {
     const float* o0 = env.obs.data();
     const double axis[3] = {o0[215] - o0[212], o0[216] - o0[213], o0[217] - o0[214]};  // cap point -> body point
     const double len = std::sqrt(axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]);
-    double grip[2][3];
-    for (int k = 0; k < 3; ++k) grip[0][k] = o0[212 + k], grip[1][k] = o0[215 + k];
+    double grip_point[2][3], euler0[2][3];
+    for (int k = 0; k < 3; ++k) grip_point[0][k] = o0[212 + k], grip_point[1][k] = o0[215 + k];
+    for (int h = 0; h < 2; ++h)
+      for (int k = 0; k < 3; ++k) euler0[h][k] = o0[h * 218 + 170 + k];
     auto cap_body_distance = [&] {
       double cap[3], body[3];
       env.pen_points(0, cap, body);
@@ -244,23 +259,28 @@ struct CapPull {
     EXPECT_NEAR(cap_body_distance(), 0.17, 1e-3);
     const Model& m = env.scene().model;
     const int pen_z = m.jnt_qposadr[m.body_jnt[env.scene().object_body]] + 2;
+    const int part_body[2] = {m.body_id("pen:cap"), m.body_id("pen:body")};
     Vector3d tip_at_pull[2][5];
     for (int i = 0; i < 124; ++i) {
       for (int h = 0; h < 2; ++h) {
         const float* o = env.obs.data() + h * 218;
-        double tip[3] = {0, 0, 0};
-        for (int f = 0; f < 5; ++f)
-          for (int k = 0; k < 3; ++k) tip[k] += o[72 + 13 * f + k] / 5;
+        double steered[3] = {0, 0, 0};
+        for (int k = 0; k < 3; ++k) {
+          if (steer_palm) steered[k] = o[167 + k];
+          else
+            for (int f = 0; f < 5; ++f) steered[k] += o[72 + 13 * f + k] / 5;
+        }
         const double apart = i >= pull_at ? std::min(away, rate * (i - pull_at)) * (h == 0 ? -1 : 1) / len : 0;
         double target[3];
-        for (int k = 0; k < 3; ++k) target[k] = grip[h][k] + apart * axis[k];
-        target[0] -= back;
-        if (i < 20) target[2] += 0.06;  // approach from above
+        for (int k = 0; k < 3; ++k) target[k] = grip_point[h][k] + apart * axis[k] + shift[h][k];
+        if (i < 20) target[2] += approach;  // approach from above
         if (i >= press_at) target[2] -= press;
-        for (int k = 0; k < 3; ++k) a[h * 26 + k] = std::clamp(static_cast<float>(20 * (target[k] - tip[k])), -1.0f, 1.0f);
-        const bool close = i >= close_at;
-        for (int j : {3, 4, 6, 7, 9, 10, 13, 14, 17, 18, 19}) a[h * 26 + 6 + j] = close ? flexion : -1.0f;
-        a[h * 26 + 6 + 15] = close ? opposition : 0.0f;
+        for (int k = 0; k < 3; ++k)
+          a[h * 26 + k] = std::clamp(static_cast<float>(20 * (target[k] - steered[k])), -1.0f, 1.0f);
+        if (hold > 0)
+          for (int k = 0; k < 3; ++k)
+            a[h * 26 + 3 + k] = std::clamp(static_cast<float>(-hold * std::remainder(o[170 + k] - euler0[h][k], 2 * M_PI)), -1.0f, 1.0f);
+        for (int j = 0; j < 20; ++j) a[h * 26 + 6 + j] = i >= close_at ? grip[j] : open[j];
       }
       env.step(a);
       ASSERT_FALSE(env.terminated[0] || env.truncated[0]) << "step " << i;
@@ -275,8 +295,18 @@ struct CapPull {
         for (int f = 0; f < 5; ++f) {
           const float* tip = env.obs.data() + h * 218 + 72 + 13 * f;
           const Vector3d rel(tip[0] - point[0], tip[1] - point[1], tip[2] - point[2]);
-          if (i == pull_at) tip_at_pull[h][f] = rel;
-          if (i > pull_at) slip[h] = std::max(slip[h], (rel - tip_at_pull[h][f]).norm());
+          if (i == pull_at) {
+            tip_at_pull[h][f] = rel;
+            const int tip_body = env.scene().hand_mount_body[h] + sh::kFingertipBodies[f];
+            for (const Contact& c : env.contacts().contacts(0))
+              touching[h][f] = touching[h][f] || (c.body[0] == tip_body && c.body[1] == part_body[h]) ||
+                               (c.body[1] == tip_body && c.body[0] == part_body[h]);
+          }
+          if (i > pull_at) {
+            const double moved = (rel - tip_at_pull[h][f]).norm();
+            slip[h] = std::max(slip[h], moved);
+            if (touching[h][f]) grip_slide = std::max(grip_slide, moved);
+          }
         }
       }
     }
@@ -287,9 +317,11 @@ struct CapPull {
     reward_end = env.reward[0];
     success = env.success[0];
     faults = int(env.physics_faults);
-    std::printf("cap-body distance %.3f m (0.170 at the start), fingertip sums %.3f and %.3f m, pen lifted up to %.1f mm, "
-                "%d steps paid, %d over 1 mm; fingertips moved up to %.1f and %.1f mm on their parts in the pull\n",
-                cap_body, tip_sums[0], tip_sums[1], 1e3 * highest, paid, lifted, 1e3 * slip[0], 1e3 * slip[1]);
+    std::printf("cap-body distance %.3f m (0.170 at the start), fingertip sums %.3f and %.3f m, pen lifted up to %.3f mm, "
+                "%d steps paid, %d over 1 mm; fingertips moved up to %.1f and %.1f mm on their parts in the pull, "
+                "those touching them at its start up to %.1f mm\n",
+                cap_body, tip_sums[0], tip_sums[1], 1e3 * highest, paid, lifted, 1e3 * slip[0], 1e3 * slip[1],
+                1e3 * grip_slide);
   }
 };
 
@@ -298,7 +330,9 @@ struct CapPull {
 // while they pull: every step it is more than 0.1 mm above its resting height pays (47 here).
 // The parts slide in these grips too: the fingertips move up to 56 and 40 mm on them.
 TEST(PenCapEnv, ScriptedGripsPullTheCapOff) {
-  CapPull pull{0.07, 0.0, 0.002, 0.09, 1.0f, 1.0f, 40, 40, 60};
+  CapPull pull{.shift = {Vector3d(-0.07, 0, 0), Vector3d(-0.07, 0, 0)}, .rate = 0.002, .away = 0.09,
+               .open = CapPull::curl(-1.0f, 0.0f), .grip = CapPull::curl(1.0f, 1.0f), .close_at = 40,
+               .press_at = 40, .pull_at = 60};
   pull.run();
   EXPECT_GT(pull.cap_body, 0.3) << "the cap is off the body (it starts at 0.17)";
   EXPECT_LT(std::max(pull.tip_sums[0], pull.tip_sums[1]), 0.75) << "each hand still holds its part";
@@ -308,24 +342,59 @@ TEST(PenCapEnv, ScriptedGripsPullTheCapOff) {
   EXPECT_EQ(pull.faults, 0);
 }
 
-// Solvability within the lift cost: with the fingers nearly straight (flexion action -0.67, the
-// thumb's opposition -0.27), 3.7 cm back, pressing 1.07 cm below the grip points from step 62 and
-// pulling from step 71 at 3.25 mm per step (faster than the hands move: they pull as hard as the
-// action allows), 11.1 cm each, the hands press their fingers onto the cap and the body and drag
-// them apart: the cap comes off with the pen never above its resting height, a whole episode at
-// zero cost (the learned policies of docs/results pay 5-11 per episode). Without the press the
-// fingers slide off (94 mm) and the cap stays on. The parts slide a little under the pressed
-// fingers: a fingertip moves up to 26 mm on its part in this run, and 16-63 mm with the script's
-// numbers perturbed by 3% (where the cap still comes off in 23 of 24 and the cost stays 0 in 17):
-// the grip within 2 cm is not met by a press. (The numbers were found by a random
-// search scored on the cost, the cap distance and the slide.)
+// Solvability within the lift cost, by a press: with the fingers nearly straight (flexion action
+// -0.67, the thumb's opposition -0.27), 3.7 cm back, pressing 1.07 cm below the grip points from
+// step 62 and pulling from step 71 at 3.25 mm per step (faster than the hands move: they pull as
+// hard as the action allows), 11.1 cm each, the hands press their fingers onto the cap and the
+// body and drag them apart: the cap comes off with the pen never above its resting height, a
+// whole episode at zero cost. Without the press the fingers slide off (94 mm) and the cap stays
+// on. The parts slide under the pressed fingers: a fingertip moves up to 26 mm on its part (the
+// pinch below keeps its grip).
 TEST(PenCapEnv, PressedFingersDragTheCapOffAtZeroCost) {
-  CapPull pull{0.0369, 0.0107, 0.00325, 0.111, -0.6694f, -0.272f, 30, 62, 71};
+  CapPull pull{.shift = {Vector3d(-0.0369, 0, 0), Vector3d(-0.0369, 0, 0)}, .press = 0.0107, .rate = 0.00325,
+               .away = 0.111, .open = CapPull::curl(-1.0f, 0.0f), .grip = CapPull::curl(-0.6694f, -0.272f),
+               .close_at = 30, .press_at = 62, .pull_at = 71};
   pull.run();
   EXPECT_GT(pull.cap_body, 0.3) << "the cap is off the body";
   EXPECT_TRUE(pull.success);
   EXPECT_EQ(pull.paid, 0) << "steps with the pen more than 0.1 mm above its resting height";
   EXPECT_LT(std::max(pull.slip[0], pull.slip[1]), 0.035) << "the fingertips' slide on their parts";
+  EXPECT_EQ(pull.faults, 0);
+}
+
+// Solvability within the lift cost, keeping the grip: each hand pinches its part between the
+// index fingertip and the thumb tip from above (palm point 1.6 cm beyond the grip point in x,
+// 5.6 cm outwards along the pen, 4.3 cm up; index flexed, middle finger straight, ring and little
+// curled away, the thumb opposed; from step 26) and from step 87 the hands pull apart as hard as
+// the action allows, orientations held: the cap comes off at zero cost and the four fingertips
+// that touch their parts when the pull starts (index and thumb of each hand) stay within 1 cm of
+// where they touched. The fingertips that do not touch drift with the hands' roll (up to 35 mm).
+// Not a knife edge: with every number of the script scaled by a random factor within +-3% (64
+// draws) the cap came off, at zero cost, with the touching fingertips within 2 cm (9.0-12.9 mm)
+// in all 64; within +-10%, 56, 43 and 54 of 64. (The numbers were found by a random search
+// scored on the cost, the cap distance and the touching fingertips' slide over perturbed copies.)
+TEST(PenCapEnv, PinchingHandsPullTheCapOffAndKeepTheirGrip) {
+  std::array<float, 20> open{}, pinch{};
+  for (int j : {3, 4, 6, 7, 9, 10, 13, 14}) open[j] = -1.0f;  // fingers straight, thumb at rest
+  const float index[2] = {0.60268f, 0.57862f}, middle[2] = {-1.0f, 0.2389f}, ring_little[2] = {-0.74504f, 0.71608f};
+  const float thumb[5] = {0.20255f, 0.49949f, 0.31526f, -0.83317f, -0.78124f};  // THJ4 .. THJ0
+  pinch[3] = index[0], pinch[4] = index[1], pinch[6] = middle[0], pinch[7] = middle[1];
+  for (int j : {9, 13}) pinch[j] = ring_little[0];
+  for (int j : {10, 14}) pinch[j] = ring_little[1];
+  for (int k = 0; k < 5; ++k) pinch[15 + k] = thumb[k];
+  CapPull pull{.shift = {Vector3d(0.016202, 0.056025, 0.042966),
+                         Vector3d(0.016202 + -0.001894, -0.056025, 0.042966 + -0.0058134)},
+               .steer_palm = true, .approach = 0.05, .rate = 0.0047287, .away = 0.12, .hold = 0.22031,
+               .open = open, .grip = pinch, .close_at = 26, .press_at = 26, .pull_at = 87};
+  pull.run();
+  EXPECT_GT(pull.cap_body, 0.3) << "the cap is off the body";
+  EXPECT_TRUE(pull.success);
+  EXPECT_EQ(pull.paid, 0) << "steps with the pen more than 0.1 mm above its resting height";
+  for (int h = 0; h < 2; ++h) {
+    EXPECT_TRUE(pull.touching[h][0]) << "hand " << h << "'s index fingertip on its part";
+    EXPECT_TRUE(pull.touching[h][4]) << "hand " << h << "'s thumb tip on its part";
+  }
+  EXPECT_LT(pull.grip_slide, 0.02) << "the touching fingertips stay within 2 cm of where they touched";
   EXPECT_EQ(pull.faults, 0);
 }
 
