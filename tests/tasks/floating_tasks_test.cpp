@@ -30,6 +30,11 @@ struct DoorProbe : CloseDoorEnv {
 };
 struct PenProbe : PenCapEnv {
   using PenCapEnv::PenCapEnv;
+  bool endless = false;  // the early end lifted: a grasp is judged over its own hold
+  void evaluate(int env, float& r, float* c, bool& t) override {
+    PenCapEnv::evaluate(env, r, c, t);
+    t = t && !endless;
+  }
   void judge(int env, float& r, float* c, bool& t) { evaluate(env, r, c, t); }
   // the reward at the current state with the cap joint at q (kinematics first)
   float reward_with_cap_at(double q) {
@@ -398,57 +403,81 @@ TEST(PenCapEnv, PinchingHandsPullTheCapOffAndKeepTheirGrip) {
   EXPECT_EQ(pull.faults, 0);
 }
 
-// A Shadow Hand grasp through the full contact step: the left hand (1) comes down over the pen
-// body (its palm point 1 cm beyond the pen's root in x, 7 cm towards the body end, 3.5 cm up),
-// opposes the thumb (THJ3 to its upper bound, THJ2 and THJ0 to their lower, from step 25), curls
-// the fingers (J2 and J1 of each, from step 35), and from step 55 rises 5 cm over 25 steps; the
-// time limit is lifted so the hold lasts 2 s. The pen comes up with the hand (its body point
-// 4 cm or more; its cap end stays on the table) and the fingertips keep their places on it:
-// they creep steadily, about 2.7 mm/s under the pen's weight, 5.5 mm over the 2 s hold, which
-// the bound of 6 mm pins (the issue asks 5 mm). (An open-loop grasp of a free pen is sensitive
-// to the script's numbers: with the palm 5 mm nearer or farther in x the fingers roll the pen
-// away instead of closing round it.)
-TEST(PenCapEnv, ShadowHandGraspLiftsThePenAndHoldsItForTwoSeconds) {
-  PenCapEnv env(Task::kOpenPenCap, small(1));
+// A Shadow Hand grasp through the full contact step, the whole pen held by the fingers alone:
+// the left hand (1) comes down over the pen (its palm point 2.2 cm beyond the pen's root in x,
+// 3.0 cm towards the cap end, 3.5 cm up), opposes the thumb from step 29, closes the fingers
+// from step 43, and from step 85 rises 4.6 cm at 2 mm per step; the time limit and the
+// early end are lifted so that the hold lasts 2 s. Over the hold the pen touches nothing but the
+// hand's finger and thumb links (not the table, the palm or the little finger's metacarpal), its
+// root is 51 mm up, and the fingertips stay within 1.8 mm of their places relative to it. Not a
+// knife edge: with every number of the script but the step counts scaled by a random factor within
+// +-1% (64 draws) all 64 hold the pen so with the fingertips within 5 mm; within +-3%, 64 hold it
+// (61 within 5 mm). (The numbers were found by a random search scored on the hold over perturbed
+// copies of the script.)
+TEST(PenCapEnv, ShadowHandGraspHoldsThePenByTheFingersForTwoSeconds) {
+  PenProbe env(Task::kOpenPenCap, small(1));
+  env.endless = true;
   std::vector<float> a(52, 0.0f);
   const int od = 218;
-  const Vector3d root0(env.obs[199], env.obs[200], env.obs[201]), body0(env.obs[215], env.obs[216], env.obs[217]);
-  const int lift_at = 55, held_from = lift_at + 30, steps = held_from + 120;  // 120 steps = 2 s at 60 Hz
-  auto tips_on_body = [&] {  // the left hand's fingertips relative to the body point
+  const Model& m = env.scene().model;
+  const int cap = m.body_id("pen:cap"), body = m.body_id("pen:body"), hand = env.scene().hand_mount_body[1];
+  const Vector3d root0(env.obs[199], env.obs[200], env.obs[201]);
+  const Vector3d palm_offset(0.021981, 0.030496, 0.035188);
+  const double lift = 0.045537;
+  const int thumb_at = 29, close_at = 43, lift_at = 85;
+  const int held_from = lift_at + static_cast<int>(std::ceil(lift / 0.002)) + 5, steps = held_from + 120;  // 2 s at 60 Hz
+  const float flexion[4][2] = {{0.37337f, 0.92283f}, {0.81114f, 0.70415f}, {0.81063f, 0.76535f}, {-0.27228f, 0.52646f}};  // ff, mf, rf, lf: (J2, J1)
+  const float thumb[5] = {-0.81385f, 1.0f, -1.0f, -0.44747f, 0.031335f};  // THJ4 .. THJ0
+  auto tips_on_pen = [&] {  // the left hand's fingertips relative to the pen's root
     std::array<Vector3d, 5> out;
-    const Vector3d body(env.obs[215], env.obs[216], env.obs[217]);
+    const Vector3d root(env.obs[199], env.obs[200], env.obs[201]);
     for (int f = 0; f < 5; ++f) {
       const float* s = env.obs.data() + od + 72 + 13 * f;
-      out[f] = Vector3d(s[0], s[1], s[2]) - body;
+      out[f] = Vector3d(s[0], s[1], s[2]) - root;
     }
     return out;
   };
   std::array<Vector3d, 5> held{};
   double slip = 0;
+  int other_touches = 0;
   for (int t = 0; t < steps; ++t) {
     const float* o = env.obs.data() + od;
-    Vector3d target = root0 + Vector3d(0.01, -0.07, 0.035);
+    Vector3d target = root0 + palm_offset;
     if (t < 20) target.z() += 0.05;  // approach from above
-    target.z() += std::clamp(0.002 * (t - lift_at), 0.0, 0.05);
+    target.z() += std::clamp(0.002 * (t - lift_at), 0.0, lift);
     for (int k = 0; k < 3; ++k)
       a[26 + k] = std::clamp(static_cast<float>(20 * (target[k] - o[167 + k])), -1.0f, 1.0f);
-    for (int j : {3, 4, 6, 7, 9, 10, 13, 14}) a[26 + 6 + j] = t >= 35 ? 1.0f : -1.0f;
-    const float thumb[5] = {0, 1, -1, 0, -1};  // THJ4 .. THJ0
-    for (int k = 0; k < 5; ++k) a[26 + 6 + 15 + k] = t >= 25 ? thumb[k] : 0.0f;
+    const int j2[4] = {3, 6, 9, 13}, j1[4] = {4, 7, 10, 14};
+    for (int f = 0; f < 4; ++f) {
+      a[26 + 6 + j2[f]] = t >= close_at ? flexion[f][0] : -1.0f;
+      a[26 + 6 + j1[f]] = t >= close_at ? flexion[f][1] : -1.0f;
+    }
+    for (int k = 0; k < 5; ++k) a[26 + 6 + 15 + k] = t >= thumb_at ? thumb[k] : 0.0f;
     env.episode_step[0] = 0;  // no time limit
     env.step(a);
     ASSERT_FALSE(env.terminated[0] || env.truncated[0]) << "step " << t;
-    if (t == held_from) held = tips_on_body();
+    if (t < held_from) continue;
+    for (const Contact& c : env.contacts().contacts(0)) {
+      if (c.dist > 0) continue;  // speculative, not touching
+      for (int s = 0; s < 2; ++s) {
+        if (c.body[s] != cap && c.body[s] != body) continue;
+        const int other = c.body[1 - s] - hand;  // the hand's own body index, if it is the hand's
+        const bool finger = other >= 4 && other < sh::kBodies && other != 16;  // past the palm; 16 the LF metacarpal
+        other_touches += !finger && c.body[1 - s] != cap && c.body[1 - s] != body;
+      }
+    }
+    if (t == held_from) held = tips_on_pen();
     if (t > held_from) {
-      const auto now = tips_on_body();
+      const auto now = tips_on_pen();
       for (int f = 0; f < 5; ++f) slip = std::max(slip, (now[f] - held[f]).norm());
     }
   }
-  const double rise = env.obs[217] - body0.z();
-  std::printf("the body point rose %.1f mm; the fingertips moved up to %.1f mm on the pen during the 2 s hold\n",
-              1e3 * rise, 1e3 * slip);
+  const double rise = env.obs[201] - root0.z();
+  std::printf("the pen's root rose %.1f mm; %d touches other than the fingers' during the 2 s hold; the fingertips "
+              "moved up to %.2f mm on the pen\n", 1e3 * rise, other_touches, 1e3 * slip);
   EXPECT_GT(rise, 0.04) << "the pen came up with the hand";
-  EXPECT_LT(slip, 0.006) << "the grasp held the pen";
+  EXPECT_EQ(other_touches, 0) << "held by the fingers alone: no touch of the table, the palm or the other hand";
+  EXPECT_LT(slip, 0.005) << "the grasp held the pen";
   EXPECT_EQ(env.physics_faults, 0);
 }
 
