@@ -28,12 +28,10 @@ namespace {
 // MuJoCo's side: the task's scene exported with its contacts, random actions each control step
 // as in our loop (finger targets; for the floating hands also the forearm's force and torque by
 // our action law), 2 physics steps per control step, back in the reset state at the end of every
-// episode. MuJoCo 2.2.2 has neither a per-body gravity switch nor link damping, so the floating
-// hands get gravity on and a constant force m g at each hand body's centre of mass cancelling it,
-// and PhysX's link damping c (1/s) becomes joint damping c M_ii on each of a damped body's DoFs
-// (M_ii the mass matrix's diagonal at the reset state: exact for a single free body, the same
-// order for a finger link). Hand Over's hands sit on fixed bases and hold their pose with
-// gravity on (its objects fall either way).
+// episode. MuJoCo 2.2.2 has neither a per-body gravity switch nor link damping, so the bodies
+// without gravity (every task's hands) get gravity on and a constant force m g at their centre of
+// mass cancelling it, and PhysX's link damping becomes joint damping at the reset state
+// (robots/mujoco_model.hpp).
 struct MujocoTask {
   bench::MujocoScene scene;
   std::vector<double> qpos0;                  // the reset state, in MuJoCo's order
@@ -59,12 +57,9 @@ MujocoTask make_mujoco_task(Task task, const VecEnv& env) {
   mju_user_warning = count_mujoco_warning;
   MujocoTask t;
   const Scene& sc = env.scene();
-  Model m = sc.model;
-  std::vector<int> lifted;
-  for (int b = 0; b < m.nbody; ++b)
-    if (!m.body_gravity[b]) lifted.push_back(b), m.body_gravity[b] = 1;
+  const Model& m = sc.model;
   std::string error;
-  mjModel* mm = load_into_mujoco(m, {.contacts = true}, error);
+  mjModel* mm = load_into_mujoco_with_gravity_forces(m, {.contacts = true}, t.lifted, error);
   if (!mm) {
     std::fprintf(stderr, "MuJoCo could not load the exported %s scene: %s\n", task_name(task), error.c_str());
     return t;
@@ -78,18 +73,8 @@ MujocoTask make_mujoco_task(Task task, const VecEnv& env) {
     for (int k = 0; k < joint_nq(m.jnt_type[j]); ++k) t.qpos0[mm->jnt_qposadr[mj_j] + k] = sc.qpos_initial[m.jnt_qposadr[j] + k];
   }
   t.reset();
-  mj_forward(mm, md);  // the mass matrix at the reset state, for the damping below
-  for (int b = 0; b < m.nbody; ++b) {
-    const double c = std::max(m.body_linear_damping[b], m.body_angular_damping[b]);
-    const int mj_b = mj_name2id(mm, mjOBJ_BODY, m.body_name[b].c_str());
-    if (c == 0 || mj_b < 0) continue;
-    for (int i = 0; i < mm->nv; ++i)
-      if (mm->dof_bodyid[i] == mj_b) mm->dof_damping[i] += c * md->qM[mm->dof_Madr[i]];
-  }
-  for (int b : lifted) {
-    const int mj_b = mj_name2id(mm, mjOBJ_BODY, m.body_name[b].c_str());
-    if (mj_b >= 0) t.lifted.emplace_back(mj_b, mm->body_mass[mj_b] * -m.opt.gravity[2]);
-  }
+  mj_forward(mm, md);  // the mass matrix at the reset state, for the damping
+  add_link_damping_as_joint_damping(m, mm, md);
   if (auto* floating = dynamic_cast<const FloatingHandsEnv*>(&env)) {
     for (int h = 0; h < 2; ++h)
       t.forearm.push_back(

@@ -47,6 +47,11 @@ gtest_discover_tests(constraint_tests DISCOVERY_TIMEOUT 60)
 add_executable(tasks_tests tasks/scenes_test.cpp tasks/hand_over_test.cpp tasks/floating_tasks_test.cpp tasks/layout_test.cpp)
 target_include_directories(tasks_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(tasks_tests PRIVATE safehands_tasks GTest::gtest_main)
+if(SAFEHANDS_WITH_MUJOCO)  # the closed cup beside MuJoCo's
+  target_include_directories(tasks_tests SYSTEM PRIVATE ${MUJOCO_INCLUDE_DIR})
+  target_link_libraries(tasks_tests PRIVATE ${MUJOCO_LIBRARY})
+  target_compile_definitions(tasks_tests PRIVATE SAFEHANDS_WITH_MUJOCO=1)
+endif()
 gtest_discover_tests(tasks_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(tools_tests tools/renderer_test.cpp tools/curves_test.cpp tools/config_test.cpp tools/cli_test.cpp tools/replay_test.cpp

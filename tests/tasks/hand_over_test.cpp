@@ -14,6 +14,12 @@
 #include "robots/shadow_hand.hpp"
 #include "tasks/hand_over.hpp"
 
+#ifdef SAFEHANDS_WITH_MUJOCO
+#include <memory>
+
+#include "robots/mujoco_model.hpp"
+#endif
+
 namespace safehands {
 namespace {
 
@@ -294,15 +300,20 @@ struct LongEpisodes : Probe {
 // episode after 10 s, the egg's drift over the next second is at most 0.1 mm in nearly all
 // (measured: 23 of 27 held, 21 of them under 0.01 mm; the other few rock slowly, 0.1-0.3 mm/s,
 // for tens of seconds) and under 0.01 mm in most.
+constexpr int kCupEnvs = 32, kCupSettle = 600, kCupWindow = 60;  // control steps at 60 Hz: 10 s, then 1 s
+
+// The closed cup: the cupped hold with hand 0's thumb over the egg (THJ4 1.2, THJ3 0.2, THJ1 0.6).
+double closed_cup(int hand, const std::string& joint, bool finger) {
+  if (hand == 0 && joint == "THJ4") return 1.2;
+  if (hand == 0 && joint == "THJ3") return 0.2;
+  if (hand == 0 && joint == "THJ1") return 0.6;
+  return cupped(hand, joint, finger);
+}
+
 TEST(HandOverEnv, ClosedCupHoldsTheEggAtRest) {
-  constexpr int kEnvs = 32, kSettle = 600, kWindow = 60;  // control steps at 60 Hz: 10 s, then 1 s
+  constexpr int kEnvs = kCupEnvs, kSettle = kCupSettle, kWindow = kCupWindow;
   LongEpisodes env(small(kEnvs));
-  const std::vector<float> a = joint_actions(env, [](int hand, const std::string& joint, bool finger) {
-    if (hand == 0 && joint == "THJ4") return 1.2;
-    if (hand == 0 && joint == "THJ3") return 0.2;
-    if (hand == 0 && joint == "THJ1") return 0.6;
-    return cupped(hand, joint, finger);
-  });
+  const std::vector<float> a = joint_actions(env, closed_cup);
   const int eq = env.egg_qpos();
   std::vector<double> start(3 * kEnvs);
   for (int i = 0; i < kSettle; ++i) env.step(a);
@@ -326,6 +337,81 @@ TEST(HandOverEnv, ClosedCupHoldsTheEggAtRest) {
       << "of " << drift.size() << " held eggs, drift <= 0.01 mm over 1 s";
   EXPECT_EQ(env.physics_faults, 0);
 }
+
+#ifdef SAFEHANDS_WITH_MUJOCO
+// The closed cup in MuJoCo 2.2.2 (the scene exported with its contacts, robots/mujoco_model.hpp;
+// its elliptic-cone Newton solver), from each of our 32 reset states with our drive targets, over
+// the same 10 s and 1 s: the eggs some starts leave rocking in ours are not a flaw of our solver.
+// MuJoCo holds about as many (measured: ours 27, MuJoCo 28 of 32; not all the same starts), and
+// its eggs rest no more still: within 0.1 mm over the second 24 of ours against 23 of MuJoCo's,
+// within 0.01 mm 21 against 5 (its soft contacts creep).
+TEST(HandOverEnv, ClosedCupRestsTheEggAsStillAsMuJoCo) {
+  LongEpisodes env(small(kCupEnvs));
+  const Model& m = env.scene().model;
+  std::vector<std::pair<int, double>> lifted;
+  std::string error;
+  std::unique_ptr<mjModel, void (*)(mjModel*)> mm(
+      load_into_mujoco_with_gravity_forces(m, {.contacts = true}, lifted, error), mj_deleteModel);
+  ASSERT_TRUE(mm) << error;
+  std::unique_ptr<mjData, void (*)(mjData*)> md(mj_makeData(mm.get()), mj_deleteData);
+  const int physics_steps = static_cast<int>(std::lround(1.0 / 60 / mm->opt.timestep));
+  ASSERT_EQ(physics_steps, 2) << "MuJoCo's timestep is ours";
+  const int eq = env.egg_qpos();
+  const int mj_egg = mm->jnt_qposadr[mj_name2id(mm.get(), mjOBJ_JOINT, m.jnt_name[m.body_jnt[env.scene().object_body]].c_str())];
+  // the reset states, and the drive targets after one step (the targets the actions set)
+  std::vector<double> reset(size_t(kCupEnvs) * m.nq), target(size_t(kCupEnvs) * m.nu);
+  for (int e = 0; e < kCupEnvs; ++e)
+    for (int i = 0; i < m.nq; ++i) reset[size_t(e) * m.nq + i] = env.physics().qpos.get(e, i);
+  const std::vector<float> a = joint_actions(env, closed_cup);
+  env.step(a);
+  for (int e = 0; e < kCupEnvs; ++e)
+    for (int u = 0; u < m.nu; ++u) target[size_t(e) * m.nu + u] = env.physics().ctrl.get(e, u);
+  std::vector<double> start(3 * kCupEnvs);
+  for (int i = 1; i < kCupSettle; ++i) env.step(a);
+  for (int e = 0; e < kCupEnvs; ++e)
+    for (int k = 0; k < 3; ++k) start[3 * e + k] = env.physics().qpos.get(e, eq + k);
+  for (int i = 0; i < kCupWindow; ++i) env.step(a);
+  int held[2] = {0, 0}, within_tenth[2] = {0, 0}, within_hundredth[2] = {0, 0};  // ours, MuJoCo's
+  auto count = [&](int engine, bool still_held, double drift) {
+    held[engine] += still_held;
+    within_tenth[engine] += still_held && drift <= 1e-4;
+    within_hundredth[engine] += still_held && drift <= 1e-5;
+  };
+  for (int e = 0; e < kCupEnvs; ++e) {
+    double d2 = 0;
+    for (int k = 0; k < 3; ++k) d2 += std::pow(env.physics().qpos.get(e, eq + k) - start[3 * e + k], 2);
+    count(0, env.episode[e] == 0, std::sqrt(d2));
+    mj_resetData(mm.get(), md.get());
+    for (int j = 0; j < m.njnt; ++j) {
+      const int mj_j = mj_name2id(mm.get(), mjOBJ_JOINT, m.jnt_name[j].c_str());
+      if (mj_j < 0) continue;  // welded
+      const int nq = m.jnt_type[j] == JointType::kFree ? 7 : 1;
+      for (int k = 0; k < nq; ++k) md->qpos[mm->jnt_qposadr[mj_j] + k] = reset[size_t(e) * m.nq + m.jnt_qposadr[j] + k];
+    }
+    for (int u = 0; u < m.nu; ++u)
+      md->ctrl[mj_name2id(mm.get(), mjOBJ_ACTUATOR, m.actuator_name[u].c_str())] = target[size_t(e) * m.nu + u];
+    if (e == 0) {
+      mj_forward(mm.get(), md.get());
+      add_link_damping_as_joint_damping(m, mm.get(), md.get());  // the egg's, at the first reset state
+    }
+    for (const auto& [b, weight] : lifted) md->xfrc_applied[6 * b + 2] = weight;
+    for (int i = 0; i < kCupSettle * physics_steps; ++i) mj_step(mm.get(), md.get());
+    const double s[3] = {md->qpos[mj_egg], md->qpos[mj_egg + 1], md->qpos[mj_egg + 2]};
+    for (int i = 0; i < kCupWindow * physics_steps; ++i) mj_step(mm.get(), md.get());
+    d2 = 0;
+    for (int k = 0; k < 3; ++k) d2 += std::pow(md->qpos[mj_egg + k] - s[k], 2);
+    count(1, md->qpos[mj_egg + 2] > 0.45, std::sqrt(d2));  // above the palm's height, not dropped
+  }
+  std::printf("eggs held after 10 s: ours %d, MuJoCo %d; of those, drift over the next second within 0.1 mm: "
+              "%d and %d, within 0.01 mm: %d and %d\n",
+              held[0], held[1], within_tenth[0], within_tenth[1], within_hundredth[0], within_hundredth[1]);
+  EXPECT_GE(held[1], kCupEnvs * 3 / 4) << "MuJoCo's closed cup holds the egg too";
+  EXPECT_LE(std::abs(held[0] - held[1]), 3) << "both engines hold about as many";
+  EXPECT_GE(within_tenth[0], within_tenth[1] - 1) << "ours rest at least as still (0.1 mm)";
+  EXPECT_GE(within_hundredth[0], within_hundredth[1]) << "ours rest at least as still (0.01 mm)";
+  EXPECT_LT(within_tenth[1], held[1]) << "some of MuJoCo's held eggs move more than 0.1 mm as well";
+}
+#endif
 
 // Solvability: a scripted toss (the cupped hold for 20 steps, then hand 0's wrist WRJ0 to its
 // lower limit with the fingers straight) rolls the egg off hand 0's fingertips towards hand 1:
