@@ -294,12 +294,6 @@ struct LongEpisodes : Probe {
   explicit LongEpisodes(const EnvConfig& c) : Probe(c) { max_steps_ = 1 << 20; }
 };
 
-// A closed cup holds the egg at rest. Hand 0 cups as above and closes its thumb over the egg
-// (THJ4 1.2, THJ3 0.2, THJ1 0.6): with the palm and a finger alone the egg has two supports and
-// can rock about the line through them, with a third it cannot. Of the eggs still in their first
-// episode after 10 s, the egg's drift over the next second is at most 0.1 mm in nearly all
-// (measured: 23 of 27 held, 21 of them under 0.01 mm; the other few rock slowly, 0.1-0.3 mm/s,
-// for tens of seconds) and under 0.01 mm in most.
 constexpr int kCupEnvs = 32, kCupSettle = 600, kCupWindow = 60;  // control steps at 60 Hz: 10 s, then 1 s
 
 // The closed cup: the cupped hold with hand 0's thumb over the egg (THJ4 1.2, THJ3 0.2, THJ1 0.6).
@@ -310,6 +304,12 @@ double closed_cup(int hand, const std::string& joint, bool finger) {
   return cupped(hand, joint, finger);
 }
 
+// A closed cup holds the egg at rest. Hand 0 cups as above and closes its thumb over the egg
+// (THJ4 1.2, THJ3 0.2, THJ1 0.6): with the palm and a finger alone the egg has two supports and
+// can rock about the line through them, with a third it cannot. Of the eggs still in their first
+// episode after 10 s, the egg's drift over the next second is at most 0.1 mm in nearly all
+// (measured: 24 of 27 held, 21 of them under 0.01 mm; the other few rock slowly, 0.1-0.3 mm/s,
+// for tens of seconds) and under 0.01 mm in most.
 TEST(HandOverEnv, ClosedCupHoldsTheEggAtRest) {
   constexpr int kEnvs = kCupEnvs, kSettle = kCupSettle, kWindow = kCupWindow;
   LongEpisodes env(small(kEnvs));
@@ -388,8 +388,11 @@ TEST(HandOverEnv, ClosedCupRestsTheEggAsStillAsMuJoCo) {
       const int nq = m.jnt_type[j] == JointType::kFree ? 7 : 1;
       for (int k = 0; k < nq; ++k) md->qpos[mm->jnt_qposadr[mj_j] + k] = reset[size_t(e) * m.nq + m.jnt_qposadr[j] + k];
     }
-    for (int u = 0; u < m.nu; ++u)
-      md->ctrl[mj_name2id(mm.get(), mjOBJ_ACTUATOR, m.actuator_name[u].c_str())] = target[size_t(e) * m.nu + u];
+    for (int u = 0; u < m.nu; ++u) {
+      const int mj_u = mj_name2id(mm.get(), mjOBJ_ACTUATOR, m.actuator_name[u].c_str());
+      ASSERT_GE(mj_u, 0) << m.actuator_name[u];
+      md->ctrl[mj_u] = target[size_t(e) * m.nu + u];
+    }
     if (e == 0) {
       mj_forward(mm.get(), md.get());
       add_link_damping_as_joint_damping(m, mm.get(), md.get());  // the egg's, at the first reset state
