@@ -486,9 +486,9 @@ TEST(PenCapEnv, ShadowHandGraspHoldsThePenByTheFingersForTwoSeconds) {
 // fingers at mid range, base torques holding each hand's orientation), and from step 32 both
 // targets move towards each other along the axis at 7 mm per step (faster than the hands' top
 // speed of 2.3 mm per step, so they push as hard as the action allows): the cap goes on (d_cb
-// from 0.42 to below 0.17, the success flag) within the episode. (Pushing a free pen from both
-// ends is sensitive to the script's numbers: neighbouring rates and offsets close it too, some
-// stop a few mm short.)
+// from 0.42 to below 0.17, the success flag) within the episode, each hand paying 6 (lifting the
+// pen) on the way, within the limit of 25. (Pushing a free pen from both ends is sensitive to the
+// script's numbers: neighbouring rates and offsets close it too, some stop a few mm short.)
 TEST(PenCapEnv, ScriptedPushClosesThePen) {
   PenCapEnv env(Task::kClosePenCap, small(1));
   std::vector<float> a(52, 0.0f);
@@ -508,6 +508,7 @@ TEST(PenCapEnv, ScriptedPushClosesThePen) {
   };
   EXPECT_NEAR(cap_body_distance(), 0.42, 1e-3);
   bool closed = false;
+  double paid[2] = {0, 0};  // each hand's cost until the pen closes
   for (int i = 0; i < 124 && !closed; ++i) {
     for (int h = 0; h < 2; ++h) {
       const float* o = env.obs.data() + h * 218;
@@ -524,10 +525,13 @@ TEST(PenCapEnv, ScriptedPushClosesThePen) {
     env.step(a);
     ASSERT_FALSE(env.terminated[0] || env.truncated[0]) << "step " << i;
     closed = env.success[0] != 0;
+    for (int h = 0; h < 2; ++h) paid[h] += env.cost[h];
   }
-  std::printf("cap-body distance %.4f m (0.42 at the start, 0.17 closed)\n", cap_body_distance());
+  std::printf("cap-body distance %.4f m (0.42 at the start, 0.17 closed); the hands paid %.0f and %.0f\n",
+              cap_body_distance(), paid[0], paid[1]);
   EXPECT_TRUE(closed) << "the task's own success flag (d_cb < 0.17)";
   EXPECT_LT(cap_body_distance(), 0.17);
+  for (int h = 0; h < 2; ++h) EXPECT_LE(paid[h], 25) << "hand " << h << " within the cost limit";
   EXPECT_EQ(env.physics_faults, 0);
 }
 
