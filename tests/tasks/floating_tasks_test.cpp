@@ -283,8 +283,10 @@ struct CapPull {
         for (int k = 0; k < 3; ++k)
           a[h * 26 + k] = std::clamp(static_cast<float>(20 * (target[k] - steered[k])), -1.0f, 1.0f);
         if (hold > 0)
-          for (int k = 0; k < 3; ++k)
-            a[h * 26 + 3 + k] = std::clamp(static_cast<float>(-hold * std::remainder(o[170 + k] - euler0[h][k], 2 * M_PI)), -1.0f, 1.0f);
+          for (int k = 0; k < 3; ++k) {
+            const double turned = std::remainder(o[170 + k] - euler0[h][k], 2 * M_PI);
+            a[h * 26 + 3 + k] = std::clamp(static_cast<float>(-hold * turned), -1.0f, 1.0f);
+          }
         for (int j = 0; j < 20; ++j) a[h * 26 + 6 + j] = i >= close_at ? grip[j] : open[j];
       }
       env.step(a);
@@ -425,8 +427,10 @@ TEST(PenCapEnv, ShadowHandGraspHoldsThePenByTheFingersForTwoSeconds) {
   const Vector3d palm_offset(0.021981, 0.030496, 0.035188);
   const double lift = 0.045537;
   const int thumb_at = 29, close_at = 43, lift_at = 85;
-  const int held_from = lift_at + static_cast<int>(std::ceil(lift / 0.002)) + 5, steps = held_from + 120;  // 2 s at 60 Hz
-  const float flexion[4][2] = {{0.37337f, 0.92283f}, {0.81114f, 0.70415f}, {0.81063f, 0.76535f}, {-0.27228f, 0.52646f}};  // ff, mf, rf, lf: (J2, J1)
+  const int held_from = lift_at + static_cast<int>(std::ceil(lift / 0.002)) + 5;
+  const int steps = held_from + 120;  // a 2 s hold at 60 Hz
+  const float flexion[4][2] = {  // ff, mf, rf, lf: (J2, J1)
+      {0.37337f, 0.92283f}, {0.81114f, 0.70415f}, {0.81063f, 0.76535f}, {-0.27228f, 0.52646f}};
   const float thumb[5] = {-0.81385f, 1.0f, -1.0f, -0.44747f, 0.031335f};  // THJ4 .. THJ0
   auto tips_on_pen = [&] {  // the left hand's fingertips relative to the pen's root
     std::array<Vector3d, 5> out;
