@@ -67,11 +67,7 @@ MujocoTask make_mujoco_task(Task task, const VecEnv& env) {
   t.scene = bench::make_mujoco_scene(mm, [](const mjModel*, mjData*) {});
   mjData* md = t.scene.data;
   t.qpos0.assign(mm->qpos0, mm->qpos0 + mm->nq);
-  for (int j = 0; j < m.njnt; ++j) {
-    const int mj_j = mj_name2id(mm, mjOBJ_JOINT, m.jnt_name[j].c_str());
-    if (mj_j < 0) continue;  // a fixed joint, welded
-    for (int k = 0; k < joint_nq(m.jnt_type[j]); ++k) t.qpos0[mm->jnt_qposadr[mj_j] + k] = sc.qpos_initial[m.jnt_qposadr[j] + k];
-  }
+  copy_qpos_to_mujoco(m, sc.qpos_initial.data(), mm, t.qpos0.data());
   t.reset();
   mj_forward(mm, md);  // the mass matrix at the reset state, for the damping
   add_link_damping_as_joint_damping(m, mm, md);

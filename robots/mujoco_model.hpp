@@ -39,6 +39,17 @@ inline mjModel* load_into_mujoco(const Model& model, const MjcfOptions& options,
   return compile_mjcf_in_memory(to_mjcf(model, options), options.contacts ? mjcf_mesh_files(model) : MjcfFiles{}, error);
 }
 
+// Writes our qpos (one env's, [nq]) into MuJoCo's (joints matched by name: MuJoCo numbers bodies
+// depth-first); a joint MuJoCo does not have (a fixed joint, welded) is skipped, and MuJoCo's
+// entries no joint of ours maps to are left as they are.
+inline void copy_qpos_to_mujoco(const Model& model, const double* qpos, const mjModel* mm, double* mj_qpos) {
+  for (int j = 0; j < model.njnt; ++j) {
+    const int mj_j = mj_name2id(mm, mjOBJ_JOINT, model.jnt_name[j].c_str());
+    if (mj_j < 0) continue;
+    for (int k = 0; k < joint_nq(model.jnt_type[j]); ++k) mj_qpos[mm->jnt_qposadr[mj_j] + k] = qpos[model.jnt_qposadr[j] + k];
+  }
+}
+
 // MuJoCo 2.2.2 has no per-body gravity switch: the model loaded with gravity on for every body,
 // and for each body that has it off, (its MuJoCo body, m g): the upward force at its centre of
 // mass (xfrc_applied[6 b + 2]) that cancels gravity there.

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstring>
 #include <random>
+#include <string_view>
 
 #include "engine/algorithms.hpp"
 #include "engine/parallel.hpp"
@@ -52,6 +53,13 @@ EnvConfig small(int n = 2) {
   EnvConfig c;
   c.num_envs = n;
   return c;
+}
+
+// The base torque actions that turn a hand back to the orientation euler0 it started in (roll,
+// pitch and yaw, its observation's slots 170-172), `gain` per radian.
+void hold_orientation(const float* o, const double euler0[3], double gain, float* torque) {
+  for (int k = 0; k < 3; ++k)
+    torque[k] = std::clamp(static_cast<float>(-gain * std::remainder(o[170 + k] - euler0[k], 2 * M_PI)), -1.0f, 1.0f);
 }
 
 // Fingertip points f_k = distal origin + R (0, 0, 0.02), from agent h's observation.
@@ -193,8 +201,7 @@ TEST(CloseDoorEnv, ScriptedPushClosesTheDoor) {
         for (int k = 0; k < 3; ++k) tip[k] += o[72 + 13 * f + k] / 5;
       const double target[3] = {handle[0], handle[1] + (h == 0 ? -0.05 : 0.05), handle[2]};
       for (int k = 0; k < 3; ++k) a[h * 26 + k] = std::clamp(static_cast<float>(50 * (target[k] - tip[k])), -1.0f, 1.0f);
-      for (int k = 0; k < 3; ++k)
-        a[h * 26 + 3 + k] = std::clamp(static_cast<float>(-0.5 * std::remainder(o[170 + k] - euler0[h][k], 2 * M_PI)), -1.0f, 1.0f);
+      hold_orientation(o, euler0[h], 0.5, a.data() + h * 26 + 3);
     }
     env.step(a);
     ASSERT_FALSE(env.terminated[0]) << "step " << i;
@@ -282,11 +289,7 @@ struct CapPull {
         if (i >= press_at) target[2] -= press;
         for (int k = 0; k < 3; ++k)
           a[h * 26 + k] = std::clamp(static_cast<float>(20 * (target[k] - steered[k])), -1.0f, 1.0f);
-        if (hold > 0)
-          for (int k = 0; k < 3; ++k) {
-            const double turned = std::remainder(o[170 + k] - euler0[h][k], 2 * M_PI);
-            a[h * 26 + 3 + k] = std::clamp(static_cast<float>(-hold * turned), -1.0f, 1.0f);
-          }
+        if (hold > 0) hold_orientation(o, euler0[h], hold, a.data() + h * 26 + 3);
         for (int j = 0; j < 20; ++j) a[h * 26 + 6 + j] = i >= close_at ? grip[j] : open[j];
       }
       env.step(a);
@@ -416,6 +419,9 @@ TEST(PenCapEnv, PinchingHandsPullTheCapOffAndKeepTheirGrip) {
 // +-1% (64 draws) all 64 hold the pen so with the fingertips within 5 mm; within +-3%, 64 hold it
 // (61 within 5 mm). (The numbers were found by a random search scored on the hold over perturbed
 // copies of the script.)
+constexpr int kLfMetacarpal = 16;  // the little finger's metacarpal, inside the palm
+static_assert(std::string_view(sh::kBodyNames[kLfMetacarpal]) == "lfmetacarpal");
+
 TEST(PenCapEnv, ShadowHandGraspHoldsThePenByTheFingersForTwoSeconds) {
   PenProbe env(Task::kOpenPenCap, small(1));
   env.endless = true;
@@ -466,7 +472,7 @@ TEST(PenCapEnv, ShadowHandGraspHoldsThePenByTheFingersForTwoSeconds) {
       for (int s = 0; s < 2; ++s) {
         if (c.body[s] != cap && c.body[s] != body) continue;
         const int other = c.body[1 - s] - hand;  // the hand's own body index, if it is the hand's
-        const bool finger = other >= 4 && other < sh::kBodies && other != 16;  // past the palm; 16 the LF metacarpal
+        const bool finger = other > sh::kPalmBody && other < sh::kBodies && other != kLfMetacarpal;
         other_touches += !finger && c.body[1 - s] != cap && c.body[1 - s] != body;
       }
     }
@@ -523,8 +529,7 @@ TEST(PenCapEnv, ScriptedPushClosesThePen) {
       target.x() -= 0.03;
       target.z() += i < 15 ? 0.06 : 0.0;  // approach from above
       for (int k = 0; k < 3; ++k) a[h * 26 + k] = std::clamp(static_cast<float>(20 * (target[k] - tip[k])), -1.0f, 1.0f);
-      for (int k = 0; k < 3; ++k)
-        a[h * 26 + 3 + k] = std::clamp(static_cast<float>(-0.5 * std::remainder(o[170 + k] - euler0[h][k], 2 * M_PI)), -1.0f, 1.0f);
+      hold_orientation(o, euler0[h], 0.5, a.data() + h * 26 + 3);
     }
     env.step(a);
     ASSERT_FALSE(env.terminated[0] || env.truncated[0]) << "step " << i;

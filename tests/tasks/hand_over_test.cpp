@@ -382,12 +382,7 @@ TEST(HandOverEnv, ClosedCupRestsTheEggAsStillAsMuJoCo) {
     for (int k = 0; k < 3; ++k) d2 += std::pow(env.physics().qpos.get(e, eq + k) - start[3 * e + k], 2);
     count(0, env.episode[e] == 0, std::sqrt(d2));
     mj_resetData(mm.get(), md.get());
-    for (int j = 0; j < m.njnt; ++j) {
-      const int mj_j = mj_name2id(mm.get(), mjOBJ_JOINT, m.jnt_name[j].c_str());
-      if (mj_j < 0) continue;  // welded
-      const int nq = m.jnt_type[j] == JointType::kFree ? 7 : 1;
-      for (int k = 0; k < nq; ++k) md->qpos[mm->jnt_qposadr[mj_j] + k] = reset[size_t(e) * m.nq + m.jnt_qposadr[j] + k];
-    }
+    copy_qpos_to_mujoco(m, reset.data() + size_t(e) * m.nq, mm.get(), md->qpos);
     for (int u = 0; u < m.nu; ++u) {
       const int mj_u = mj_name2id(mm.get(), mjOBJ_ACTUATOR, m.actuator_name[u].c_str());
       ASSERT_GE(mj_u, 0) << m.actuator_name[u];
