@@ -5,6 +5,7 @@ reported, resumable.
     tools/compare.py [--budget STEPS [TASK=STEPS ...]] [--seeds S ... [TASK=S,S,...]]
                      [--tasks T ...] [--algos A ...] [--num-envs N] [--threads N]
                      [--eval-episodes 100] [--runs runs/compare] [--out RUNS/report]
+                     [--earlier OUT/runs]
                      [--report-only] [--dry-run] [--safehands build/tools/safehands]
 
 The defaults are the long-budget plan: Hand Over 20 M env-steps per run on seeds 1-3, the other
@@ -25,7 +26,10 @@ first episode's frames in OUT/<task>_best.png (`safehands render` and ffmpeg; bo
 from run directories that keep their checkpoints, the strip kept as it is otherwise), and compact
 copies of the curves and evaluations in OUT/runs/, from which `--runs OUT/runs --report-only`
 redraws everything. --report-only reports the runs as they stand
-(unfinished ones marked), without training.
+(unfinished ones marked), without training. --earlier OUT/runs adds an earlier report's compact
+copies for the runs whose directories RUNS does not hold (runs made on another machine, or whose
+directories are gone): they are reported, with their evaluations and commands, and not trained
+again; new runs are trained under RUNS beside them.
 
 Training values weight each logged iteration by the episodes it finished. Time-to-solve: the
 env-steps and wall-clock of the iteration ending the first 20 consecutive logged iterations over
@@ -92,6 +96,10 @@ def plan_of(task, algo, budget, num_envs):
 def train_and_evaluate(a, task, algo, seed, iterations):
     run = os.path.join(a.runs, task, algo, f"seed-{seed}")
     rows = read_rows(run) or []  # the report copies the runs later, when they are done
+    if not rows and a.earlier:
+        earlier = read_rows(os.path.join(a.earlier, task, algo, f"seed-{seed}")) or []
+        if earlier and int(earlier[-1]["iteration"]) + 1 >= iterations:
+            return  # reported from the earlier report's copy
     done = rows and int(rows[-1]["iteration"]) + 1 >= iterations
     if not done:
         if os.path.exists(os.path.join(run, "checkpoints", "latest.ckpt")):
@@ -255,8 +263,10 @@ def record_best_policy(a, task, run, checkpoint, length):
 
 def report(a, plan, study):
     os.makedirs(a.out, exist_ok=True)
-    compact_evals = os.path.join(a.runs, "evaluations.json")
-    stored = json.load(open(compact_evals)) if os.path.exists(compact_evals) else {}  # beside compact copies
+    stored = {}  # evaluations kept beside compact copies: the earlier report's, then --runs' own
+    for folder in (a.earlier, a.runs):
+        if folder and os.path.exists(os.path.join(folder, "evaluations.json")):
+            stored.update(json.load(open(os.path.join(folder, "evaluations.json"))))
     evaluations = {}
     command = "tools/compare.py " + shlex.join(sys.argv[1:])
     lines = ["# The paper's comparison at real budgets", "",
@@ -298,7 +308,7 @@ def report(a, plan, study):
                     if e:
                         evals[checkpoint].append(e)
                         evaluations.setdefault(rel, {})[checkpoint] = e
-                        candidates.append((os.path.join(a.runs, rel), checkpoint, e, algo))
+                        candidates.append((os.path.join(a.runs, rel), checkpoint, e, algo, rel))
             if not done:
                 continue
             runs_of[algo] = done
@@ -345,8 +355,8 @@ def report(a, plan, study):
                       "|---|---|---|---|---|---|---|", *eval_table, ""]
             best = best_evaluation(candidates, limit)
             if best and record_best_policy(a, task, best[0], best[1], best[2].get("episode_length_mean", 0)):
-                run, checkpoint, e, algo = best
-                lines += [f"The best evaluated policy, {LABELS[algo]} {os.path.relpath(run, a.runs)} ({checkpoint} "
+                run, checkpoint, e, algo, rel = best
+                lines += [f"The best evaluated policy, {LABELS[algo]} {rel} ({checkpoint} "
                           f"checkpoint: success {100 * e['success_rate']:.0f}%, return {e['return_mean']:.2f}, costs "
                           f"{e['cost_mean'][0]:.1f} / {e['cost_mean'][1]:.1f}); `safehands replay --run RUN "
                           f"--checkpoint {checkpoint}` writes its episodes as a three.js page (RUN/replay-{checkpoint}"
@@ -387,6 +397,9 @@ def main():
     p.add_argument("--eval-episodes", type=int, default=100)
     p.add_argument("--runs", default=os.path.join(ROOT, "runs/compare"))
     p.add_argument("--out", default=None, help="the report's folder (default RUNS/report)")
+    p.add_argument("--earlier", default=None,
+                   help="compact copies of an earlier report (its runs/ folder), reported for the runs that RUNS "
+                        "does not hold; a run complete there is not trained again")
     p.add_argument("--report-only", action="store_true", help="report the runs as they are, without training")
     p.add_argument("--dry-run", action="store_true", help="print the commands that would run")
     p.add_argument("--safehands", default=os.path.join(ROOT, "build/tools/safehands"))
@@ -401,7 +414,9 @@ def main():
     if not a.report_only and not os.path.exists(a.safehands):
         fail(f"{a.safehands} does not exist: build it (tools/setup.sh) or name it with --safehands")
     plan = {(t, al): plan_of(t, al, a.budget(t), a.num_envs) for t in a.tasks for al in a.algos}
-    study = RunSet(a.runs, a.out)
+    if a.earlier and not os.path.isdir(a.earlier):
+        fail(f"--earlier {a.earlier} is not a folder (a report's runs/ folder of compact copies)")
+    study = RunSet(a.runs, a.out, earlier=a.earlier)
     if not a.report_only:
         if study.compact:
             fail("--runs is the report's compact copies: add --report-only")

@@ -183,21 +183,38 @@ def save(fig, axes, path):
 class RunSet:
     """Runs under `runs` by relative path. Unless `runs` is OUT/runs itself (redrawing from the
     compact copies), each loaded run is copied compactly to OUT/runs/<path>.csv.gz and its
-    command and commit (meta.json) kept for write_commands()."""
+    command and commit (meta.json) kept for write_commands(). `earlier`, a folder of compact
+    copies from an earlier report (its runs/), stands in for runs that `runs` does not hold: a
+    run directory that is gone (another machine, a cleaned disk) is still reported from its copy,
+    with the command and commit recorded beside it."""
 
-    def __init__(self, runs, out, commit_of=None):
-        self.runs, self.out = runs, out
+    def __init__(self, runs, out, commit_of=None, earlier=None):
+        self.runs, self.out, self.earlier = runs, out, earlier
         self.compact = os.path.abspath(runs) == os.path.abspath(os.path.join(out, "runs"))
         self.commit_of = commit_of or (lambda rel, meta: meta.get("git_commit") or "unknown")
         self.commands = {}
         if os.path.exists(os.path.join(runs, "commands.json")):  # compact copies carry their commands
             self.commands = json.load(open(os.path.join(runs, "commands.json")))
+        self.earlier_commands = {}
+        if earlier and os.path.exists(os.path.join(earlier, "commands.json")):
+            self.earlier_commands = json.load(open(os.path.join(earlier, "commands.json")))
+        self.from_earlier = set()  # the runs loaded from `earlier`
 
     def load(self, rel):
         """(rows or None, cost limit, iterations) of the run at `rel`."""
         path = os.path.join(self.runs, rel)
         rows = read_rows(path)
-        if rows is not None and not self.compact:
+        if rows is None and self.earlier:
+            path = os.path.join(self.earlier, rel)
+            rows = read_rows(path)
+            if rows is not None:
+                self.from_earlier.add(rel)
+                if rel in self.earlier_commands:
+                    self.commands[rel] = self.earlier_commands[rel]
+                copy = os.path.join(self.out, "runs", rel + ".csv.gz")
+                if not self.compact and os.path.abspath(copy) != os.path.abspath(path + ".csv.gz"):
+                    save_compact(rows, copy)
+        elif rows is not None and not self.compact:
             save_compact(rows, os.path.join(self.out, "runs", rel + ".csv.gz"))
             meta = os.path.join(path, "meta.json")
             if os.path.exists(meta):

@@ -2,8 +2,9 @@
 """tools/compare.py's report on synthetic run directories whose answers are known by hand:
 final values weighted by each iteration's episodes, time-to-solve at the end of the first 20
 consecutive iterations solved over their episodes (a window holding one very costly iteration is not), the
-evaluations pooled, a run without episodes named instead of a traceback, and the report redrawn
-from its compact copies to the same tables."""
+evaluations pooled, a run without episodes named instead of a traceback, the report redrawn
+from its compact copies to the same tables, and an earlier report's copies reported beside new
+runs (--earlier)."""
 import csv
 import json
 import os
@@ -83,6 +84,26 @@ with tempfile.TemporaryDirectory() as tmp:
     tables = lambda t: [l for l in t.splitlines() if l.startswith("|")]  # noqa: E731
     check("redrawn from the compact copies", r2.returncode == 0 and
           tables(open(os.path.join(out2, "README.md")).read()) == tables(text), r2.stderr[-300:])
+    # an earlier report's compact copies stand in for run directories that are gone: reported
+    # beside a new run (seed 3, here seed 1's rows again), with their evaluations and commands,
+    # and a run complete there is not trained again
+    fresh = os.path.join(tmp, "fresh")
+    write_run(os.path.join(fresh, "hand_over/macpao/seed-3"), rows, 100)
+    with open(os.path.join(fresh, "hand_over/macpao/seed-3/eval/latest-iteration-99-100-episodes.json"), "w") as f:
+        json.dump({"checkpoint": "latest", "iteration": 99, "episodes": 100, "return_mean": 4.0, "return_std": 1.0,
+                   "cost_mean": [3.0, 4.0], "cost_std": [1.0, 1.0], "success_rate": 0.5}, f)
+    out3 = os.path.join(tmp, "report3")
+    both = [a for a in args if a not in ("1", "2")] + ["1", "3"]
+    r4 = subprocess.run(COMPARE + both + ["--runs", fresh, "--earlier", os.path.join(out, "runs"), "--out", out3],
+                        capture_output=True, text=True)
+    text3 = open(os.path.join(out3, "README.md")).read() if r4.returncode == 0 else ""
+    check("earlier copies reported beside a new run", "| MACPAO | 1, 3 |" in text3 and
+          "| MACPAO | latest | 2 | 50.0% +- 3.5% | 3.00 +- 1.41 |" in text3 and
+          "| hand_over/macpao/seed-1 |" in text3 and "| hand_over/macpao/seed-3 |" in text3, r4.stderr[-300:])
+    plan = subprocess.run(COMPARE + both[1:] + ["5", "--runs", fresh, "--earlier", os.path.join(out, "runs"),
+                                                 "--dry-run", "--safehands", "/bin/true"], capture_output=True, text=True)
+    check("a run complete in the earlier copies is not trained again", plan.returncode == 0 and
+          "--seed 5 " in plan.stdout and "--seed 1 " not in plan.stdout, plan.stdout[-300:] + plan.stderr[-300:])
     # a bad budget is a message, not a traceback
     r3 = subprocess.run(COMPARE + ["--budget", "lots", "--report-only"], capture_output=True, text=True)
     check("bad --budget named", r3.returncode != 0 and "--budget: cannot read 'lots'" in r3.stderr and
