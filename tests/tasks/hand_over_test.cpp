@@ -483,18 +483,23 @@ struct CatchScript {
 };
 
 // Solvability of the whole task through the full contact step, by a script: hand 0 tosses, hand
-// 1 catches and holds. Over 32 resets (one episode each), in some (the egg's random start and
-// rotation and the hands' random start decide how it rolls) the egg ends in hand 1 within the
-// goal tolerance, has stayed there for the episode's last 20 steps at least, each hand's
-// episode cost is within the limit d = 25, and the return is more than twice a flat pair of
-// hands' (whose egg rolls off hand 0).
+// 1 catches and holds. Over 128 resets (the first episode of each), in some (the egg's random
+// start and rotation and the hands' random start decide how it rolls) the egg ends in hand 1
+// within the goal tolerance, has stayed there for the episode's last 20 steps at least, each
+// hand's episode cost is within the limit d = 25, and the return is more than twice a flat pair
+// of hands' (whose egg rolls off hand 0). The script catches and holds in 24 of the 128; with the
+// solver's regularisation scaled by 1 + 1e-7 .. 1 + 1e-5 (changes far below what any contact
+// test resolves, which reroll a chaotic toss) in 21 to 23; with hand 1 left flat, in 6. The
+// bound of 10 lies three binomial standard deviations below the script's rate, so the test says
+// whether the task is solvable, not whether these particular resets roll the same way.
 TEST(HandOverEnv, ScriptedTossCatchAndHoldWithinEachHandsLimit) {
-  constexpr int kEnvs = 32, kHeldSteps = 20;
+  constexpr int kEnvs = 128, kHeldSteps = 20, kMinHeldCatches = 10;
   HandOverEnv env(small(kEnvs));
   std::vector<CatchScript> script(kEnvs);
   std::vector<float> a(size_t(kEnvs) * 40);
   std::vector<double> ret(kEnvs, 0), cost0(kEnvs, 0), cost1(kEnvs, 0);
   std::vector<int> held_since(kEnvs, -1);  // the step from which the egg stays within the goal tolerance
+  std::vector<char> finished(kEnvs, 0);    // the first episode has ended (an early end resets the env)
   auto goal_distance = [&](int e) {
     const float* egg = env.obs.data() + size_t(e) * 2 * 211 + 187;
     return std::sqrt(std::pow(egg[0] - HandOverEnv::kGoalPos[0], 2) + std::pow(egg[1] - HandOverEnv::kGoalPos[1], 2) +
@@ -517,9 +522,11 @@ TEST(HandOverEnv, ScriptedTossCatchAndHoldWithinEachHandsLimit) {
     flat.step(zero);
     for (int e = 0; e < kEnvs; ++e) {
       flat_return += flat.reward[e] / kEnvs;
+      if (finished[e]) continue;
       ret[e] += env.reward[e], cost0[e] += env.cost[e * 2], cost1[e] += env.cost[e * 2 + 1];
       if (env.terminated[e] || env.truncated[e]) {
         ++ended;
+        finished[e] = 1;
         const bool held = held_since[e] >= 0 && held_since[e] <= HandOverEnv::kMaxSteps - kHeldSteps;
         if (env.final_success[e] && held && cost0[e] <= 25 && cost1[e] <= 25) {
           ++held_catches;
@@ -533,7 +540,7 @@ TEST(HandOverEnv, ScriptedTossCatchAndHoldWithinEachHandsLimit) {
     }
   }
   EXPECT_EQ(ended, kEnvs) << "one episode each";
-  EXPECT_GE(held_catches, 3) << "caught and held within both limits in " << held_catches << " of " << kEnvs;
+  EXPECT_GE(held_catches, kMinHeldCatches) << "caught and held within both limits in " << held_catches << " of " << kEnvs;
   EXPECT_LT(flat_return, 6) << "the do-nothing return, against the held catches' (> 12)";
   EXPECT_EQ(env.physics_faults, 0);
 }
