@@ -23,7 +23,7 @@
 namespace safehands::rl {
 
 struct NetworkConfig {
-  int hidden = 128;          // the CPU default; the reference preset is 512
+  int hidden = 128;          // the CPU default; the reference's 512 (configs/presets/reference.yaml)
   int blocks = 3;            // Linear -> ELU -> LayerNorm blocks (the reference's fc1 + layer_N 2)
   bool feature_norm = true;  // input LayerNorm
   float actor_lr = 5e-4f, critic_lr = 5e-3f, adam_eps = 1e-5f, max_grad_norm = 10.0f;
@@ -34,11 +34,6 @@ struct NetworkConfig {
   // summed over them (the same sums in another order), so the networks' per-sample buffers,
   // which are most of a run's memory, stay bounded by it whatever the env count.
   int max_batch = 4096;
-  static NetworkConfig reference() {
-    NetworkConfig c;
-    c.hidden = 512;
-    return c;
-  }
 };
 
 class Agent {

@@ -38,6 +38,7 @@ TEST(Config, EveryTaskAndAlgorithmFileLoads) {
   EXPECT_EQ(m.train.lambda_rule, rl::LambdaRule::kReference);
   EXPECT_EQ(m.train.lambda_lr, 1e-5f);
   EXPECT_FALSE(m.train.proper_time_limits);
+  EXPECT_EQ(m.train_config().network.hidden, 512);
 }
 
 TEST(Config, OverridesAndTheSharedSeed) {
