@@ -15,14 +15,16 @@ Vector3d contact_tangent(const Vector3d& n) {
 
 namespace {
 
-// Contact between two spheres given by centres and radii; normal from a to b.
+// Contact between two spheres given by centres and radii; normal from a to b, or
+// fallback_normal() where the centres coincide (evaluated only then: most pairs tested are apart).
+template <class FallbackNormal>
 int sphere_pair(const Vector3d& ca, double ra, const Vector3d& cb, double rb, double margin, int feature,
-                const Vector3d& fallback_normal, ContactPoint* out) {
+                const FallbackNormal& fallback_normal, ContactPoint* out) {
   const Vector3d d = cb - ca;
   const double len = d.norm();
   const double dist = len - ra - rb;
   if (dist >= margin) return 0;
-  const Vector3d n = len > 1e-12 ? Vector3d(d / len) : fallback_normal;
+  const Vector3d n = len > 1e-12 ? Vector3d(d / len) : Vector3d(fallback_normal());
   out->normal = n;
   out->dist = dist;
   out->pos = ca + n * (ra + 0.5 * dist);
@@ -163,14 +165,14 @@ int collide_plane_ellipsoid(const GeomPose& plane, const GeomPose& e, const Vect
 
 int collide_sphere_sphere(const GeomPose& a, double ra, const GeomPose& b, double rb, double margin,
                           ContactPoint* out) {
-  return sphere_pair(a.pos, ra, b.pos, rb, margin, 0, Vector3d::UnitZ(), out);
+  return sphere_pair(a.pos, ra, b.pos, rb, margin, 0, [] { return Vector3d::UnitZ(); }, out);
 }
 
 int collide_sphere_capsule(const GeomPose& s, double rs, const GeomPose& c, double rc, double half_length,
                            double margin, ContactPoint* out) {
   const Vector3d axis = c.rot.col(2);
   const double t = std::clamp(axis.dot(s.pos - c.pos), -half_length, half_length);
-  return sphere_pair(s.pos, rs, c.pos + t * axis, rc, margin, 0, contact_tangent(axis), out);
+  return sphere_pair(s.pos, rs, c.pos + t * axis, rc, margin, 0, [&] { return contact_tangent(axis); }, out);
 }
 
 int collide_sphere_box(const GeomPose& s, double rs, const GeomPose& box, const Vector3d& half, double margin,
@@ -214,8 +216,11 @@ int collide_capsule_capsule(const GeomPose& a, double ra, double ha, const GeomP
   const Vector3d pb = b.pos - hb * b.rot.col(2), db = 2 * hb * b.rot.col(2);
   double s, t;
   closest_segment_params(pa, da, pb, db, s, t);
-  Vector3d fallback = a.rot.col(2).cross(b.rot.col(2));
-  fallback = fallback.norm() > 1e-9 ? Vector3d(fallback.normalized()) : contact_tangent(a.rot.col(2));
+  // where the axes meet: across both axes, or across a's where they are parallel
+  const auto fallback = [&] {
+    const Vector3d across = a.rot.col(2).cross(b.rot.col(2));
+    return across.norm() > 1e-9 ? Vector3d(across.normalized()) : contact_tangent(a.rot.col(2));
+  };
   return sphere_pair(pa + s * da, ra, pb + t * db, rb, margin, 0, fallback, out);
 }
 
@@ -456,6 +461,12 @@ namespace {
 // Newton on 1/q = 1 from a start at or below the root climbs to it monotonically, and from above
 // it lands below in one step; for a near-spherical ellipsoid (1/q is linear for a sphere) it takes
 // two or three steps. `t` is the start on entry (the previous root along a segment), the root on exit.
+//
+// The tolerances of this search and of the segment's below are set by what a contact needs: its
+// points to well below a micrometre (the state itself is float: 1e-8 m at a metre), not to the
+// last bit of a double.
+constexpr double kRootStep = 1e-6;     // Newton: the last step relative to t + the largest r2
+constexpr double kSegmentSlope = 1e-9;  // the segment's minimum: |g'(s)| / |d|, and the bracket in s
 Vector3d closest_on_ellipsoid(const Vector3d& r2, const Vector3d& p, double& t) {
   const Vector3d g2 = r2.cwiseProduct(p).cwiseProduct(p);
   if (!(t > 0)) t = 0;  // any start is fine (see the loop); 0 is below every root
@@ -471,8 +482,9 @@ Vector3d closest_on_ellipsoid(const Vector3d& r2, const Vector3d& p, double& t) 
     if (!(slope > 0)) break;
     const double q = std::sqrt(q2);
     const double step = (q - 1) * q2 / slope;
-    // quadratic convergence: after a step this small the error is below 1e-16 of the scale
-    const bool converged = std::abs(step) <= 1e-9 * (t + scale);
+    // quadratic convergence: after a step this small the error is about its square, 1e-12 of
+    // the scale (y to 1e-14 m on an egg of centimetres)
+    const bool converged = std::abs(step) <= kRootStep * (t + scale);
     // a negative step means the start was above the root: 1/q is concave, so the step lands at
     // or below it, where the iteration is monotone (or at 0, below every root of an outside point)
     t = std::max(t + step, 0.0);
@@ -512,7 +524,7 @@ bool segment_ellipsoid_closest(const Vector3d& x0, const Vector3d& d, const Vect
   const double d_len = d.norm();
   if (d_len > 0) {
     const double f_mid = slope(s_in);
-    if (std::abs(f_mid) > 1e-13 * d_len) {
+    if (std::abs(f_mid) > kSegmentSlope * d_len) {
       const bool root_above = f_mid < 0;
       const double end = root_above ? 1.0 : 0.0;
       const double f_end = end == s_in ? f_mid : slope(end);
@@ -522,10 +534,10 @@ bool segment_ellipsoid_closest(const Vector3d& x0, const Vector3d& d, const Vect
         double lo = root_above ? s_in : 0.0, hi = root_above ? 1.0 : s_in;
         double f_lo = root_above ? f_mid : f_end, f_hi = root_above ? f_end : f_mid;
         int side = 0;
-        for (int it = 0; it < 100 && hi - lo > 1e-13; ++it) {
+        for (int it = 0; it < 100 && hi - lo > kSegmentSlope; ++it) {
           s = (lo * f_hi - hi * f_lo) / (f_hi - f_lo);
           const double f = slope(s);
-          if (std::abs(f) <= 1e-13 * d_len) break;
+          if (std::abs(f) <= kSegmentSlope * d_len) break;
           if (f < 0) {
             lo = s, f_lo = f;
             if (side == -1) f_hi *= 0.5;  // Illinois: halve the stale end so it does not stall
