@@ -493,6 +493,78 @@ Vector3d closest_on_ellipsoid(const Vector3d& r2, const Vector3d& p, double& t) 
   return {r2[0] * p[0] / (r2[0] + t), r2[1] * p[1] / (r2[1] + t), r2[2] * p[2] / (r2[2] + t)};
 }
 
+// Closest surface point y to a point p inside the ellipsoid (sum p_i^2 / r2_i < 1): the same
+// y_i = r2_i p_i / (r2_i + t), now with t in (-min r2, 0). q(t) = 1 has one root there (q falls
+// from infinity at -min r2 to below 1 at 0), the one of the nearest surface point (the
+// trust-region condition t >= -min r2 selects it among the stationary points), and 1/q is
+// concave and increasing on the whole range, so Newton climbs to it from any start below it: for
+// each axis with p_i != 0 the term g2_i / (r2_i + t)^2 alone reaches 1 at r2_i + t = r_i |p_i|,
+// and the largest such t is a start. The unknown is u = t + min r2, the distance from the pole:
+// near it (p close to the plane of the larger semi-axes) r2_i + t would lose its digits to
+// cancellation. False when every component along the smallest semi-axes is zero (p on that
+// plane, where the nearest points can form a circle): the caller takes the general path.
+bool closest_on_ellipsoid_from_inside(const Vector3d& r2, const Vector3d& radii, const Vector3d& p, Vector3d& y) {
+  const Vector3d g2 = r2.cwiseProduct(p).cwiseProduct(p);
+  const double r2_min = r2.minCoeff();
+  const Vector3d gap = r2.array() - r2_min;  // r2_i + t = gap_i + u, exactly 0 + u on the smallest axes
+  double u = 0;
+  for (int i = 0; i < 3; ++i)
+    if (g2[i] > 0) u = std::max(u, radii[i] * std::abs(p[i]) - gap[i]);
+  if (!(u > 0)) return false;
+  for (int it = 0; it < 100; ++it) {
+    double q2 = 0, slope = 0;  // as in closest_on_ellipsoid
+    for (int i = 0; i < 3; ++i) {
+      const double inv = 1 / (gap[i] + u);
+      const double a = g2[i] * inv * inv;
+      q2 += a;
+      slope += a * inv;
+    }
+    if (!(slope > 0)) break;
+    const double q = std::sqrt(q2);
+    const double step = (q - 1) * q2 / slope;
+    // relative to u, the nearest axis's denominator (a rare path: to full precision)
+    const bool converged = std::abs(step) <= 1e-12 * u;
+    u = std::min(u + std::max(step, 0.0), r2_min);  // monotone from below; the root is below t = 0
+    if (converged) break;
+  }
+  for (int i = 0; i < 3; ++i) y[i] = r2[i] * p[i] / (gap[i] + u);
+  return true;
+}
+
+// The minimum over s in [0, 1] of a convex function of s given by its derivative slope(s)
+// (increasing): a bracketed root of the derivative (regula falsi, Illinois variant) unless an end
+// is the minimum. The first probe is s_first, a guess near the answer: its sign says which end
+// brackets the root, and an end that does not bracket it is the minimum. `scale` is what the
+// slopes are measured against (|d| for a segment s d).
+template <class Slope>
+double minimize_on_unit_interval(const Slope& slope, double s_first, double scale) {
+  double s = s_first;
+  const double f_mid = slope(s_first);
+  if (std::abs(f_mid) <= kSegmentSlope * scale) return s;
+  const bool root_above = f_mid < 0;
+  const double end = root_above ? 1.0 : 0.0;
+  const double f_end = end == s_first ? f_mid : slope(end);
+  if (root_above ? f_end <= 0 : f_end >= 0) return end;
+  double lo = root_above ? s_first : 0.0, hi = root_above ? 1.0 : s_first;
+  double f_lo = root_above ? f_mid : f_end, f_hi = root_above ? f_end : f_mid;
+  int side = 0;
+  for (int it = 0; it < 100 && hi - lo > kSegmentSlope; ++it) {
+    s = (lo * f_hi - hi * f_lo) / (f_hi - f_lo);
+    const double f = slope(s);
+    if (std::abs(f) <= kSegmentSlope * scale) break;
+    if (f < 0) {
+      lo = s, f_lo = f;
+      if (side == -1) f_hi *= 0.5;  // Illinois: halve the stale end so it does not stall
+      side = -1;
+    } else {
+      hi = s, f_hi = f;
+      if (side == 1) f_lo *= 0.5;
+      side = 1;
+    }
+  }
+  return s;
+}
+
 // Closest points x (on the segment x0 + s d, s in [0, 1]) and y (on the ellipsoid surface) in the
 // ellipsoid's frame; false when the segment enters the ellipsoid.
 bool segment_ellipsoid_closest(const Vector3d& x0, const Vector3d& d, const Vector3d& radii, Vector3d& x, Vector3d& y) {
@@ -504,8 +576,8 @@ bool segment_ellipsoid_closest(const Vector3d& x0, const Vector3d& d, const Vect
   if ((u0 + s_in * du).squaredNorm() <= 1) return false;
 
   // g(s) = |x(s) - y(x(s))|, the distance of the segment point to the ellipsoid, is convex and C1
-  // outside it with g'(s) = n(s) . d, n the outward unit direction: minimize by a bracketed root
-  // of g' (regula falsi, Illinois variant) unless an end is the minimum.
+  // outside it with g'(s) = n(s) . d, n the outward unit direction. The first probe is s_in, the
+  // nearest point in the scaled frame, which for a near-spherical ellipsoid is close to the answer.
   const Vector3d r2 = radii.cwiseProduct(radii);
   double t = 0;
   double last_s = -1;
@@ -517,43 +589,47 @@ bool segment_ellipsoid_closest(const Vector3d& x0, const Vector3d& d, const Vect
     const double len = gap.norm();
     return len > 0 ? gap.dot(d) / len : 0.0;
   };
-  // g' is increasing (g convex). The first probe is s_in, the nearest point in the scaled frame,
-  // which for a near-spherical ellipsoid is close to the answer: its sign says which end brackets
-  // the root, and an end that does not bracket it is the minimum.
-  double s = s_in;
   const double d_len = d.norm();
-  if (d_len > 0) {
-    const double f_mid = slope(s_in);
-    if (std::abs(f_mid) > kSegmentSlope * d_len) {
-      const bool root_above = f_mid < 0;
-      const double end = root_above ? 1.0 : 0.0;
-      const double f_end = end == s_in ? f_mid : slope(end);
-      if (root_above ? f_end <= 0 : f_end >= 0) {
-        s = end;
-      } else {
-        double lo = root_above ? s_in : 0.0, hi = root_above ? 1.0 : s_in;
-        double f_lo = root_above ? f_mid : f_end, f_hi = root_above ? f_end : f_mid;
-        int side = 0;
-        for (int it = 0; it < 100 && hi - lo > kSegmentSlope; ++it) {
-          s = (lo * f_hi - hi * f_lo) / (f_hi - f_lo);
-          const double f = slope(s);
-          if (std::abs(f) <= kSegmentSlope * d_len) break;
-          if (f < 0) {
-            lo = s, f_lo = f;
-            if (side == -1) f_hi *= 0.5;  // Illinois: halve the stale end so it does not stall
-            side = -1;
-          } else {
-            hi = s, f_hi = f;
-            if (side == 1) f_lo *= 0.5;
-            side = 1;
-          }
-        }
-      }
-    }
-  }
+  const double s = d_len > 0 ? minimize_on_unit_interval(slope, s_in, d_len) : s_in;
   x = x0 + s * d;
   if (s != last_s) y = closest_on_ellipsoid(r2, x, t);  // else y is still that of x(s)
   return true;
+}
+
+// For a segment that enters the ellipsoid: its deepest point x (the minimum over the segment of
+// the signed distance to the surface, negative inside) and x's nearest surface point y, in the
+// ellipsoid's frame. The signed distance of a convex body is convex (a supremum of its
+// supporting planes' distances), with gradient the outward normal at y, so the same search as
+// segment_ellipsoid_closest finds its minimum. False in the hard case of
+// closest_on_ellipsoid_from_inside.
+bool segment_ellipsoid_deepest(const Vector3d& x0, const Vector3d& d, const Vector3d& radii, Vector3d& x, Vector3d& y) {
+  const Vector3d inv_r = radii.cwiseInverse();
+  const Vector3d u0 = x0.cwiseProduct(inv_r), du = d.cwiseProduct(inv_r);
+  const Vector3d r2 = radii.cwiseProduct(radii);
+  double t = 0;  // the outside points' warm start
+  bool found = true;
+  // y for the segment point xs and the outward normal direction there (not normalised)
+  auto nearest = [&](const Vector3d& xs) -> Vector3d {
+    if (xs.cwiseProduct(inv_r).squaredNorm() >= 1) {
+      y = closest_on_ellipsoid(r2, xs, t);
+      return xs - y;
+    }
+    if (!closest_on_ellipsoid_from_inside(r2, radii, xs, y)) found = false;
+    return y - xs;
+  };
+  double last_s = -1;
+  auto slope = [&](double s) {
+    last_s = s;
+    const Vector3d outward = nearest(x0 + s * d);
+    const double len = outward.norm();
+    return len > 0 ? outward.dot(d) / len : 0.0;
+  };
+  const double d_len = d.norm();
+  const double s_in = nearest_to_origin(u0, du);
+  const double s = d_len > 0 ? minimize_on_unit_interval(slope, s_in, d_len) : s_in;
+  x = x0 + s * d;
+  if (s != last_s) nearest(x);
+  return found;
 }
 
 // Unit direction from the segment point x to the ellipsoid point y (ellipsoid frame); where they
@@ -572,13 +648,22 @@ int collide_capsule_ellipsoid(const GeomPose& c, double radius, double half_leng
   // the axis x0 + s d, s in [0, 1], in the ellipsoid frame
   const Vector3d x0 = e.rot.transpose() * (c.pos - half_length * c.rot.col(2) - e.pos);
   const Vector3d d = e.rot.transpose() * (2 * half_length * c.rot.col(2));
-  // the axis entering the ellipsoid is a deep overlap (deeper than the capsule radius): the
-  // general path's EPA handles it
-  Vector3d x, y;
-  if (!segment_ellipsoid_closest(x0, d, radii, x, y)) return -1;
-  const double dist = (y - x).norm() - radius;
-  if (dist >= margin) return 0;
-  const Vector3d n = towards_ellipsoid(x, y, radii);
+  Vector3d x, y, n;
+  double dist;
+  if (segment_ellipsoid_closest(x0, d, radii, x, y)) {
+    dist = (y - x).norm() - radius;
+    if (dist >= margin) return 0;
+    n = towards_ellipsoid(x, y, radii);
+  } else {
+    // the axis enters the ellipsoid, a deep overlap (deeper than the capsule radius): the
+    // contact at the axis point deepest inside, pushed out through its nearest surface point;
+    // the normal (from the capsule into the ellipsoid) is minus the outward one there, as it is
+    // for the separated pair, so it does not flip as the axis crosses the surface
+    if (!segment_ellipsoid_deepest(x0, d, radii, x, y)) return -1;
+    const double depth = (x - y).norm();
+    dist = -depth - radius;
+    n = depth > 1e-12 ? Vector3d((x - y) / depth) : Vector3d(-y.cwiseQuotient(radii.cwiseProduct(radii)).normalized());
+  }
   out->normal = e.rot * n;
   out->dist = dist;
   out->pos = e.pos + e.rot * (0.5 * (x + radius * n + y));
@@ -735,7 +820,8 @@ int collide_pair(const Model& m, const ContactModel& cm, const GeomPair& pair, c
       const double half_length = pair.kind == PairKind::kCapsuleEllipsoid ? sa[1] : 0.0;
       const int n = collide_capsule_ellipsoid(pa, sa[0], half_length, pb, sb, margin, out);
       if (n >= 0) return n;
-      // the axis inside the ellipsoid: the general path
+      // the axis inside the ellipsoid at a point with no unique nearest surface point: the
+      // general path
       return collide_fcl(*cm.geom_shape[pair.geom[0]], pa, *cm.geom_shape[pair.geom[1]], pb, margin, out);
     }
     case PairKind::kBoxEllipsoid: {

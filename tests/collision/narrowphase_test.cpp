@@ -184,9 +184,36 @@ TEST(Narrowphase, EllipsoidCapsuleCullingBoundNeverExceedsTheDistance) {
   EXPECT_GT(tight, 50) << "the bound is useful, not only safe";
 }
 
+// The point of the ellipsoid with semi-axes `radii` at polar angle th and azimuth ph.
+static Vector3d on_ellipsoid(const Vector3d& radii, double th, double ph) {
+  return {radii.x() * std::sin(th) * std::cos(ph), radii.y() * std::sin(th) * std::sin(ph), radii.z() * std::cos(th)};
+}
+
+// The distance from x to the ellipsoid's surface by brute force: a grid over the angles, then
+// two finer grids (1/20 of the step each time) about the best node.
+static double surface_distance(const Vector3d& radii, const Vector3d& x) {
+  double best = INFINITY, th0 = M_PI / 2, ph0 = 0, step_th = M_PI / 60, step_ph = 2 * M_PI / 120;
+  for (int u = 0; u <= 60; ++u)
+    for (int v = 0; v < 120; ++v) {
+      const double d = (x - on_ellipsoid(radii, u * step_th, v * step_ph)).norm();
+      if (d < best) best = d, th0 = u * step_th, ph0 = v * step_ph;
+    }
+  for (int level = 0; level < 2; ++level) {
+    const double c_th = th0, c_ph = ph0;
+    for (int u = -20; u <= 20; ++u)
+      for (int v = -20; v <= 20; ++v) {
+        const double th = c_th + u * step_th / 20, ph = c_ph + v * step_ph / 20;
+        const double d = (x - on_ellipsoid(radii, th, ph)).norm();
+        if (d < best) best = d, th0 = th, ph0 = ph;
+      }
+    step_th /= 20, step_ph /= 20;
+  }
+  return best;
+}
+
 TEST(Narrowphase, CapsuleEllipsoidIsTheTrueMinimumAndBoundsFclFromBelow) {
   Rng rng(8);
-  int separated = 0, overlapping = 0, interior = 0, deep = 0;
+  int separated = 0, overlapping = 0, interior = 0, deep = 0, hard = 0;
   for (int i = 0; i < 600; ++i) {
     const GeomPose e = rng.pose(0.02), c = rng.pose(0.07);
     const Vector3d radii(rng.uniform(0.02, 0.05), rng.uniform(0.02, 0.05), rng.uniform(0.02, 0.05));
@@ -194,7 +221,8 @@ TEST(Narrowphase, CapsuleEllipsoidIsTheTrueMinimumAndBoundsFclFromBelow) {
     ContactPoint ours[kMaxPairPoints], ref[kMaxPairPoints];
     const int n = collide_capsule_ellipsoid(c, r, h, e, radii, kBigMargin, ours);
     if (n < 0) {
-      ++deep;  // the axis enters the ellipsoid: check that it really does, by dense sampling
+      ++hard;  // the axis enters the ellipsoid where a nearest surface point is not unique: check
+               // that it really enters, by dense sampling
       bool inside = false;
       for (int k = 0; k <= 1000 && !inside; ++k) {
         const Vector3d x = e.rot.transpose() * (c.pos + (2 * k / 1000.0 - 1) * h * c.rot.col(2) - e.pos);
@@ -205,6 +233,10 @@ TEST(Narrowphase, CapsuleEllipsoidIsTheTrueMinimumAndBoundsFclFromBelow) {
     }
     ASSERT_EQ(n, 1) << "pose " << i;
     const ContactPoint& p = ours[0];
+    // the axis inside the ellipsoid (a deep overlap): the same conditions hold of the axis point
+    // deepest inside, whose signed distance to the surface is the minimum over the axis
+    const bool axis_inside = p.dist < -r;
+    deep += axis_inside;
     // optimality, in the ellipsoid frame: the ellipsoid point y = pos + (dist/2) n lies on the
     // surface, -n is the outward surface normal there, and the axis point x = y - (dist + r) n is on the
     // segment, with the segment perpendicular to n unless x is an end
@@ -221,7 +253,10 @@ TEST(Narrowphase, CapsuleEllipsoidIsTheTrueMinimumAndBoundsFclFromBelow) {
     EXPECT_GE(s, -1e-11);
     EXPECT_LE(s, 2 * h + 1e-11);
     if (s > 1e-9 && s < 2 * h - 1e-9) {
-      EXPECT_NEAR(nl.dot(axis), 0, 1e-9) << "interior minimum, pose " << i;
+      // (a deep point may sit on a kink, where the nearest surface point jumps: checked below)
+      if (!axis_inside) {
+        EXPECT_NEAR(nl.dot(axis), 0, 1e-9) << "interior minimum, pose " << i;
+      }
       ++interior;
     } else if (h > 0) {
       // at an end the distance must grow into the segment: n (axis -> ellipsoid) leans outwards
@@ -229,20 +264,28 @@ TEST(Narrowphase, CapsuleEllipsoidIsTheTrueMinimumAndBoundsFclFromBelow) {
     }
     // brute force on a few poses: the distance between sampled axis points and a surface grid
     // can only be above the true one, and is within the grid's second-order error of it
-    if (i < 20) {
+    if (i < 20 && !axis_inside) {
       double brute = INFINITY;
       for (int k = 0; k <= 40; ++k) {
         const Vector3d xk = a0 + (2 * h * k / 40.0) * axis;
         for (int u = 0; u <= 60; ++u)
-          for (int v = 0; v < 120; ++v) {
-            const double th = M_PI * u / 60, ph = 2 * M_PI * v / 120;
-            const Vector3d ys(radii.x() * std::sin(th) * std::cos(ph), radii.y() * std::sin(th) * std::sin(ph),
-                              radii.z() * std::cos(th));
-            brute = std::min(brute, (xk - ys).norm() - r);
-          }
+          for (int v = 0; v < 120; ++v) brute = std::min(brute, (xk - on_ellipsoid(radii, M_PI * u / 60, 2 * M_PI * v / 120)).norm() - r);
       }
       EXPECT_LE(p.dist, brute + 1e-12) << "pose " << i;
       EXPECT_LT(brute - p.dist, 2e-4) << "pose " << i;
+    }
+    // every deep pose: the signed distance (negative inside) of finely sampled axis points to the
+    // surface, each by a grid refined twice about its best node (a point near the surface sees
+    // the nearest coarse node far off to the side); the axis is sampled finely because the
+    // signed distance has kinks along it where the nearest surface point jumps
+    if (axis_inside) {
+      double brute = INFINITY;
+      for (int k = 0; k <= 400; ++k) {
+        const Vector3d xk = a0 + (2 * h * k / 400.0) * axis;
+        const double nearest = surface_distance(radii, xk);
+        brute = std::min(brute, (xk.cwiseQuotient(radii).squaredNorm() < 1 ? -nearest : nearest) - r);
+      }
+      EXPECT_LT(std::abs(brute - p.dist), 1e-4) << "pose " << i << ": ours " << p.dist << ", sampled " << brute;
     }
     // FCL's GJK on separated pairs: its witness points realize its distance, so it can only be
     // above the true one. GJK converges slowly on curved shapes: FCL stops up to 0.11 mm above
@@ -262,6 +305,7 @@ TEST(Narrowphase, CapsuleEllipsoidIsTheTrueMinimumAndBoundsFclFromBelow) {
   EXPECT_GT(overlapping, 10);
   EXPECT_GT(interior, 50);
   EXPECT_GT(deep, 5);
+  EXPECT_EQ(hard, 0) << "random poses never put the axis where the nearest surface point is not unique";
 }
 
 TEST(Narrowphase, EllipsoidBoxIsExactOverFacesAndEdgesAndElsewhereDefers) {
