@@ -467,21 +467,28 @@ namespace {
 // last bit of a double.
 constexpr double kRootStep = 1e-6;     // Newton: the last step relative to t + the largest r2
 constexpr double kSegmentSlope = 1e-9;  // the segment's minimum: |g'(s)| / |d|, and the bracket in s
+// Newton's step on 1/q = 1, q^2 = sum_i g2_i / (c_i + v)^2, at v; NaN where q has no slope (p at
+// the centre). The step on 1/q is (q - 1) q^2 / s with s = -d(q^2)/dv / 2 = sum_i g2_i / (c_i + v)^3.
+double secular_newton_step(const Vector3d& g2, const Vector3d& c, double v) {
+  double q2 = 0, slope = 0;
+  for (int i = 0; i < 3; ++i) {
+    const double inv = 1 / (c[i] + v);
+    const double a = g2[i] * inv * inv;
+    q2 += a;
+    slope += a * inv;
+  }
+  if (!(slope > 0)) return NAN;
+  const double q = std::sqrt(q2);
+  return (q - 1) * q2 / slope;
+}
+
 Vector3d closest_on_ellipsoid(const Vector3d& r2, const Vector3d& p, double& t) {
   const Vector3d g2 = r2.cwiseProduct(p).cwiseProduct(p);
   if (!(t > 0)) t = 0;  // any start is fine (see the loop); 0 is below every root
   const double scale = r2.maxCoeff();
   for (int it = 0; it < 100; ++it) {
-    double q2 = 0, slope = 0;  // q^2 and -d(q^2)/dt / 2
-    for (int i = 0; i < 3; ++i) {
-      const double inv = 1 / (r2[i] + t);
-      const double a = g2[i] * inv * inv;
-      q2 += a;
-      slope += a * inv;
-    }
-    if (!(slope > 0)) break;
-    const double q = std::sqrt(q2);
-    const double step = (q - 1) * q2 / slope;
+    const double step = secular_newton_step(g2, r2, t);
+    if (std::isnan(step)) break;
     // quadratic convergence: after a step this small the error is about its square, 1e-12 of
     // the scale (y to 1e-14 m on an egg of centimetres)
     const bool converged = std::abs(step) <= kRootStep * (t + scale);
@@ -512,16 +519,8 @@ bool closest_on_ellipsoid_from_inside(const Vector3d& r2, const Vector3d& radii,
     if (g2[i] > 0) u = std::max(u, radii[i] * std::abs(p[i]) - gap[i]);
   if (!(u > 0)) return false;
   for (int it = 0; it < 100; ++it) {
-    double q2 = 0, slope = 0;  // as in closest_on_ellipsoid
-    for (int i = 0; i < 3; ++i) {
-      const double inv = 1 / (gap[i] + u);
-      const double a = g2[i] * inv * inv;
-      q2 += a;
-      slope += a * inv;
-    }
-    if (!(slope > 0)) break;
-    const double q = std::sqrt(q2);
-    const double step = (q - 1) * q2 / slope;
+    const double step = secular_newton_step(g2, gap, u);
+    if (std::isnan(step)) break;
     // relative to u, the nearest axis's denominator (a rare path: to full precision)
     const bool converged = std::abs(step) <= 1e-12 * u;
     u = std::min(u + std::max(step, 0.0), r2_min);  // monotone from below; the root is below t = 0
