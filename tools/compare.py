@@ -261,6 +261,18 @@ def record_best_policy(a, task, run, checkpoint, length):
     return os.path.exists(strip)
 
 
+def budget_title(a):
+    """The runs' budgets for the report's title: '20 M env-steps' when every task has the same,
+    else each budget with its tasks, '20 M env-steps (hand_over), 10 M (close_door, ...)'."""
+    tasks_of = {}
+    for t in a.tasks:
+        tasks_of.setdefault(a.budget(t), []).append(t)
+    if len(tasks_of) == 1:
+        return f"{next(iter(tasks_of)) / 1e6:g} M env-steps"
+    parts = [f"{b / 1e6:g} M ({', '.join(ts)})" for b, ts in sorted(tasks_of.items(), reverse=True)]
+    return parts[0].replace(" M (", " M env-steps (", 1) + ", " + ", ".join(parts[1:])
+
+
 def report(a, plan, study):
     os.makedirs(a.out, exist_ok=True)
     stored = {}  # evaluations kept beside compact copies: the earlier report's, then --runs' own
@@ -269,7 +281,7 @@ def report(a, plan, study):
             stored.update(json.load(open(os.path.join(folder, "evaluations.json"))))
     evaluations = {}
     command = "tools/compare.py " + shlex.join(sys.argv[1:])
-    lines = ["# The paper's comparison at real budgets", "",
+    lines = [f"# The paper's comparison at {budget_title(a)} per run", "",
              "Produced by (the compact copies in `runs/` redraw it: add `--runs OUT/runs --report-only`):", "",
              "```", command, "```", "",
              "Training values: each run's mean over the episodes of its last 20% of logged iterations (stochastic "

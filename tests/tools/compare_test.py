@@ -76,6 +76,8 @@ with tempfile.TemporaryDirectory() as tmp:
     check("time-to-solve at the end of the first window within the limit",
           len(cells) > 10 and cells[10] == f"1/1: {2048 * 51 / 1e6:.3g} M / {0.5 * 51 / 60:.1f} min", line)
     check("evaluations reported", "| MACPAO | latest | 1 | 50.0% +- 5.0% | 2.00 | 3.0 | 4.0 |" in text)
+    check("the title names the budget", text.startswith("# The paper's comparison at 0.2048 M env-steps per run"),
+          text[:80])
     check("the run without episodes is named", "hand_over/macpao/seed-2 finished no episode" in r.stderr and
           "Traceback" not in r.stderr, r.stderr[-300:])
     # redrawn from the compact copies: the same tables
