@@ -352,7 +352,7 @@ def report(a, plan, study):
         if not runs_of:
             continue
         budget = a.budget(task)
-        figure(task, runs_of, limit, "env_steps", "env-steps", 1.0, os.path.join(a.out, f"{task}.png"),
+        figure(task, runs_of, limit, "env_steps", "million env-steps", 1e-6, os.path.join(a.out, f"{task}.png"),
                f"{task}: {budget / 1e6:g} M env-steps per run, mean and spread over seeds")
         figure(task, runs_of, limit, "wall_seconds", "wall-clock minutes", 1 / 60, os.path.join(a.out, f"{task}_wall.png"),
                f"{task}: against wall-clock on this machine")
