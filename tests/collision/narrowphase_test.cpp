@@ -192,9 +192,9 @@ static Vector3d on_ellipsoid(const Vector3d& radii, double th, double ph) {
 // The distance from x to the ellipsoid's surface by brute force: a grid over the angles, then
 // two finer grids (1/20 of the step each time) about the best node.
 static double surface_distance(const Vector3d& radii, const Vector3d& x) {
-  double best = INFINITY, th0 = M_PI / 2, ph0 = 0, step_th = M_PI / 60, step_ph = 2 * M_PI / 120;
-  for (int u = 0; u <= 60; ++u)
-    for (int v = 0; v < 120; ++v) {
+  double best = INFINITY, th0 = M_PI / 2, ph0 = 0, step_th = M_PI / 30, step_ph = 2 * M_PI / 60;
+  for (int u = 0; u <= 30; ++u)
+    for (int v = 0; v < 60; ++v) {
       const double d = (x - on_ellipsoid(radii, u * step_th, v * step_ph)).norm();
       if (d < best) best = d, th0 = u * step_th, ph0 = v * step_ph;
     }
@@ -274,17 +274,24 @@ TEST(Narrowphase, CapsuleEllipsoidIsTheTrueMinimumAndBoundsFclFromBelow) {
       EXPECT_LE(p.dist, brute + 1e-12) << "pose " << i;
       EXPECT_LT(brute - p.dist, 2e-4) << "pose " << i;
     }
-    // every deep pose: the signed distance (negative inside) of finely sampled axis points to the
+    // every deep pose: the signed distance (negative inside) of sampled axis points to the
     // surface, each by a grid refined twice about its best node (a point near the surface sees
-    // the nearest coarse node far off to the side); the axis is sampled finely because the
-    // signed distance has kinks along it where the nearest surface point jumps
+    // the nearest coarse node far off to the side); the axis sampled at 101 points, then at 41
+    // about the best of them (the signed distance is convex along the axis but has kinks where
+    // the nearest surface point jumps, so the sampling, not a derivative, finds its minimum)
     if (axis_inside) {
-      double brute = INFINITY;
-      for (int k = 0; k <= 400; ++k) {
-        const Vector3d xk = a0 + (2 * h * k / 400.0) * axis;
+      const auto signed_distance = [&](double s_axis) {
+        const Vector3d xk = a0 + s_axis * axis;
         const double nearest = surface_distance(radii, xk);
-        brute = std::min(brute, (xk.cwiseQuotient(radii).squaredNorm() < 1 ? -nearest : nearest) - r);
+        return (xk.cwiseQuotient(radii).squaredNorm() < 1 ? -nearest : nearest) - r;
+      };
+      double brute = INFINITY, s_best = 0;
+      for (int k = 0; k <= 100; ++k) {
+        const double sk = 2 * h * k / 100.0, dk = signed_distance(sk);
+        if (dk < brute) brute = dk, s_best = sk;
       }
+      for (int k = -20; k <= 20; ++k)
+        brute = std::min(brute, signed_distance(std::clamp(s_best + 2 * h * k / 2000.0, 0.0, 2 * h)));
       EXPECT_LT(std::abs(brute - p.dist), 1e-4) << "pose " << i << ": ours " << p.dist << ", sampled " << brute;
     }
     // FCL's GJK on separated pairs: its witness points realize its distance, so it can only be
