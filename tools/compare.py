@@ -232,8 +232,8 @@ def claims_of(task, evals, limit):
 
 
 def best_evaluation(candidates, limit):
-    """The (run, checkpoint, evaluation) to show for a task: within the limit for both agents if any
-    is, then the highest success rate, then the highest return."""
+    """The (run relative to RUNS, checkpoint, evaluation, algorithm) to show for a task: within the
+    limit for both agents if any is, then the highest success rate, then the highest return."""
     def key(c):
         e = c[2]
         return (max(e["cost_mean"]) <= limit, e["success_rate"], e["return_mean"])
@@ -269,8 +269,8 @@ def budget_title(a):
         tasks_of.setdefault(a.budget(t), []).append(t)
     if len(tasks_of) == 1:
         return f"{next(iter(tasks_of)) / 1e6:g} M env-steps"
-    parts = [f"{b / 1e6:g} M ({', '.join(ts)})" for b, ts in sorted(tasks_of.items(), reverse=True)]
-    return parts[0].replace(" M (", " M env-steps (", 1) + ", " + ", ".join(parts[1:])
+    return ", ".join(f"{b / 1e6:g} M{' env-steps' if i == 0 else ''} ({', '.join(ts)})"
+                     for i, (b, ts) in enumerate(sorted(tasks_of.items(), reverse=True)))
 
 
 def report(a, plan, study):
@@ -320,7 +320,7 @@ def report(a, plan, study):
                     if e:
                         evals[checkpoint].append(e)
                         evaluations.setdefault(rel, {})[checkpoint] = e
-                        candidates.append((os.path.join(a.runs, rel), checkpoint, e, algo, rel))
+                        candidates.append((rel, checkpoint, e, algo))
             if not done:
                 continue
             runs_of[algo] = done
@@ -366,8 +366,9 @@ def report(a, plan, study):
                       "| algorithm | checkpoint | seeds | success | return | cost agent 0 | cost agent 1 |",
                       "|---|---|---|---|---|---|---|", *eval_table, ""]
             best = best_evaluation(candidates, limit)
-            if best and record_best_policy(a, task, best[0], best[1], best[2].get("episode_length_mean", 0)):
-                run, checkpoint, e, algo, rel = best
+            if best and record_best_policy(a, task, os.path.join(a.runs, best[0]), best[1],
+                                           best[2].get("episode_length_mean", 0)):
+                rel, checkpoint, e, algo = best
                 lines += [f"The best evaluated policy, {LABELS[algo]} {rel} ({checkpoint} "
                           f"checkpoint: success {100 * e['success_rate']:.0f}%, return {e['return_mean']:.2f}, costs "
                           f"{e['cost_mean'][0]:.1f} / {e['cost_mean'][1]:.1f}); `safehands replay --run RUN "

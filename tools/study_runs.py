@@ -180,6 +180,12 @@ def save(fig, axes, path):
     plt.close(fig)
 
 
+def commands_beside(folder):
+    """The commands.json kept beside a folder of compact copies, or {}."""
+    path = os.path.join(folder, "commands.json")
+    return json.load(open(path)) if os.path.exists(path) else {}
+
+
 class RunSet:
     """Runs under `runs` by relative path. Unless `runs` is OUT/runs itself (redrawing from the
     compact copies), each loaded run is copied compactly to OUT/runs/<path>.csv.gz and its
@@ -192,13 +198,8 @@ class RunSet:
         self.runs, self.out, self.earlier = runs, out, earlier
         self.compact = os.path.abspath(runs) == os.path.abspath(os.path.join(out, "runs"))
         self.commit_of = commit_of or (lambda rel, meta: meta.get("git_commit") or "unknown")
-        self.commands = {}
-        if os.path.exists(os.path.join(runs, "commands.json")):  # compact copies carry their commands
-            self.commands = json.load(open(os.path.join(runs, "commands.json")))
-        self.earlier_commands = {}
-        if earlier and os.path.exists(os.path.join(earlier, "commands.json")):
-            self.earlier_commands = json.load(open(os.path.join(earlier, "commands.json")))
-        self.from_earlier = set()  # the runs loaded from `earlier`
+        self.commands = commands_beside(runs)  # compact copies carry their commands
+        self.earlier_commands = commands_beside(earlier) if earlier else {}
 
     def load(self, rel):
         """(rows or None, cost limit, iterations) of the run at `rel`."""
@@ -208,7 +209,6 @@ class RunSet:
             path = os.path.join(self.earlier, rel)
             rows = read_rows(path)
             if rows is not None:
-                self.from_earlier.add(rel)
                 if rel in self.earlier_commands:
                     self.commands[rel] = self.earlier_commands[rel]
                 copy = os.path.join(self.out, "runs", rel + ".csv.gz")
