@@ -128,6 +128,9 @@ add_test(NAME Scripts.NameTheInterpreterWhenMatplotlibIsMissing
 # the comparison's report rules on synthetic runs (weights, time-to-solve, evaluations, redraw)
 add_test(NAME Scripts.CompareReportsWhatItsRunsSay
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/compare_test.py)
+# the defaults study's report and plan on synthetic runs (time-to-solve per variant, flags passed on)
+add_test(NAME Scripts.DefaultsStudyReportsEachVariant
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/tools/defaults_study_test.py)
 
 # replay pages in headless Chromium
 find_program(CHROMIUM_EXECUTABLE chromium)

@@ -4,6 +4,7 @@ reported, resumable.
 
     tools/compare.py [--budget STEPS [TASK=STEPS ...]] [--seeds S ... [TASK=S,S,...]]
                      [--tasks T ...] [--algos A ...] [--num-envs N] [--threads N]
+                     [--config FILE ...] [--set KEY=VALUE ...]
                      [--eval-episodes 100] [--runs runs/compare] [--out RUNS/report]
                      [--earlier OUT/runs]
                      [--report-only] [--dry-run] [--safehands build/tools/safehands]
@@ -12,7 +13,8 @@ The defaults are the long-budget plan: Hand Over 20 M env-steps per run on seeds
 tasks 10 M on seeds 1-2, the four algorithms. For each run, in order:
 1. train: `safehands train --task T --algo A --seed S --iterations I --run-dir RUNS/T/A/seed-S`
    with I = ceil(budget / (rollout x envs)) from configs/ (every algorithm gets the same
-   env-steps; HAPPO's rollout is 75 steps, the others' 8). A run cut short (Ctrl-C, the end of a
+   env-steps; HAPPO's rollout is 75 steps, the others' 8); --config and --set are passed on to
+   it (a preset, a variant of the defaults) and count for I. A run cut short (Ctrl-C, the end of a
    session) continues with `safehands train --resume`, bit for bit; a finished run is kept.
 2. evaluate its final and best checkpoints: `safehands eval --checkpoint latest|best --episodes E`
    (mean actions, env seeds apart from training), kept in RUN/eval/.
@@ -44,14 +46,14 @@ import subprocess
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from study_runs import RunSet, curve, episodes_of, final, mean_band, np, plt, read_rows, within_share  # noqa: E402
+from study_runs import (SOLVE_SUCCESS, SOLVE_WINDOW, RunSet, evaluation, final, np, outcome_figure,  # noqa: E402
+                        pooled_success, read_rows, spread, time_to_solve, within_share)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 TASKS = ["hand_over", "close_door", "open_pen_cap", "close_pen_cap"]
 ALGOS = ["macpao", "mappo_l", "macpo", "happo"]
 LABELS = {"macpao": "MACPAO", "mappo_l": "MAPPO-L", "macpo": "MACPO", "happo": "HAPPO"}
 COLORS = {"macpao": "tab:red", "mappo_l": "tab:blue", "macpo": "tab:green", "happo": "tab:gray"}
-SOLVE_WINDOW, SOLVE_SUCCESS = 20, 0.5
 
 
 def fail(message):
@@ -86,11 +88,27 @@ def config_value(path, key, default):
     return default
 
 
-def plan_of(task, algo, budget, num_envs):
+def setting(a, task, algo, key, default):
+    """A training key's value for a run, in the order `safehands train` applies them: the task's and
+    the algorithm's configs/ files, then --config files, then --set, then --num-envs. Keys are
+    matched by their last name (num_envs, rollout), which the config files use once each."""
+    value = default
+    for path in [os.path.join(ROOT, "configs/tasks", task + ".yaml"), os.path.join(ROOT, "configs/algos", algo + ".yaml"),
+                 *a.config]:
+        value = config_value(path, key, value)
+    for assignment in a.set:
+        name, _, v = assignment.partition("=")
+        if name.split(".")[-1] == key:
+            value = v
+    if key == "num_envs" and a.num_envs:
+        value = a.num_envs
+    return value
+
+
+def plan_of(a, task, algo, budget):
     """(iterations, env-steps per iteration) for a budget."""
-    rollout = int(config_value(os.path.join(ROOT, "configs/algos", algo + ".yaml"), "rollout", 8))
-    envs = num_envs or int(config_value(os.path.join(ROOT, "configs/tasks", task + ".yaml"), "num_envs", 256))
-    return max(1, math.ceil(budget / (rollout * envs))), rollout * envs
+    per_iteration = int(setting(a, task, algo, "rollout", 8)) * int(setting(a, task, algo, "num_envs", 256))
+    return max(1, math.ceil(budget / per_iteration)), per_iteration
 
 
 def train_and_evaluate(a, task, algo, seed, iterations):
@@ -106,9 +124,11 @@ def train_and_evaluate(a, task, algo, seed, iterations):
             cmd = [a.safehands, "train", "--resume", run, "--iterations", str(iterations)]
         else:
             cmd = [a.safehands, "train", "--task", task, "--algo", algo, "--seed", str(seed), "--iterations",
-                   str(iterations), "--run-dir", run, "--set", "status_seconds=60"]
+                   str(iterations), "--run-dir", run, "--set", "status_seconds=60", *a.set]
             if a.num_envs:
                 cmd += ["--num-envs", str(a.num_envs)]
+            if a.config:
+                cmd += ["--config", *a.config]  # the train command applies --set after these
         if a.threads is not None:
             cmd += ["--threads", str(a.threads)]
         print(" ".join(cmd), flush=True)
@@ -121,67 +141,6 @@ def train_and_evaluate(a, task, algo, seed, iterations):
             print(" ".join(cmd), flush=True)
             if not a.dry_run:
                 subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
-
-
-def evaluation(run, checkpoint, episodes):
-    """The newest evaluation of a run's checkpoint over `episodes` episodes (RUN/eval/*.json), or None."""
-    folder = os.path.join(run, "eval")
-    if not os.path.isdir(folder):
-        return None
-    found = [json.load(open(os.path.join(folder, f))) for f in os.listdir(folder)
-             if f.startswith(checkpoint + "-iteration-") and f.endswith(f"-{episodes}-episodes.json")]
-    return max(found, key=lambda j: j["iteration"]) if found else None
-
-
-def time_to_solve(rows, limit):
-    """(env-steps, wall seconds) at the end of the first SOLVE_WINDOW consecutive rows with
-    episodes over whose episodes the success rate is >= SOLVE_SUCCESS and each agent's mean
-    episode cost within the limit, or None. Over the window's episodes, not row by row: the
-    constraint bounds the expected episode cost, which a learner that meets it holds at about the
-    limit, so single iterations (8 to 30 episodes) fall on either side of it by chance."""
-    ep = [r for r in rows if r["ep_ret"] != "" and r["success_rate"] != ""]
-    for end in range(SOLVE_WINDOW, len(ep) + 1):
-        window = ep[end - SOLVE_WINDOW:end]
-        w = np.array([episodes_of(r) for r in window])
-        mean = lambda k: float(np.dot(w, [float(r[k]) for r in window]) / w.sum())  # noqa: E731
-        if mean("success_rate") >= SOLVE_SUCCESS and mean("ep_cost_0") <= limit and mean("ep_cost_1") <= limit:
-            last = window[-1]
-            wall = float(last["wall_seconds"]) if last["wall_seconds"] != "" else float("nan")
-            return float(last["env_steps"]), wall
-    return None
-
-
-def spread(xs, fmt):
-    """mean +- std (n - 1) over seeds, or the one value."""
-    xs = [x for x in xs if not math.isnan(x)]
-    if not xs:
-        return "-"
-    if len(xs) == 1:
-        return fmt.format(xs[0])
-    return f"{fmt.format(np.mean(xs))} +- {fmt.format(np.std(xs, ddof=1))}"
-
-
-def figure(task, runs_of, limit, x, xlabel, scale, path, title):
-    fig, axes = plt.subplots(1, 4, figsize=(18, 3.9))
-    for ax, name in zip(axes, ["episode return", "success rate", "episode cost, agent 0", "episode cost, agent 1"]):
-        ax.set_title(name, fontsize=9)
-        ax.set_xlabel(xlabel)
-        ax.grid(alpha=0.3)
-    for algo, runs in runs_of.items():
-        for ax, key in zip(axes, ["ep_ret", "success_rate", "ep_cost_0", "ep_cost_1"]):
-            band = mean_band([curve(rows, key, 15, x) for rows in runs])
-            if band is None:
-                continue
-            g, m, s = band
-            ax.plot(g * scale, m, color=COLORS[algo], label=f"{LABELS[algo]} ({len(runs)} seed{'s' * (len(runs) > 1)})")
-            ax.fill_between(g * scale, m - s, m + s, color=COLORS[algo], alpha=0.15)
-    for ax in axes[2:]:
-        ax.axhline(limit, color="black", linewidth=1, linestyle=":", label=f"limit {limit:g}")
-    axes[0].legend(fontsize=7)
-    fig.suptitle(title)
-    fig.tight_layout()
-    fig.savefig(path, dpi=90)
-    plt.close(fig)
 
 
 def claims_of(task, evals, limit):
@@ -338,23 +297,19 @@ def report(a, plan, study):
             for checkpoint, es in evals.items():
                 if not es:
                     continue
-                # a checkpoint whose episodes are all one episode (a task reset without noise,
-                # mean actions) counts as one episode: its standard error is over seeds
-                repeated = [e.get("return_std", 1) == 0 and max(e.get("cost_std", [1])) == 0 for e in es]
-                deterministic |= all(repeated)
-                weights = [1 if same else e["episodes"] for e, same in zip(es, repeated)]
-                n = sum(weights)
-                p = sum(e["success_rate"] * w for e, w in zip(es, weights)) / n
+                p, se, repeated = pooled_success(es)
+                deterministic |= repeated
                 eval_table.append(
-                    f"| {LABELS[algo]} | {checkpoint} | {len(es)} | {100 * p:.1f}% +- {100 * math.sqrt(p * (1 - p) / n):.1f}% | "
+                    f"| {LABELS[algo]} | {checkpoint} | {len(es)} | {100 * p:.1f}% +- {100 * se:.1f}% | "
                     f"{spread([e['return_mean'] for e in es], '{:.2f}')} | "
                     f"{spread([e['cost_mean'][0] for e in es], '{:.1f}')} | {spread([e['cost_mean'][1] for e in es], '{:.1f}')} |")
         if not runs_of:
             continue
         budget = a.budget(task)
-        figure(task, runs_of, limit, "env_steps", "million env-steps", 1e-6, os.path.join(a.out, f"{task}.png"),
+        styles = {algo: (LABELS[algo], COLORS[algo]) for algo in runs_of}
+        outcome_figure(runs_of, styles, limit, "env_steps", "million env-steps", 1e-6, os.path.join(a.out, f"{task}.png"),
                f"{task}: {budget / 1e6:g} M env-steps per run, mean and spread over seeds")
-        figure(task, runs_of, limit, "wall_seconds", "wall-clock minutes", 1 / 60, os.path.join(a.out, f"{task}_wall.png"),
+        outcome_figure(runs_of, styles, limit, "wall_seconds", "wall-clock minutes", 1 / 60, os.path.join(a.out, f"{task}_wall.png"),
                f"{task}: against wall-clock on this machine")
         lines += [f"## {task}", "", f"![{task}]({task}.png)", "", f"![{task} against wall-clock]({task}_wall.png)", "",
                   f"Training (limit d = {limit:g}):", "",
@@ -407,6 +362,10 @@ def main():
     p.add_argument("--algos", nargs="+", default=ALGOS, choices=ALGOS)
     p.add_argument("--num-envs", type=int, default=None, help="envs per run (default: the task's config)")
     p.add_argument("--threads", type=int, default=None, help="threads per run (default: all cores)")
+    p.add_argument("--config", nargs="+", default=[], metavar="FILE",
+                   help="YAML files passed to every new run's `safehands train --config` (a preset)")
+    p.add_argument("--set", nargs="+", default=[], metavar="KEY=VALUE",
+                   help="overrides passed to every new run's `safehands train --set`")
     p.add_argument("--eval-episodes", type=int, default=100)
     p.add_argument("--runs", default=os.path.join(ROOT, "runs/compare"))
     p.add_argument("--out", default=None, help="the report's folder (default RUNS/report)")
@@ -426,7 +385,13 @@ def main():
         fail("--seeds needs at least one seed for every task")
     if not a.report_only and not os.path.exists(a.safehands):
         fail(f"{a.safehands} does not exist: build it (tools/setup.sh) or name it with --safehands")
-    plan = {(t, al): plan_of(t, al, a.budget(t), a.num_envs) for t in a.tasks for al in a.algos}
+    for path in a.config:
+        if not os.path.isfile(path):
+            fail(f"--config {path}: no such file")
+    for assignment in a.set:
+        if "=" not in assignment:
+            fail(f"--set {assignment}: expected KEY=VALUE")
+    plan = {(t, al): plan_of(a, t, al, a.budget(t)) for t in a.tasks for al in a.algos}
     if a.earlier and not os.path.isdir(a.earlier):
         fail(f"--earlier {a.earlier} is not a folder (a report's runs/ folder of compact copies)")
     study = RunSet(a.runs, a.out, earlier=a.earlier)

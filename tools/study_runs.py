@@ -1,7 +1,8 @@
 """Shared by the tools that compare training runs (tools/compare.py, tools/plot.py,
-tools/lambda_study.py, tools/precision_study.py): reading a run's progress.csv or its compact
-copy, curves and final values weighted by the episodes each logged iteration finished, the
-oscillation measures, the four-panel figure, and RunSet, which loads runs from a directory of
+tools/lambda_study.py, tools/precision_study.py, tools/defaults_study.py): reading a run's
+progress.csv or its compact copy, curves and final values weighted by the episodes each logged
+iteration finished, the oscillation measures, time-to-solve, a checkpoint's stored evaluation,
+the four-panel figure, and RunSet, which loads runs from a directory of
 run directories, keeps a compact copy of each beside the study's output and records each run's
 command and commit.
 
@@ -14,6 +15,7 @@ import csv
 import gzip
 import io
 import json
+import math
 import os
 import re
 import sys
@@ -32,6 +34,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 COLUMNS = ["iteration", "env_steps", "episodes", "ep_ret", "ep_cost_0", "ep_cost_1", "success_rate", "lambda_0",
            "lambda_1", "rollout_cost_0", "rollout_cost_1", "wall_seconds"]
 EPISODE_KEYS = {"ep_ret", "ep_cost_0", "ep_cost_1", "success_rate"}  # means over an iteration's episodes
+SOLVE_WINDOW, SOLVE_SUCCESS = 20, 0.5  # time-to-solve: iterations in a row, and their success rate
 
 
 def read_rows(path):
@@ -144,6 +147,83 @@ def oscillation(rows, agent, window=10):
 def within_share(rows, limit):
     """Share of the last 20% of the rows with finished episodes where both agents' costs are within the limit."""
     return float(np.mean([float(r["ep_cost_0"]) <= limit and float(r["ep_cost_1"]) <= limit for r in last_fifth(rows)]))
+
+
+def evaluation(run, checkpoint, episodes):
+    """The newest evaluation of a run's checkpoint over `episodes` episodes (RUN/eval/*.json), or None."""
+    folder = os.path.join(run, "eval")
+    if not os.path.isdir(folder):
+        return None
+    found = [json.load(open(os.path.join(folder, f))) for f in os.listdir(folder)
+             if f.startswith(checkpoint + "-iteration-") and f.endswith(f"-{episodes}-episodes.json")]
+    return max(found, key=lambda j: j["iteration"]) if found else None
+
+
+def time_to_solve(rows, limit):
+    """(env-steps, wall seconds) at the end of the first SOLVE_WINDOW consecutive rows with
+    episodes over whose episodes the success rate is >= SOLVE_SUCCESS and each agent's mean
+    episode cost within the limit, or None. Over the window's episodes, not row by row: the
+    constraint bounds the expected episode cost, which a learner that meets it holds at about the
+    limit, so single iterations (8 to 30 episodes) fall on either side of it by chance."""
+    ep = [r for r in rows if r["ep_ret"] != "" and r["success_rate"] != ""]
+    for end in range(SOLVE_WINDOW, len(ep) + 1):
+        window = ep[end - SOLVE_WINDOW:end]
+        w = np.array([episodes_of(r) for r in window])
+        mean = lambda k: float(np.dot(w, [float(r[k]) for r in window]) / w.sum())  # noqa: E731
+        if mean("success_rate") >= SOLVE_SUCCESS and mean("ep_cost_0") <= limit and mean("ep_cost_1") <= limit:
+            last = window[-1]
+            wall = float(last["wall_seconds"]) if last["wall_seconds"] != "" else float("nan")
+            return float(last["env_steps"]), wall
+    return None
+
+
+def spread(xs, fmt):
+    """mean +- std (n - 1) over seeds, or the one value."""
+    xs = [x for x in xs if not math.isnan(x)]
+    if not xs:
+        return "-"
+    if len(xs) == 1:
+        return fmt.format(xs[0])
+    return f"{fmt.format(np.mean(xs))} +- {fmt.format(np.std(xs, ddof=1))}"
+
+
+def outcome_figure(runs_of, styles, limit, x, xlabel, scale, path, title):
+    """Return, success rate and each agent's cost against `x` (env_steps or wall_seconds, times
+    `scale` on the axis), mean and spread over the runs of each key of runs_of, drawn with
+    styles[key] = (label, colour)."""
+    fig, axes = plt.subplots(1, 4, figsize=(18, 3.9))
+    for ax, name in zip(axes, ["episode return", "success rate", "episode cost, agent 0", "episode cost, agent 1"]):
+        ax.set_title(name, fontsize=9)
+        ax.set_xlabel(xlabel)
+        ax.grid(alpha=0.3)
+    for key_of_runs, runs in runs_of.items():
+        label, color = styles[key_of_runs]
+        for ax, key in zip(axes, ["ep_ret", "success_rate", "ep_cost_0", "ep_cost_1"]):
+            band = mean_band([curve(rows, key, 15, x) for rows in runs])
+            if band is None:
+                continue
+            g, m, s = band
+            ax.plot(g * scale, m, color=color, label=f"{label} ({len(runs)} seed{'s' * (len(runs) > 1)})")
+            ax.fill_between(g * scale, m - s, m + s, color=color, alpha=0.15)
+    for ax in axes[2:]:
+        ax.axhline(limit, color="black", linewidth=1, linestyle=":", label=f"limit {limit:g}")
+    axes[0].legend(fontsize=7)
+    fig.suptitle(title)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+
+
+def pooled_success(evaluations):
+    """(success rate, its standard error, repeated) over the episodes of several checkpoints'
+    evaluations. A checkpoint whose episodes are all one episode (a task reset without noise,
+    mean actions) counts as one episode, so its standard error is over seeds; `repeated` says
+    that every checkpoint was such."""
+    repeated = [e.get("return_std", 1) == 0 and max(e.get("cost_std", [1])) == 0 for e in evaluations]
+    weights = [1 if same else e["episodes"] for e, same in zip(evaluations, repeated)]
+    n = sum(weights)
+    p = sum(e["success_rate"] * w for e, w in zip(evaluations, weights)) / n
+    return p, math.sqrt(p * (1 - p) / n), all(repeated)
 
 
 def panels(title):

@@ -3,46 +3,19 @@
 final values weighted by each iteration's episodes, time-to-solve at the end of the first 20
 consecutive iterations solved over their episodes (a window holding one very costly iteration is not), the
 evaluations pooled, a run without episodes named instead of a traceback, the report redrawn
-from its compact copies to the same tables, and an earlier report's copies reported beside new
-runs (--earlier)."""
-import csv
-import json
+from its compact copies to the same tables, an earlier report's copies reported beside new
+runs (--earlier), and --config / --set passed to the new runs and counted in their iterations."""
 import os
-import re
 import subprocess
 import sys
 import tempfile
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import synthetic_runs  # noqa: E402
+from synthetic_runs import check, row, write_evaluation, write_run  # noqa: E402
+
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 COMPARE = [sys.executable, os.path.join(ROOT, "tools/compare.py")]
-FIELDS = ["iteration", "env_steps", "episodes", "ep_ret", "ep_cost_0", "ep_cost_1", "success_rate", "lambda_0",
-          "lambda_1", "rollout_cost_0", "rollout_cost_1", "wall_seconds"]
-failures = 0
-
-
-def check(name, ok, detail=""):
-    global failures
-    print(f"{name}: {'ok' if ok else 'FAILED'} {detail}")
-    failures += not ok
-
-
-def write_run(path, rows, iterations):
-    os.makedirs(os.path.join(path, "eval"), exist_ok=True)
-    with open(os.path.join(path, "progress.csv"), "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=FIELDS)
-        w.writeheader()
-        w.writerows(rows)
-    with open(os.path.join(path, "config.yaml"), "w") as f:
-        f.write(f"task: hand_over\nalgo: macpao\nseed: 1\niterations: {iterations}\ntrain:\n  cost_limit: 25\n")
-    with open(os.path.join(path, "meta.json"), "w") as f:
-        json.dump({"command": "safehands train (synthetic)", "git_commit": "0" * 40}, f)
-
-
-def row(i, episodes, ret, c0, c1, success):
-    return {"iteration": i, "env_steps": 2048 * (i + 1), "episodes": episodes, "ep_ret": ret if episodes else "",
-            "ep_cost_0": c0 if episodes else "", "ep_cost_1": c1 if episodes else "",
-            "success_rate": success if episodes else "", "lambda_0": 0, "lambda_1": 0, "rollout_cost_0": 0,
-            "rollout_cost_1": 0, "wall_seconds": 0.5 * (i + 1)}
 
 
 with tempfile.TemporaryDirectory() as tmp:
@@ -59,9 +32,7 @@ with tempfile.TemporaryDirectory() as tmp:
     rows[99].update(episodes=30, ep_ret=5.0)
     write_run(os.path.join(runs, "hand_over/macpao/seed-1"), rows, 100)
     for checkpoint, success in (("latest", 0.5), ("best", 0.25)):
-        with open(os.path.join(runs, f"hand_over/macpao/seed-1/eval/{checkpoint}-iteration-99-100-episodes.json"), "w") as f:
-            json.dump({"checkpoint": checkpoint, "iteration": 99, "episodes": 100, "return_mean": 2.0, "return_std": 1.0,
-                       "cost_mean": [3.0, 4.0], "cost_std": [1.0, 1.0], "success_rate": success}, f)
+        write_evaluation(os.path.join(runs, "hand_over/macpao/seed-1"), checkpoint, 99, success)
     # seed 2: a run too short to finish an episode
     write_run(os.path.join(runs, "hand_over/macpao/seed-2"), [row(0, 0, 0, 0, 0, 0)], 1)
     out = os.path.join(tmp, "report")
@@ -91,9 +62,7 @@ with tempfile.TemporaryDirectory() as tmp:
     # and a run complete there is not trained again
     fresh = os.path.join(tmp, "fresh")
     write_run(os.path.join(fresh, "hand_over/macpao/seed-3"), rows, 100)
-    with open(os.path.join(fresh, "hand_over/macpao/seed-3/eval/latest-iteration-99-100-episodes.json"), "w") as f:
-        json.dump({"checkpoint": "latest", "iteration": 99, "episodes": 100, "return_mean": 4.0, "return_std": 1.0,
-                   "cost_mean": [3.0, 4.0], "cost_std": [1.0, 1.0], "success_rate": 0.5}, f)
+    write_evaluation(os.path.join(fresh, "hand_over/macpao/seed-3"), "latest", 99, 0.5, return_mean=4.0)
     out3 = os.path.join(tmp, "report3")
     both = [a for a in args if a not in ("1", "2")] + ["1", "3"]
     r4 = subprocess.run(COMPARE + both + ["--runs", fresh, "--earlier", os.path.join(out, "runs"), "--out", out3],
@@ -106,8 +75,22 @@ with tempfile.TemporaryDirectory() as tmp:
                                                  "--dry-run", "--safehands", "/bin/true"], capture_output=True, text=True)
     check("a run complete in the earlier copies is not trained again", plan.returncode == 0 and
           "--seed 5 " in plan.stdout and "--seed 1 " not in plan.stdout, plan.stdout[-300:] + plan.stderr[-300:])
+    # a variant of the defaults: --config and --set go to the new runs' train command and count
+    # for the iterations (a preset with 16 steps of rollout, 1024 envs by --set: 16,384 env-steps
+    # per iteration, so 10 of them for 160,000 env-steps)
+    preset = os.path.join(tmp, "preset.yaml")
+    with open(preset, "w") as f:
+        f.write("train:\n  rollout: 16   # a longer rollout\n")
+    variant = subprocess.run(COMPARE + ["--tasks", "hand_over", "--algos", "macpao", "--budget", "160000", "--seeds", "7",
+                                        "--runs", os.path.join(tmp, "variant"), "--config", preset, "--set",
+                                        "env.num_envs=1024", "network.hidden=512", "--dry-run", "--safehands",
+                                        "/bin/true"], capture_output=True, text=True)
+    train = next((l for l in variant.stdout.splitlines() if " train " in l), "")
+    check("--config and --set passed on and counted", variant.returncode == 0 and "--iterations 10 " in train and
+          "--set status_seconds=60 env.num_envs=1024 network.hidden=512" in train and f"--config {preset}" in train,
+          train + variant.stderr[-300:])
     # a bad budget is a message, not a traceback
     r3 = subprocess.run(COMPARE + ["--budget", "lots", "--report-only"], capture_output=True, text=True)
     check("bad --budget named", r3.returncode != 0 and "--budget: cannot read 'lots'" in r3.stderr and
           "Traceback" not in r3.stderr, r3.stderr[-200:])
-sys.exit(1 if failures else 0)
+sys.exit(1 if synthetic_runs.failures else 0)

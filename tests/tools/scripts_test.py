@@ -2,13 +2,13 @@
 """The plotting scripts under an interpreter without matplotlib (another python3 first on PATH)
 name what is missing and the interpreter to use, and exit non-zero, instead of a traceback."""
 import os
-import runpy
 import subprocess
 import sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 failures = 0
-for script in ("tools/plot.py", "tools/lambda_study.py", "tools/precision_study.py", "tools/compare.py"):
+for script in ("tools/plot.py", "tools/lambda_study.py", "tools/precision_study.py", "tools/compare.py",
+               "tools/defaults_study.py"):
     # matplotlib made unimportable, as in an interpreter that does not have it
     code = ("import sys, runpy; sys.modules['matplotlib'] = None; sys.argv = [sys.argv[1], '--help']; "
             "runpy.run_path(sys.argv[0], run_name='__main__')")
