@@ -38,7 +38,6 @@ env-steps and wall-clock of the iteration ending the first 20 consecutive logged
 whose episodes the success rate is >= 50% and each agent's mean episode cost within the limit.
 """
 import argparse
-import json
 import math
 import os
 import shlex
@@ -234,11 +233,6 @@ def budget_title(a):
 
 def report(a, plan, study):
     os.makedirs(a.out, exist_ok=True)
-    stored = {}  # evaluations kept beside compact copies: the earlier report's, then --runs' own
-    for folder in (a.earlier, a.runs):
-        if folder and os.path.exists(os.path.join(folder, "evaluations.json")):
-            stored.update(json.load(open(os.path.join(folder, "evaluations.json"))))
-    evaluations = {}
     command = "tools/compare.py " + shlex.join(sys.argv[1:])
     lines = [f"# The paper's comparison at {budget_title(a)} per run", "",
              "Produced by (the compact copies in `runs/` redraw it: add `--runs OUT/runs --report-only`):", "",
@@ -274,11 +268,9 @@ def report(a, plan, study):
                     partial.append(f"s{seed} at {float(rows[-1]['env_steps']) / 1e6:.1f} M")
                 solves.append(time_to_solve(rows, limit))
                 for checkpoint in evals:
-                    e = evaluation(os.path.join(a.runs, rel), checkpoint, a.eval_episodes) or \
-                        stored.get(rel, {}).get(checkpoint)
+                    e = study.evaluation(rel, checkpoint, a.eval_episodes)
                     if e:
                         evals[checkpoint].append(e)
-                        evaluations.setdefault(rel, {})[checkpoint] = e
                         candidates.append((rel, checkpoint, e, algo))
             if not done:
                 continue
@@ -345,10 +337,6 @@ def report(a, plan, study):
         lines += ["## Runs left out", ""] + [f"- {p}" for p in problems] + [""]
         for p in problems:
             print(f"compare.py: {p}", file=sys.stderr)
-    if not study.compact:
-        os.makedirs(os.path.join(a.out, "runs"), exist_ok=True)
-        with open(os.path.join(a.out, "runs", "evaluations.json"), "w") as f:
-            json.dump(evaluations, f, indent=1, sort_keys=True)
     study.write_readme(lines)
 
 

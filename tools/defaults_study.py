@@ -20,15 +20,14 @@ its final checkpoints), and compact copies in OUT/runs/ from which `--runs OUT/r
 redraws everything. Wall-clock minutes compare only when the runs had the machine to themselves.
 """
 import argparse
-import json
 import os
 import shlex
 import subprocess
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from study_runs import (SOLVE_SUCCESS, SOLVE_WINDOW, RunSet, evaluation, final, outcome_figure,  # noqa: E402
-                        pooled_success, spread, time_to_solve, within_share)
+from study_runs import (SOLVE_SUCCESS, SOLVE_WINDOW, RunSet, final, outcome_figure, pooled_success,  # noqa: E402
+                        spread, time_to_solve, within_share)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 # name: (what it is, the train flags that make it, colour)
@@ -58,11 +57,6 @@ def train(a, variant):
 
 
 def report(a, study):
-    stored = {}
-    path = os.path.join(a.runs, "evaluations.json")  # beside compact copies
-    if os.path.exists(path):
-        stored = json.load(open(path))
-    evaluations = {}
     lines = ["# The CPU defaults against the reference's settings", "",
              "Produced by (the compact copies in `runs/` redraw it: add `--runs OUT/runs --report-only`):", "",
              "```", "tools/defaults_study.py " + shlex.join(sys.argv[1:]), "```", "",
@@ -92,10 +86,9 @@ def report(a, study):
             seeds.append(str(seed) if finished else f"{seed} (at {float(rows[-1]['env_steps']) / 1e6:.1f} M)")
             updates.add(len(rows))
             solves.append(time_to_solve(rows, limit))
-            e = evaluation(os.path.join(a.runs, rel), "latest", 100) or stored.get(rel, {}).get("latest")
+            e = study.evaluation(rel, "latest", 100)
             if e:
                 evals.append(e)
-                evaluations.setdefault(rel, {})["latest"] = e
         if not done:
             continue
         runs_of[variant], styles[variant] = done, (label, color)
@@ -124,10 +117,6 @@ def report(a, study):
                        "settings, mean and spread over seeds")
         outcome_figure(runs_of, styles, limit, "wall_seconds", "wall-clock minutes", 1 / 60,
                        os.path.join(a.out, f"{a.task}_wall.png"), f"{a.task}: against wall-clock on this machine")
-    if not study.compact:
-        os.makedirs(os.path.join(a.out, "runs"), exist_ok=True)
-        with open(os.path.join(a.out, "runs", "evaluations.json"), "w") as f:
-            json.dump(evaluations, f, indent=1, sort_keys=True)
     study.write_readme(lines)
 
 

@@ -280,6 +280,11 @@ class RunSet:
         self.commit_of = commit_of or (lambda rel, meta: meta.get("git_commit") or "unknown")
         self.commands = commands_beside(runs)  # compact copies carry their commands
         self.earlier_commands = commands_beside(earlier) if earlier else {}
+        self.stored_evaluations = {}  # evaluations kept beside compact copies: the earlier's, then runs' own
+        for folder in (earlier, runs):
+            if folder and os.path.exists(os.path.join(folder, "evaluations.json")):
+                self.stored_evaluations.update(json.load(open(os.path.join(folder, "evaluations.json"))))
+        self.evaluations = {}  # rel -> checkpoint -> evaluation, of the runs reported
 
     def load(self, rel):
         """(rows or None, cost limit, iterations) of the run at `rel`."""
@@ -310,11 +315,26 @@ class RunSet:
             return rows
         return None
 
+    def evaluation(self, rel, checkpoint, episodes):
+        """The newest evaluation of the run's checkpoint over `episodes` episodes, from its run
+        directory or else from the evaluations kept beside compact copies, or None; kept for
+        OUT/runs/evaluations.json."""
+        e = evaluation(os.path.join(self.runs, rel), checkpoint, episodes) or \
+            self.stored_evaluations.get(rel, {}).get(checkpoint)
+        if e:
+            self.evaluations.setdefault(rel, {})[checkpoint] = e
+        return e
+
     def write_readme(self, lines):
         """OUT/README.md: `lines`, then the table of every loaded run's command and commit (and
-        commands.json beside the compact copies)."""
+        commands.json, and evaluations.json of the evaluations reported, beside the compact
+        copies)."""
         with open(os.path.join(self.out, "README.md"), "w") as f:
             f.write("\n".join(lines + self.command_lines()))
+        if self.evaluations and not self.compact:
+            os.makedirs(os.path.join(self.out, "runs"), exist_ok=True)
+            with open(os.path.join(self.out, "runs", "evaluations.json"), "w") as f:
+                json.dump(self.evaluations, f, indent=1, sort_keys=True)
         print(f"wrote {self.out}/README.md")
 
     def command_lines(self):
