@@ -88,11 +88,11 @@ def config_value(path, key, default):
 
 
 def setting(a, task, algo, key, default):
-    """A training key's value for a run, in the order `safehands train` applies them: the task's and
-    the algorithm's configs/ files, then --config files, then --set, then --num-envs. Keys are
+    """A training key's value for a run, in the order `safehands train` applies them: the algorithm's
+    and the task's configs/ files, then --config files, then --set, then --num-envs. Keys are
     matched by their last name (num_envs, rollout), which the config files use once each."""
     value = default
-    for path in [os.path.join(ROOT, "configs/tasks", task + ".yaml"), os.path.join(ROOT, "configs/algos", algo + ".yaml"),
+    for path in [os.path.join(ROOT, "configs/algos", algo + ".yaml"), os.path.join(ROOT, "configs/tasks", task + ".yaml"),
                  *a.config]:
         value = config_value(path, key, value)
     for assignment in a.set:
