@@ -689,7 +689,7 @@ int box_edge_ellipsoid(const GeomPose& box, const Vector3d& half, const GeomPose
   const Eigen::Matrix3d to_e = e.rot.transpose() * box.rot;
   const Vector3d offset = e.rot.transpose() * (box.pos - e.pos);
   double best = INFINITY;
-  Vector3d best_x, best_y;
+  Vector3d best_x, best_y, x_box;
   int best_edge = -1;
   for (int k = 0; k < 3; ++k) {  // the edge along axis k through the corner
     // one overhang: only the edge along the axis that does not overhang; two: all three
@@ -698,15 +698,23 @@ int box_edge_ellipsoid(const GeomPose& box, const Vector3d& half, const GeomPose
     a[k] = -half[k];
     b[k] = half[k];
     Vector3d x, y;
-    if (!segment_ellipsoid_closest(to_e * a + offset, to_e * (b - a), radii, x, y)) return -1;
+    const Vector3d x0 = to_e * a + offset, d = to_e * (b - a);
+    if (!segment_ellipsoid_closest(x0, d, radii, x, y)) return -1;
     const double dist = (y - x).norm();
-    if (dist < best) best = dist, best_x = x, best_y = y, best_edge = k;
+    if (dist < best) {
+      best = dist, best_x = x, best_y = y, best_edge = k;
+      // the point on the edge in the box frame from its parameter, not by mapping x back: the
+      // rotations of a float state are orthonormal only to ~1e-7, so to_e' is not quite the
+      // inverse of to_e, and x_box would leave the box's faces by ~1e-9 m, which the face
+      // tests below (to 1e-12) read as the interior
+      x_box = a + ((x - x0).dot(d) / d.squaredNorm()) * (b - a);
+    }
   }
   if (best_edge < 0) return -1;
   // optimality in the box frame: u = direction to the ellipsoid must lie in the normal cone at x.
   // Only a certified pair is the distance (an edge alone bounds it from above), so the margin
-  // test comes after.
-  const Vector3d x_box = to_e.transpose() * (best_x - offset);
+  // test comes after. (u . (b - a) = u_e . d holds whatever to_e, so the edge's own test keeps
+  // the segment search's accuracy.)
   const Vector3d u = to_e.transpose() * towards_ellipsoid(best_x, best_y, radii);
   for (int j = 0; j < 3; ++j) {
     const double tol = 1e-9;

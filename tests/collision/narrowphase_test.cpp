@@ -385,6 +385,44 @@ TEST(Narrowphase, EllipsoidBoxIsExactOverFacesAndEdgesAndElsewhereDefers) {
   EXPECT_GT(culled, 50);
 }
 
+// The engine's state is float: a geom's rotation reaches the narrow phase with its columns
+// orthonormal only to ~1e-7. Separated pairs over an edge are still answered here, as with exact
+// rotations, and agree with FCL on the same poses; only overlaps over an edge or corner defer.
+TEST(Narrowphase, EllipsoidBoxAnswersPosesFromAFloatStateAsExactOnes) {
+  Rng rng(21);
+  auto float_pose = [&](double s) {
+    GeomPose p = rng.pose(s);
+    for (int i = 0; i < 9; ++i) p.rot.data()[i] = double(float(p.rot.data()[i]));
+    return p;
+  };
+  const Vector3d half(0.011, 0.0111, 0.025), radii(0.03, 0.03, 0.04);  // a palm box and the egg
+  const double margin = 0.005;
+  fcl::Boxd fb(2 * half.x(), 2 * half.y(), 2 * half.z());
+  fcl::Ellipsoidd fe(radii.x(), radii.y(), radii.z());
+  int near = 0, answered = 0;
+  for (int i = 0; i < 3000; ++i) {
+    const GeomPose box = float_pose(0.0);
+    GeomPose e = float_pose(0.0);
+    const Vector3d reach = half + Vector3d::Constant(radii.maxCoeff() + margin);
+    e.pos = box.rot * Vector3d(rng.uniform(-reach.x(), reach.x()), rng.uniform(-reach.y(), reach.y()),
+                               rng.uniform(-reach.z(), reach.z()));
+    ContactPoint ours[kMaxPairPoints], ref[kMaxPairPoints];
+    ASSERT_GE(collide_fcl(fb, box, fe, e, kBigMargin, ref), 1);
+    if (!(ref[0].dist > 0 && ref[0].dist < margin)) continue;
+    ++near;
+    const int k = collide_box_ellipsoid(box, half, e, radii, margin, ours);
+    if (k < 0) continue;
+    ++answered;
+    ASSERT_EQ(k, 1) << "pose " << i << ": FCL has it at " << ref[0].dist;
+    // FCL's GJK is above the true distance (the test above); both read the same slightly non-rigid
+    // poses, so they agree only to ~1e-7 of the shapes' 5 cm
+    EXPECT_LE(ours[0].dist, ref[0].dist + 1e-8) << "pose " << i;
+    EXPECT_LT(ref[0].dist - ours[0].dist, 2e-4) << "pose " << i;
+  }
+  EXPECT_GT(near, 300);
+  EXPECT_GE(answered, near - near / 100) << "of " << near << " separated pairs within the margin";
+}
+
 TEST(Narrowphase, CapsuleBoxAgreesWithFclAndRestsOnTwoPoints) {
   Rng rng(7);
   int separated = 0;

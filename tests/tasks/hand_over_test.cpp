@@ -294,7 +294,10 @@ struct LongEpisodes : Probe {
   explicit LongEpisodes(const EnvConfig& c) : Probe(c) { max_steps_ = 1 << 20; }
 };
 
-constexpr int kCupEnvs = 32, kCupSettle = 600, kCupWindow = 60;  // control steps at 60 Hz: 10 s, then 1 s
+// Control steps at 60 Hz: 10 s, then 1 s. Which starts leave the egg rocking changes with any
+// rounding-level change to the contacts, so the closed-cup tests count shares over 128 resets
+// (their bounds sit about 2.5 standard errors below the shares measured over 512).
+constexpr int kCupEnvs = 128, kCupSettle = 600, kCupWindow = 60;
 
 // The closed cup: the cupped hold with hand 0's thumb over the egg (THJ4 1.2, THJ3 0.2, THJ1 0.6).
 double closed_cup(int hand, const std::string& joint, bool finger) {
@@ -306,10 +309,10 @@ double closed_cup(int hand, const std::string& joint, bool finger) {
 
 // A closed cup holds the egg at rest. Hand 0 cups as above and closes its thumb over the egg
 // (THJ4 1.2, THJ3 0.2, THJ1 0.6): with the palm and a finger alone the egg has two supports and
-// can rock about the line through them, with a third it cannot. Of the eggs still in their first
-// episode after 10 s, the egg's drift over the next second is at most 0.1 mm in nearly all
-// (measured: 24 of 27 held, 21 of them under 0.01 mm; the other few rock slowly, 0.1-0.3 mm/s,
-// for tens of seconds) and under 0.01 mm in most.
+// can rock about the line through them, with a third it cannot. Most starts keep the egg in its
+// first episode for 10 s, and of those the egg's drift over the next second is at most 0.1 mm in
+// about three quarters and under 0.01 mm in more than half (measured over 512 resets: 402 held,
+// 297 and 235 of them; the others rock slowly, 0.1-0.3 mm/s, for tens of seconds).
 TEST(HandOverEnv, ClosedCupHoldsTheEggAtRest) {
   constexpr int kEnvs = kCupEnvs, kSettle = kCupSettle, kWindow = kCupWindow;
   LongEpisodes env(small(kEnvs));
@@ -330,21 +333,20 @@ TEST(HandOverEnv, ClosedCupHoldsTheEggAtRest) {
   const auto within = [&](double bound) {
     return std::count_if(drift.begin(), drift.end(), [&](double x) { return x <= bound; });
   };
-  ASSERT_GE(drift.size(), 24u) << "eggs still held after 10 s";
-  EXPECT_GE(within(1e-4), static_cast<long>(drift.size()) - 5)
-      << "of " << drift.size() << " held eggs, drift <= 0.1 mm over 1 s";
-  EXPECT_GE(within(1e-5), static_cast<long>(drift.size()) * 2 / 3)
-      << "of " << drift.size() << " held eggs, drift <= 0.01 mm over 1 s";
+  const double held = static_cast<double>(drift.size());
+  ASSERT_GE(held, 0.68 * kEnvs) << "eggs still held after 10 s";
+  EXPECT_GE(within(1e-4), 0.62 * held) << "of " << held << " held eggs, drift <= 0.1 mm over 1 s";
+  EXPECT_GE(within(1e-5), 0.45 * held) << "of " << held << " held eggs, drift <= 0.01 mm over 1 s";
   EXPECT_EQ(env.physics_faults, 0);
 }
 
 #ifdef SAFEHANDS_WITH_MUJOCO
 // The closed cup in MuJoCo 2.2.2 (the scene exported with its contacts, robots/mujoco_model.hpp;
-// its elliptic-cone Newton solver), from each of our 32 reset states with our drive targets, over
-// the same 10 s and 1 s: the eggs some starts leave rocking in ours are not a flaw of our solver.
-// MuJoCo holds about as many (measured: ours 27, MuJoCo 28 of 32; not all the same starts), and
-// its eggs rest no more still: within 0.1 mm over the second 24 of ours against 23 of MuJoCo's,
-// within 0.01 mm 21 against 5 (its soft contacts creep).
+// its elliptic-cone Newton solver), from each of our 128 reset states with our drive targets,
+// over the same 10 s and 1 s: the eggs some starts leave rocking in ours are not a flaw of our
+// solver. MuJoCo holds a few more (measured over 512 resets: ours 402, MuJoCo 444; not all the
+// same starts), and its held eggs rest no more still: within 0.1 mm over the second 74% of ours
+// against 73% of MuJoCo's, within 0.01 mm 58% against 13% (its soft contacts creep).
 TEST(HandOverEnv, ClosedCupRestsTheEggAsStillAsMuJoCo) {
   LongEpisodes env(small(kCupEnvs));
   const Model& m = env.scene().model;
@@ -403,10 +405,13 @@ TEST(HandOverEnv, ClosedCupRestsTheEggAsStillAsMuJoCo) {
   std::printf("eggs held after 10 s: ours %d, MuJoCo %d; of those, drift over the next second within 0.1 mm: "
               "%d and %d, within 0.01 mm: %d and %d\n",
               held[0], held[1], within_tenth[0], within_tenth[1], within_hundredth[0], within_hundredth[1]);
+  const auto share = [](int part, int whole) { return whole > 0 ? double(part) / whole : 0.0; };
   EXPECT_GE(held[1], kCupEnvs * 3 / 4) << "MuJoCo's closed cup holds the egg too";
-  EXPECT_LE(std::abs(held[0] - held[1]), 3) << "both engines hold about as many";
-  EXPECT_GE(within_tenth[0], within_tenth[1] - 1) << "ours rest at least as still (0.1 mm)";
-  EXPECT_GE(within_hundredth[0], within_hundredth[1]) << "ours rest at least as still (0.01 mm)";
+  EXPECT_LE(std::abs(share(held[0] - held[1], kCupEnvs)), 0.2) << "both engines hold about as many";
+  EXPECT_GE(share(within_tenth[0], held[0]), share(within_tenth[1], held[1]) - 0.15)
+      << "ours rest about as still (0.1 mm)";
+  EXPECT_GE(share(within_hundredth[0], held[0]), share(within_hundredth[1], held[1]))
+      << "ours rest at least as still (0.01 mm)";
   EXPECT_LT(within_tenth[1], held[1]) << "some of MuJoCo's held eggs move more than 0.1 mm as well";
 }
 #endif
