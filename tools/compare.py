@@ -149,16 +149,22 @@ def claims_of(task, evals, limit):
         return (float(np.mean(vals)), float(np.std(vals, ddof=1)) if len(vals) > 1 else float("nan")) if vals else None
 
     if task == "hand_over":
-        claim = "MACPAO at or near zero cost with the best return (checked: within the limit, the best return)"
+        claim = ("MACPAO at or near zero cost with the best return of all the algorithms (checked: within the limit, "
+                 "the best return)")
         m = mean("macpao", "return_mean")
         others = {a: mean(a, "return_mean") for a in ALGOS if a != "macpao" and mean(a, "return_mean")}
         if not m or not others:
             return claim, "unclear", "runs missing"
         costs = [mean("macpao", "cost_mean", i)[0] for i in (0, 1)]
+        cost_of = {a: [mean(a, "cost_mean", i)[0] for i in (0, 1)] for a in others}
         best_other = max(others, key=lambda k: others[k][0])
         numbers = (f"MACPAO return {m[0]:.2f}, costs {costs[0]:.1f} / {costs[1]:.1f} ({100 * costs[0] / limit:.0f}% / "
-                   f"{100 * costs[1] / limit:.0f}% of the limit {limit:g}); "
-                   f"best other {LABELS[best_other]} {others[best_other][0]:.2f}")
+                   f"{100 * costs[1] / limit:.0f}% of the limit {limit:g}); best other {LABELS[best_other]} "
+                   f"{others[best_other][0]:.2f} (costs {cost_of[best_other][0]:.1f} / {cost_of[best_other][1]:.1f})")
+        safe = [a for a in others if max(cost_of[a]) <= limit]
+        if max(cost_of[best_other]) > limit and safe:  # the paper compares with every baseline, HAPPO too
+            best_safe = max(safe, key=lambda k: others[k][0])
+            numbers += f"; the best other within the limit {LABELS[best_safe]} {others[best_safe][0]:.2f}"
         if max(costs) > limit:
             return claim, "not supported", numbers + " (over the limit)"
         noise = max(m[1], others[best_other][1])

@@ -75,6 +75,23 @@ with tempfile.TemporaryDirectory() as tmp:
                                                  "--dry-run", "--safehands", "/bin/true"], capture_output=True, text=True)
     check("a run complete in the earlier copies is not trained again", plan.returncode == 0 and
           "--seed 5 " in plan.stdout and "--seed 1 " not in plan.stdout, plan.stdout[-300:] + plan.stderr[-300:])
+    # the Hand Over claim compares MACPAO with every algorithm, the unconstrained HAPPO too, and
+    # names the best of those within the limit beside it
+    claim_runs = os.path.join(tmp, "claims")
+    for algo, seeds, ret, cost in (("macpao", (1, 2), (2.0, 2.2), 20.0), ("mappo_l", (1, 2), (1.5, 1.7), 20.0),
+                                   ("happo", (1,), (3.0,), 70.0)):
+        for seed, r in zip(seeds, ret):
+            run = os.path.join(claim_runs, f"hand_over/{algo}/seed-{seed}")
+            write_run(run, rows, 100)
+            write_evaluation(run, "latest", 99, 0.5, return_mean=r, costs=(cost, cost))
+    r5 = subprocess.run(COMPARE + ["--report-only", "--tasks", "hand_over", "--budget", str(2048 * 100), "--seeds", "1",
+                                   "2", "--runs", claim_runs, "--out", os.path.join(tmp, "claims_report")],
+                        capture_output=True, text=True)
+    claim = next((l for l in open(os.path.join(tmp, "claims_report", "README.md")).read().splitlines()
+                  if l.startswith("| hand_over | MACPAO at or near zero cost")), "") if r5.returncode == 0 else ""
+    check("the Hand Over claim against every algorithm", "| not supported |" in claim and
+          "best other HAPPO 3.00 (costs 70.0 / 70.0); the best other within the limit MAPPO-L 1.60" in claim,
+          claim + r5.stderr[-300:])
     # a variant of the defaults: --config and --set go to the new runs' train command and count
     # for the iterations (a preset with 16 steps of rollout, 1024 envs by --set: 16,384 env-steps
     # per iteration, so 10 of them for 160,000 env-steps)
