@@ -252,7 +252,7 @@ def report(a, plan, study):
              "env seeds apart from training; success pooled over the seeds' episodes with its standard error, "
              "return and costs mean +- std over seeds. Wall-clock is this machine's, with whatever else ran "
              "beside the runs; speed itself is measured by the benchmarks (docs/performance.md).", ""]
-    claims, problems = [], []
+    claims, problems, not_run = [], [], []
     for task in a.tasks:
         runs_of, table, eval_table, limit, evals_of, deterministic = {}, [], [], 25.0, {}, False
         candidates = []  # (run, checkpoint, evaluation, algorithm) of every evaluated checkpoint
@@ -263,6 +263,7 @@ def report(a, plan, study):
                 rel = f"{task}/{algo}/seed-{seed}"
                 rows, limit, _ = study.load(rel)
                 if not rows:
+                    not_run.append(rel)
                     continue
                 if not any(r["ep_ret"] != "" for r in rows):
                     problems.append(f"{rel} finished no episode in its {int(rows[-1]['env_steps']):,} env-steps: "
@@ -339,6 +340,10 @@ def report(a, plan, study):
                   "| task | claim | verdict | numbers |", "|---|---|---|---|"]
         lines += [f"| {t} | {c} | {v} | {n} |" for t, c, v, n in claims]
         lines.append("")
+    if not_run:
+        lines += ["## Planned but not run", "",
+                  "The command's tasks x algorithms x seeds that have no run here (cut for compute, or not trained "
+                  "yet): " + ", ".join(not_run) + ".", ""]
     if problems:
         lines += ["## Runs left out", ""] + [f"- {p}" for p in problems] + [""]
         for p in problems:

@@ -89,6 +89,9 @@ with tempfile.TemporaryDirectory() as tmp:
                         capture_output=True, text=True)
     claim = next((l for l in open(os.path.join(tmp, "claims_report", "README.md")).read().splitlines()
                   if l.startswith("| hand_over | MACPAO at or near zero cost")), "") if r5.returncode == 0 else ""
+    text5 = open(os.path.join(tmp, "claims_report", "README.md")).read() if r5.returncode == 0 else ""
+    check("planned runs without a run named", "hand_over/macpo/seed-1, hand_over/macpo/seed-2, hand_over/happo/seed-2." in text5,
+          text5[text5.find("## Planned"):][:300])
     check("the Hand Over claim against every algorithm", "| not supported |" in claim and
           "best other HAPPO 3.00 (costs 70.0 / 70.0); the best other within the limit MAPPO-L 1.60" in claim,
           claim + r5.stderr[-300:])
