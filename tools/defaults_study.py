@@ -42,12 +42,13 @@ VARIANTS = {
                    "--num-envs", "1024"], "tab:gray"),
 }
 ALGO = "macpao"
+EVAL_EPISODES = 100  # per final checkpoint, passed to compare.py and looked up by it
 
 
 def train(a, variant):
     cmd = [sys.executable, os.path.join(ROOT, "tools/compare.py"), "--runs", os.path.join(a.runs, variant), "--tasks",
            a.task, "--algos", ALGO, "--budget", str(a.budget), "--seeds", *map(str, a.seeds), "--safehands", a.safehands,
-           *VARIANTS[variant][1]]
+           "--eval-episodes", str(EVAL_EPISODES), *VARIANTS[variant][1]]
     if a.threads is not None:
         cmd += ["--threads", str(a.threads)]
     if a.dry_run:
@@ -65,9 +66,9 @@ def report(a, study):
              f"first {SOLVE_WINDOW} consecutive iterations over whose episodes the success rate is >= "
              f"{SOLVE_SUCCESS:.0%} and each agent's mean episode cost within the limit (as tools/compare.py). Training "
              "values: each run's mean over the episodes of its last 20% of logged iterations; *within the limit*: the "
-             "share of those iterations with both agents' costs within it. Evaluation: the final checkpoint, 100 "
-             "episodes with mean actions on env seeds apart from training, success pooled over seeds with its "
-             "standard error. Wall-clock is this machine's (two cores), with whatever else ran beside the runs.", "",
+             "share of those iterations with both agents' costs within it. Evaluation: the final checkpoint, "
+             f"{EVAL_EPISODES} episodes with mean actions on env seeds apart from training, success pooled over seeds "
+             "with its standard error. Wall-clock is this machine's (two cores), with whatever else ran beside the runs.", "",
              f"![{a.task}]({a.task}.png)", "", f"![{a.task} against wall-clock]({a.task}_wall.png)", "",
              "| variant | flags | seeds | updates | wall-clock min | time-to-solve | return | success | cost agent 0 | "
              "cost agent 1 | within the limit | evaluation: success | evaluation: costs |",
@@ -86,7 +87,7 @@ def report(a, study):
             seeds.append(str(seed) if finished else f"{seed} (at {float(rows[-1]['env_steps']) / 1e6:.1f} M)")
             updates.add(len(rows))
             solves.append(time_to_solve(rows, limit))
-            e = study.evaluation(rel, "latest", 100)
+            e = study.evaluation(rel, "latest", EVAL_EPISODES)
             if e:
                 evals.append(e)
         if not done:

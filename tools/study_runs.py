@@ -2,7 +2,7 @@
 tools/lambda_study.py, tools/precision_study.py, tools/defaults_study.py): reading a run's
 progress.csv or its compact copy, curves and final values weighted by the episodes each logged
 iteration finished, the oscillation measures, time-to-solve, a checkpoint's stored evaluation,
-the four-panel figure, and RunSet, which loads runs from a directory of
+the figures, and RunSet, which loads runs from a directory of
 run directories, keeps a compact copy of each beside the study's output and records each run's
 command and commit.
 
@@ -260,9 +260,9 @@ def save(fig, axes, path):
     plt.close(fig)
 
 
-def commands_beside(folder):
-    """The commands.json kept beside a folder of compact copies, or {}."""
-    path = os.path.join(folder, "commands.json")
+def json_beside(folder, name):
+    """A JSON file kept beside a folder of compact copies (commands.json, evaluations.json), or {}."""
+    path = os.path.join(folder, name)
     return json.load(open(path)) if os.path.exists(path) else {}
 
 
@@ -278,12 +278,11 @@ class RunSet:
         self.runs, self.out, self.earlier = runs, out, earlier
         self.compact = os.path.abspath(runs) == os.path.abspath(os.path.join(out, "runs"))
         self.commit_of = commit_of or (lambda rel, meta: meta.get("git_commit") or "unknown")
-        self.commands = commands_beside(runs)  # compact copies carry their commands
-        self.earlier_commands = commands_beside(earlier) if earlier else {}
-        self.stored_evaluations = {}  # evaluations kept beside compact copies: the earlier's, then runs' own
-        for folder in (earlier, runs):
-            if folder and os.path.exists(os.path.join(folder, "evaluations.json")):
-                self.stored_evaluations.update(json.load(open(os.path.join(folder, "evaluations.json"))))
+        self.commands = json_beside(runs, "commands.json")  # compact copies carry their commands
+        self.earlier_commands = json_beside(earlier, "commands.json") if earlier else {}
+        # evaluations kept beside compact copies: the earlier report's, then runs' own
+        self.stored_evaluations = {**(json_beside(earlier, "evaluations.json") if earlier else {}),
+                                   **json_beside(runs, "evaluations.json")}
         self.evaluations = {}  # rel -> checkpoint -> evaluation, of the runs reported
 
     def load(self, rel):
