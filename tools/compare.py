@@ -46,7 +46,7 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from study_runs import (SOLVE_SUCCESS, SOLVE_WINDOW, RunSet, evaluation, final, np, outcome_figure,  # noqa: E402
-                        pooled_success, read_rows, spread, time_to_solve, within_share)
+                        per_name, pooled_success, read_rows, spread, time_to_solve, within_share)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 TASKS = ["hand_over", "close_door", "open_pen_cap", "close_pen_cap"]
@@ -61,21 +61,10 @@ def fail(message):
 
 def per_task(tokens, parse, what):
     """A default and TASK=value overrides from tokens such as ['10000000', 'hand_over=20000000']."""
-    default, overrides = None, {}
-    for t in tokens:
-        task, sep, value = t.partition("=")
-        try:
-            if sep:
-                if task not in TASKS:
-                    fail(f"{what}: unknown task '{task}' in '{t}' (tasks: {', '.join(TASKS)})")
-                overrides[task] = parse(value)
-            elif default is None:
-                default = parse(t)
-            else:
-                default = default + parse(t) if isinstance(default, list) else fail(f"{what}: two defaults")
-        except ValueError:
-            fail(f"{what}: cannot read '{t}'")
-    return lambda task: overrides.get(task, default)
+    try:
+        return per_name(tokens, parse, what, TASKS)
+    except ValueError as e:
+        fail(str(e))
 
 
 def config_value(path, key, default):

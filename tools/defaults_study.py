@@ -3,14 +3,16 @@
 config and with each setting the reference runs differently, trained, evaluated and reported.
 
     tools/defaults_study.py [--runs runs/defaults] [--out RUNS/report] [--task hand_over]
-                            [--budget 8000000] [--seeds 1 2] [--variants V ...] [--threads N]
+                            [--budget 8000000] [--seeds 1 2 [VARIANT=S,S,...]] [--variants V ...]
+                            [--threads N]
                             [--report-only] [--dry-run] [--safehands build/tools/safehands]
 
 Each variant is a set of `safehands train` flags (VARIANTS below): the CPU default (256 envs x 8
 steps, 3 x 128 networks), the reference's env count, the reference's width, and the reference
 preset (configs/presets/reference.yaml: its width, its multiplier rule and every other learner
 behaviour it keeps; the costs stay the paper's, as in the other variants) at the reference's env
-count. `tools/compare.py` trains and evaluates each variant's
+count. `--seeds width_512=1` gives a variant seeds of its own (the expensive ones fewer).
+`tools/compare.py` trains and evaluates each variant's
 runs under RUNS/<variant>/ (resumable, bit for bit; a finished run is kept) with the same
 env-step budget, so a variant with a larger batch makes fewer updates. The report, into OUT:
 OUT/<task>.png and OUT/<task>_wall.png (return, success rate and each agent's cost against
@@ -26,8 +28,8 @@ import subprocess
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from study_runs import (SOLVE_SUCCESS, SOLVE_WINDOW, RunSet, final, outcome_figure, pooled_success,  # noqa: E402
-                        spread, time_to_solve, within_share)
+from study_runs import (SOLVE_SUCCESS, SOLVE_WINDOW, RunSet, final, outcome_figure, per_name,  # noqa: E402
+                        pooled_success, spread, time_to_solve, within_share)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 # name: (what it is, the train flags that make it, colour)
@@ -47,7 +49,8 @@ EVAL_EPISODES = 100  # per final checkpoint, passed to compare.py and looked up 
 
 def train(a, variant):
     cmd = [sys.executable, os.path.join(ROOT, "tools/compare.py"), "--runs", os.path.join(a.runs, variant), "--tasks",
-           a.task, "--algos", ALGO, "--budget", str(a.budget), "--seeds", *map(str, a.seeds), "--safehands", a.safehands,
+           a.task, "--algos", ALGO, "--budget", str(a.budget), "--seeds", *map(str, a.seeds(variant)),
+           "--safehands", a.safehands,
            "--eval-episodes", str(EVAL_EPISODES), *VARIANTS[variant][1]]
     if a.threads is not None:
         cmd += ["--threads", str(a.threads)]
@@ -77,7 +80,7 @@ def report(a, study):
     for variant in a.variants:
         label, flags, color = VARIANTS[variant]
         done, seeds, solves, evals, updates = [], [], [], [], set()
-        for seed in a.seeds:
+        for seed in a.seeds(variant):
             rel = f"{variant}/{a.task}/{ALGO}/seed-{seed}"
             rows, limit, iterations = study.load(rel)
             if not rows or not any(r["ep_ret"] != "" for r in rows):
@@ -127,7 +130,8 @@ def main():
     p.add_argument("--out", default=None, help="the report's folder (default RUNS/report)")
     p.add_argument("--task", default="hand_over", choices=["hand_over", "close_door", "open_pen_cap", "close_pen_cap"])
     p.add_argument("--budget", type=int, default=8_000_000, help="env-steps per run")
-    p.add_argument("--seeds", type=int, nargs="+", default=[1, 2])
+    p.add_argument("--seeds", nargs="+", default=["1", "2"],
+                   help="seeds, and VARIANT=S,S,... for a variant of its own")
     p.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=list(VARIANTS))
     p.add_argument("--threads", type=int, default=None, help="threads per run (default: all cores)")
     p.add_argument("--report-only", action="store_true", help="report the runs as they are, without training")
@@ -135,6 +139,10 @@ def main():
     p.add_argument("--safehands", default=os.path.join(ROOT, "build/tools/safehands"))
     a = p.parse_args()
     a.out = a.out or os.path.join(a.runs, "report")
+    try:
+        a.seeds = per_name(a.seeds, lambda v: [int(s) for s in v.split(",")], "--seeds", list(VARIANTS))
+    except ValueError as e:
+        sys.exit(f"defaults_study.py: {e}")
     if a.budget < 1:
         sys.exit("defaults_study.py: --budget needs a positive number of env-steps")
     study = RunSet(a.runs, a.out)

@@ -260,6 +260,29 @@ def save(fig, axes, path):
     plt.close(fig)
 
 
+def per_name(tokens, parse, what, names):
+    """A default and NAME=value overrides from tokens such as ['10000000', 'hand_over=20000000']:
+    a function of the name giving its value. Raises ValueError naming the token it cannot read."""
+    default, overrides = None, {}
+    for t in tokens:
+        name, sep, value = t.partition("=")
+        if sep and name not in names:
+            raise ValueError(f"{what}: unknown name '{name}' in '{t}' (one of: {', '.join(names)})")
+        try:
+            parsed = parse(value if sep else t)
+        except ValueError:
+            raise ValueError(f"{what}: cannot read '{t}'") from None
+        if sep:
+            overrides[name] = parsed
+        elif default is None:
+            default = parsed
+        elif isinstance(default, list):
+            default = default + parsed
+        else:
+            raise ValueError(f"{what}: two defaults ('{default}' and '{t}')")
+    return lambda name: overrides.get(name, default)
+
+
 def json_beside(folder, name):
     """A JSON file kept beside a folder of compact copies (commands.json, evaluations.json), or {}."""
     path = os.path.join(folder, name)

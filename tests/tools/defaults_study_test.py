@@ -3,7 +3,7 @@
 time-to-solve in env-steps and minutes, its update count, the evaluation of its final
 checkpoints pooled over seeds, an unsolved variant said so, the report redrawn from its compact
 copies to the same table, and the training plan: every variant through tools/compare.py with
-its own flags and the same budget."""
+its own flags and the same budget, seeds of its own where given."""
 import os
 import subprocess
 import sys
@@ -50,7 +50,7 @@ with tempfile.TemporaryDirectory() as tmp:
     check("redrawn from the compact copies", r2.returncode == 0 and
           tables(open(os.path.join(out2, "README.md")).read()) == tables(text), r2.stderr[-300:])
     # the training plan: compare.py per variant, its flags passed on, the same budget
-    plan = subprocess.run(STUDY + ["--budget", "8192000", "--seeds", "3", "--runs", os.path.join(tmp, "plan"),
+    plan = subprocess.run(STUDY + ["--budget", "8192000", "--seeds", "3", "width_512=4,5", "--runs", os.path.join(tmp, "plan"),
                                    "--dry-run", "--safehands", "/bin/true"], capture_output=True, text=True)
     trains = [l for l in plan.stdout.splitlines() if " train " in l]
     preset = os.path.join(ROOT, "configs/presets/reference.yaml")
@@ -61,4 +61,10 @@ with tempfile.TemporaryDirectory() as tmp:
           any("/plan/envs_1024/" in l and "--num-envs 1024" in l for l in trains) and
           any("/plan/reference/" in l and "env.cost=paper" in l and "--iterations 1000 " in l for l in trains),
           str(found) + plan.stderr[-300:])
+    width_seeds = sorted(l.split("--seed ")[1].split()[0] for l in trains if "/plan/width_512/" in l)
+    check("a variant's own seeds", width_seeds == ["4", "5"] and
+          all("seed-3" in l for l in trains if "/plan/default/" in l), str(width_seeds))
+    bad = subprocess.run(STUDY + ["--seeds", "1", "wide=2", "--dry-run"], capture_output=True, text=True)
+    check("an unknown variant in --seeds named", bad.returncode != 0 and "unknown name 'wide'" in bad.stderr and
+          "width_512" in bad.stderr, bad.stderr[-300:])
 sys.exit(1 if synthetic_runs.failures else 0)
