@@ -14,17 +14,23 @@ using Eigen::Vector3d;
 
 namespace {
 
-// Adds sign * (u . velocity of world point p on `body`) to a row over the DoFs that move the body.
+// Adds sign * (u_a . velocity of world point p on `body`) to row a, for the first `axes` columns
+// u_a of `frame`, over the DoFs that move the body (one walk up the tree for all the rows).
 // cdof holds each DoF's motion axis at the world origin (w, v), so the point's velocity along u
 // is u . v + (p x u) . w.
-void add_point_row(const Model& m, const ContactModel& cm, const ConstraintWorkspace& ws, int body,
-                   const Vector3d& p, const Vector3d& u, double sign, double* row) {
+void add_point_rows(const Model& m, const ContactModel& cm, const ConstraintWorkspace& ws, int body,
+                    const Vector3d& p, const Eigen::Matrix3d& frame, int axes, double sign, double* const* rows) {
   const int leaf = cm.body_last_dof[body];
   if (leaf < 0) return;
-  const Vector3d pxu = p.cross(u);
+  Vector3d pxu[3];
+  for (int a = 0; a < axes; ++a) pxu[a] = p.cross(frame.col(a));
   for (int k = leaf; k >= 0; k = m.dof_parent[k]) {
     const double* s = ws.cdof.data() + 6 * k;
-    row[k] += sign * (pxu.x() * s[0] + pxu.y() * s[1] + pxu.z() * s[2] + u.x() * s[3] + u.y() * s[4] + u.z() * s[5]);
+    for (int a = 0; a < axes; ++a) {
+      const Vector3d u = frame.col(a);
+      rows[a][k] += sign * (pxu[a].x() * s[0] + pxu[a].y() * s[1] + pxu[a].z() * s[2] + u.x() * s[3] + u.y() * s[4] +
+                            u.z() * s[5]);
+    }
   }
 }
 
@@ -71,22 +77,23 @@ int build_contact_rows(const Model& m, const ContactModel& cm, ConstraintWorkspa
   for (int i = 0; i < static_cast<int>(con.size()); ++i) {
     const Contact& c = con[i];
     const bool frictionless = c.friction == 0;
-    auto contact_row = [&](int r, int axis) {  // J row r: the relative velocity along frame axis
-      double* row = ws.J.row(r).data();
-      std::fill_n(row, m.nv, 0.0);
-      add_point_row(m, cm, ws, c.body[1], c.pos, c.frame.col(axis), 1.0, row);
-      add_point_row(m, cm, ws, c.body[0], c.pos, c.frame.col(axis), -1.0, row);
-    };
-    contact_row(n, 0);
+    const int axes = frictionless ? 1 : 3;
+    // J rows n .. n + axes - 1: the relative velocity along the frame's axes (normal first)
+    double* rows[3];
+    for (int a = 0; a < axes; ++a) {
+      rows[a] = ws.J.row(n + a).data();
+      std::fill_n(rows[a], m.nv, 0.0);
+    }
+    add_point_rows(m, cm, ws, c.body[1], c.pos, c.frame, axes, 1.0, rows);
+    add_point_rows(m, cm, ws, c.body[0], c.pos, c.frame, axes, -1.0, rows);
     if (c.dist > m.opt.contact.margin_min) {
       // a speculative contact (found within the speed-scaled margin) gets rows only if the free
       // motion v* closes its gap within two steps, as for the joint rows below: the margin is a
       // bound over the geoms' fastest points, the normal velocity J_n v* is the pair's own
       const double closing = -ws.J.row(n).dot(ws.vstar);
-      if (c.dist >= m.opt.contact.margin_min + 2 * h * std::max(closing, 0.0)) continue;  // row n is reused
+      if (c.dist >= m.opt.contact.margin_min + 2 * h * std::max(closing, 0.0)) continue;  // its rows are reused
     }
-    for (int a = 0; a < (frictionless ? 1 : 3); ++a, ++n) {
-      if (a > 0) contact_row(n, a);  // the normal row is built above
+    for (int a = 0; a < axes; ++a, ++n) {
       ws.row_leaf[2 * n] = cm.body_last_dof[c.body[1]];
       ws.row_leaf[2 * n + 1] = cm.body_last_dof[c.body[0]];
       ws.row_kind[n] = frictionless ? kRowFrictionless : a == 0 ? kRowNormal : kRowFriction;
@@ -153,24 +160,42 @@ int build_joint_rows(const Model& m, const ContactModel& cm, ConstraintWorkspace
   return n;
 }
 
-// Y = D^-1/2 L^-T J' row by row (the leaves-first half of solve_ltdl), then A + R = Y Y' + R.
+// Y = D^-1/2 L^-T J' for rows r .. r + G - 1, which share their leaf DoFs (a contact's normal and
+// friction rows): one walk up their chains for all G rows (the leaves-first half of solve_ltdl).
+template <int G>
+void solve_rows_leaves_first(const Model& m, ConstraintWorkspace& ws, int r) {
+  const double* H = ws.H.data();
+  double* y[G];
+  for (int g = 0; g < G; ++g) {
+    y[g] = ws.Y.row(r + g).data();
+    std::copy_n(ws.J.row(r + g).data(), m.nv, y[g]);
+  }
+  // the rows are non-zero only on the ancestor chains of their two leaf DoFs; walk their union
+  // leaves first (descending DoF index, as solve_ltdl does over all DoFs)
+  int a = ws.row_leaf[2 * r], b = ws.row_leaf[2 * r + 1];
+  while (a >= 0 || b >= 0) {
+    const int i = std::max(a, b);
+    if (a == i) a = m.dof_parent[a];
+    if (b == i) b = m.dof_parent[b];
+    const double* row = H + m.dof_Madr[i];
+    int k = 1;
+    for (int j = m.dof_parent[i]; j >= 0; j = m.dof_parent[j], ++k)
+      for (int g = 0; g < G; ++g) y[g][j] -= row[k] * y[g][i];
+    for (int g = 0; g < G; ++g) y[g][i] *= ws.inv_sqrt_D[i];
+  }
+}
+
+// Y row by row (a contact's three rows in one walk), then A + R = Y Y' + R.
 void build_delassus(const Model& m, ConstraintWorkspace& ws, int n) {
   const double* H = ws.H.data();
   for (int i = 0; i < m.nv; ++i) ws.inv_sqrt_D[i] = 1 / std::sqrt(H[m.dof_Madr[i]]);
-  for (int r = 0; r < n; ++r) {
-    double* y = ws.Y.row(r).data();
-    std::copy_n(ws.J.row(r).data(), m.nv, y);
-    // the row is non-zero only on the ancestor chains of its two leaf DoFs; walk their union
-    // leaves first (descending DoF index, as solve_ltdl does over all DoFs)
-    int a = ws.row_leaf[2 * r], b = ws.row_leaf[2 * r + 1];
-    while (a >= 0 || b >= 0) {
-      const int i = std::max(a, b);
-      if (a == i) a = m.dof_parent[a];
-      if (b == i) b = m.dof_parent[b];
-      const double* row = H + m.dof_Madr[i];
-      int k = 1;
-      for (int j = m.dof_parent[i]; j >= 0; j = m.dof_parent[j]) y[j] -= row[k++] * y[i];
-      y[i] *= ws.inv_sqrt_D[i];
+  for (int r = 0; r < n;) {
+    if (ws.row_kind[r] == kRowNormal) {
+      solve_rows_leaves_first<3>(m, ws, r);
+      r += 3;
+    } else {
+      solve_rows_leaves_first<1>(m, ws, r);
+      r += 1;
     }
   }
   ws.AR.topLeftCorner(n, n).noalias() = ws.Y.topRows(n) * ws.Y.topRows(n).transpose();
