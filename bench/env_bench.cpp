@@ -41,6 +41,10 @@ struct MujocoTask {
   int episode_steps = 0;
   std::mt19937 rng{1};
   long control_steps = 0;
+  // summed over the physics steps timed since the last clear: its solver's iterations, contacts
+  // and constraint rows (MuJoCo's Newton solver against our Gauss-Seidel sweeps)
+  double physics_steps = 0, solver_iterations = 0, contacts = 0, rows = 0;
+  void clear_counts() { physics_steps = solver_iterations = contacts = rows = 0; }
   // back to the reset state
   void reset() const {
     mj_resetData(scene.model, scene.data);
@@ -100,8 +104,13 @@ double mujoco_control_steps_per_second(MujocoTask& t) {
         md->xfrc_applied[6 * b + 3 + k] = t.torque_scale * u(t.rng);
       }
     for (const auto& [b, weight] : t.lifted) md->xfrc_applied[6 * b + 2] += weight;
-    mj_step(mm, md);
-    mj_step(mm, md);
+    for (int k = 0; k < 2; ++k) {
+      mj_step(mm, md);
+      t.physics_steps += 1;
+      t.solver_iterations += md->solver_iter;
+      t.contacts += md->ncon;
+      t.rows += md->nefc;
+    }
     for (const auto& [b, weight] : t.lifted) md->xfrc_applied[6 * b + 2] -= weight;
   });
 }
@@ -129,6 +138,7 @@ void BM_Env(benchmark::State& state) {
   static MujocoTask mujoco_task = make_mujoco_task(kTask, *env);  // once per task and process
   bench::SideBySide mujoco;
   const long warnings_before = mujoco_warnings;
+  mujoco_task.clear_counts();
   mujoco.before = mujoco_control_steps_per_second(mujoco_task);
 #endif
   // per env and physics step, sampled after each step; residual: the solver's final row velocity error, m/s
@@ -172,6 +182,10 @@ void BM_Env(benchmark::State& state) {
     state.counters["mujoco_steps_per_s"] = mujoco.rate();
     state.counters["ratio_vs_mujoco"] = ours_per_core / mujoco.rate();
     state.counters["mujoco_warnings"] = static_cast<double>(mujoco_warnings - warnings_before);
+    const double steps = std::max(mujoco_task.physics_steps, 1.0);
+    state.counters["mujoco_iterations"] = mujoco_task.solver_iterations / steps;
+    state.counters["mujoco_contacts"] = mujoco_task.contacts / steps;
+    state.counters["mujoco_rows"] = mujoco_task.rows / steps;
   }
 #else
   (void)seconds;

@@ -76,7 +76,9 @@ SUITES = [
      "Contacts, solver rows, Gauss-Seidel sweeps and the solver's residual (its largest row velocity "
      "error at the final impulses) per env and physics step. MuJoCo 2.2.2 steps the same task scene "
      "(exported with its contacts; for the floating hands, gravity cancelled by a force and PhysX's link "
-     "damping as joint damping, bench/env_bench.cpp) alongside, on one core. Memory that grows with the "
+     "damping as joint damping, bench/env_bench.cpp) alongside, on one core, one env with random actions; "
+     "its contacts, constraint rows (elliptic cones: a contact with friction is 3 rows) and Newton iterations "
+     "per physics step (default tolerance 1e-8) beside ours. Memory that grows with the "
      "env count, per env: physics state, contact lists, the env's buffers.",
      [("task", name_part(1)), ("envs", name_part(2)), ("threads", name_part(3)),
       ("env-steps/s", rate),
@@ -86,6 +88,9 @@ SUITES = [
       ("sweeps", num("sweeps", "{:.1f}")),
       ("residual mm/s", num("residual", "{:.2f}", 1e3)),
       ("MuJoCo env-steps/s", lambda b: rate(b, "mujoco_steps_per_s")),
+      ("MuJoCo contacts / rows / Newton iterations",
+       lambda b: None if "mujoco_iterations" not in b else
+       "{:.1f} / {:.1f} / {:.1f}".format(b["mujoco_contacts"], b["mujoco_rows"], b["mujoco_iterations"])),
       ("per core vs MuJoCo", num("ratio_vs_mujoco", "{:.1f}x")),
       ("KB per env: physics / contacts / buffers",
        lambda b: None if "physics_bytes_per_env" not in b else
