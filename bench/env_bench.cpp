@@ -6,9 +6,11 @@
 //   env_bench --benchmark_format=json
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <random>
+#include <vector>
 
 #include "engine/parallel.hpp"
 #include "robots/shadow_hand.hpp"
@@ -116,6 +118,27 @@ double mujoco_control_steps_per_second(MujocoTask& t) {
 }
 #endif
 
+// What a solver batched across envs in SIMD lanes would waste on this step's problems: envs go
+// `lanes` to a group, and a group runs as many rows (padded) and as many Gauss-Seidel sweeps as its
+// largest env, a sweep costing rows^2 (each row's update spreads its column). Returns the useful
+// share of that work, sum rows^2 sweeps / (lanes x sum over groups of max rows^2 x max sweeps); with
+// `by_rows`, envs are first ordered by row count (known before the solve, a deterministic bucketing).
+double lane_useful_share(std::vector<std::pair<int, int>> rows_sweeps, int lanes, bool by_rows) {
+  if (by_rows) std::stable_sort(rows_sweeps.begin(), rows_sweeps.end(), [](auto x, auto y) { return x.first < y.first; });
+  double useful = 0, done = 0;
+  for (size_t g = 0; g < rows_sweeps.size(); g += lanes) {
+    double max_rows = 0, max_sweeps = 0;
+    for (size_t e = g; e < std::min(rows_sweeps.size(), g + lanes); ++e) {
+      const auto [n, sweeps] = rows_sweeps[e];
+      useful += double(n) * n * sweeps;
+      max_rows = std::max(max_rows, double(n));
+      max_sweeps = std::max(max_sweeps, double(sweeps));
+    }
+    done += lanes * max_rows * max_rows * max_sweeps;
+  }
+  return done > 0 ? useful / done : 1.0;
+}
+
 // One task's env-steps per second; range(0) = envs, range(1) = threads.
 template <Task kTask>
 void BM_Env(benchmark::State& state) {
@@ -143,6 +166,8 @@ void BM_Env(benchmark::State& state) {
 #endif
   // per env and physics step, sampled after each step; residual: the solver's final row velocity error, m/s
   double contacts = 0, rows = 0, sweeps = 0, residual = 0;
+  double lane_share[3] = {0, 0, 0};  // 8 lanes, 16 lanes, 8 lanes by row count
+  std::vector<std::pair<int, int>> rows_sweeps(nenv);
   const auto t0 = std::chrono::steady_clock::now();
   for (auto _ : state) {
     for (float& x : a) x = u(rng);
@@ -153,7 +178,11 @@ void BM_Env(benchmark::State& state) {
       rows += c.stats[e].rows;
       sweeps += c.stats[e].sweeps;
       residual += c.stats[e].residual;
+      rows_sweeps[e] = {c.stats[e].rows, c.stats[e].sweeps};
     }
+    lane_share[0] += lane_useful_share(rows_sweeps, 8, false);
+    lane_share[1] += lane_useful_share(rows_sweeps, 16, false);
+    lane_share[2] += lane_useful_share(rows_sweeps, 8, true);
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 #ifdef SAFEHANDS_WITH_MUJOCO
@@ -172,6 +201,10 @@ void BM_Env(benchmark::State& state) {
   state.counters["rows"] = rows / samples;
   state.counters["sweeps"] = sweeps / samples;
   state.counters["residual"] = residual / samples;
+  const double steps = static_cast<double>(state.iterations());
+  state.counters["pgs_lane_share_8"] = lane_share[0] / steps;
+  state.counters["pgs_lane_share_16"] = lane_share[1] / steps;
+  state.counters["pgs_lane_share_8_by_rows"] = lane_share[2] / steps;
   const VecEnv::Footprint bytes = env->bytes_per_env();
   state.counters["physics_bytes_per_env"] = static_cast<double>(bytes.physics);
   state.counters["contact_bytes_per_env"] = static_cast<double>(bytes.contacts);
@@ -182,10 +215,10 @@ void BM_Env(benchmark::State& state) {
     state.counters["mujoco_steps_per_s"] = mujoco.rate();
     state.counters["ratio_vs_mujoco"] = ours_per_core / mujoco.rate();
     state.counters["mujoco_warnings"] = static_cast<double>(mujoco_warnings - warnings_before);
-    const double steps = std::max(mujoco_task.physics_steps, 1.0);
-    state.counters["mujoco_iterations"] = mujoco_task.solver_iterations / steps;
-    state.counters["mujoco_contacts"] = mujoco_task.contacts / steps;
-    state.counters["mujoco_rows"] = mujoco_task.rows / steps;
+    const double mujoco_steps = std::max(mujoco_task.physics_steps, 1.0);
+    state.counters["mujoco_iterations"] = mujoco_task.solver_iterations / mujoco_steps;
+    state.counters["mujoco_contacts"] = mujoco_task.contacts / mujoco_steps;
+    state.counters["mujoco_rows"] = mujoco_task.rows / mujoco_steps;
   }
 #else
   (void)seconds;

@@ -78,7 +78,10 @@ SUITES = [
      "(exported with its contacts; for the floating hands, gravity cancelled by a force and PhysX's link "
      "damping as joint damping, bench/env_bench.cpp) alongside, on one core, one env with random actions; "
      "its contacts, constraint rows (elliptic cones: a contact with friction is 3 rows) and Newton iterations "
-     "per physics step (default tolerance 1e-8) beside ours. Memory that grows with the "
+     "per physics step (default tolerance 1e-8) beside ours. *Lane-batched PGS useful share*: of the Gauss-Seidel work a solver "
+     "batched across envs in SIMD lanes would do (each group of 8 or 16 envs padded to its largest row count and run for "
+     "its largest env's sweeps, a sweep costing rows^2), the share our per-env solves need; *by rows*: envs first "
+     "ordered by row count. Memory that grows with the "
      "env count, per env: physics state, contact lists, the env's buffers.",
      [("task", name_part(1)), ("envs", name_part(2)), ("threads", name_part(3)),
       ("env-steps/s", rate),
@@ -92,6 +95,9 @@ SUITES = [
        lambda b: None if "mujoco_iterations" not in b else
        "{:.1f} / {:.1f} / {:.1f}".format(b["mujoco_contacts"], b["mujoco_rows"], b["mujoco_iterations"])),
       ("per core vs MuJoCo", num("ratio_vs_mujoco", "{:.1f}x")),
+      ("lane-batched PGS useful share: 8 / 16 lanes / 8 by rows",
+       lambda b: None if "pgs_lane_share_8" not in b else
+       "{:.0%} / {:.0%} / {:.0%}".format(b["pgs_lane_share_8"], b["pgs_lane_share_16"], b["pgs_lane_share_8_by_rows"])),
       ("KB per env: physics / contacts / buffers",
        lambda b: None if "physics_bytes_per_env" not in b else
        "{:.1f} / {:.1f} / {:.1f}".format(*(b[k] / 1024 for k in
