@@ -62,7 +62,7 @@ def fail(message):
 def per_task(tokens, parse, what):
     """A default and TASK=value overrides from tokens such as ['10000000', 'hand_over=20000000']."""
     try:
-        return per_name(tokens, parse, what, TASKS)
+        return per_name(tokens, parse, what, TASKS, "task")
     except ValueError as e:
         fail(str(e))
 

@@ -140,7 +140,7 @@ def main():
     a = p.parse_args()
     a.out = a.out or os.path.join(a.runs, "report")
     try:
-        a.seeds = per_name(a.seeds, lambda v: [int(s) for s in v.split(",")], "--seeds", list(VARIANTS))
+        a.seeds = per_name(a.seeds, lambda v: [int(s) for s in v.split(",")], "--seeds", list(VARIANTS), "variant")
     except ValueError as e:
         sys.exit(f"defaults_study.py: {e}")
     if a.budget < 1:

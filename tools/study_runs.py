@@ -260,14 +260,14 @@ def save(fig, axes, path):
     plt.close(fig)
 
 
-def per_name(tokens, parse, what, names):
+def per_name(tokens, parse, what, names, kind="name"):
     """A default and NAME=value overrides from tokens such as ['10000000', 'hand_over=20000000']:
     a function of the name giving its value. Raises ValueError naming the token it cannot read."""
     default, overrides = None, {}
     for t in tokens:
         name, sep, value = t.partition("=")
         if sep and name not in names:
-            raise ValueError(f"{what}: unknown name '{name}' in '{t}' (one of: {', '.join(names)})")
+            raise ValueError(f"{what}: unknown {kind} '{name}' in '{t}' ({kind}s: {', '.join(names)})")
         try:
             parsed = parse(value if sep else t)
         except ValueError:

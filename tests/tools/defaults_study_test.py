@@ -65,6 +65,6 @@ with tempfile.TemporaryDirectory() as tmp:
     check("a variant's own seeds", width_seeds == ["4", "5"] and
           all("seed-3" in l for l in trains if "/plan/default/" in l), str(width_seeds))
     bad = subprocess.run(STUDY + ["--seeds", "1", "wide=2", "--dry-run"], capture_output=True, text=True)
-    check("an unknown variant in --seeds named", bad.returncode != 0 and "unknown name 'wide'" in bad.stderr and
+    check("an unknown variant in --seeds named", bad.returncode != 0 and "unknown variant 'wide'" in bad.stderr and
           "width_512" in bad.stderr, bad.stderr[-300:])
 sys.exit(1 if synthetic_runs.failures else 0)
