@@ -46,7 +46,7 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from study_runs import (SOLVE_SUCCESS, SOLVE_WINDOW, RunSet, evaluation, final, np, outcome_figure,  # noqa: E402
-                        per_name, pooled_success, read_rows, spread, time_to_solve, within_share)
+                        per_name, pooled_success, read_rows, seed_list, spread, time_to_solve, within_share)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 TASKS = ["hand_over", "close_door", "open_pen_cap", "close_pen_cap"]
@@ -365,7 +365,7 @@ def main():
     p.add_argument("--safehands", default=os.path.join(ROOT, "build/tools/safehands"))
     a = p.parse_args()
     a.budget = per_task(a.budget, int, "--budget")
-    a.seeds = per_task(a.seeds, lambda v: [int(s) for s in v.split(",")], "--seeds")
+    a.seeds = per_task(a.seeds, seed_list, "--seeds")
     a.out = a.out or os.path.join(a.runs, "report")
     if any(a.budget(t) is None or a.budget(t) < 1 for t in a.tasks):
         fail("--budget needs a positive number of env-steps for every task")

@@ -29,7 +29,7 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from study_runs import (SOLVE_SUCCESS, SOLVE_WINDOW, RunSet, final, outcome_figure, per_name,  # noqa: E402
-                        pooled_success, spread, time_to_solve, within_share)
+                        pooled_success, seed_list, spread, time_to_solve, within_share)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 # name: (what it is, the train flags that make it, colour)
@@ -140,7 +140,7 @@ def main():
     a = p.parse_args()
     a.out = a.out or os.path.join(a.runs, "report")
     try:
-        a.seeds = per_name(a.seeds, lambda v: [int(s) for s in v.split(",")], "--seeds", list(VARIANTS), "variant")
+        a.seeds = per_name(a.seeds, seed_list, "--seeds", list(VARIANTS), "variant")
     except ValueError as e:
         sys.exit(f"defaults_study.py: {e}")
     if a.budget < 1:

@@ -283,6 +283,11 @@ def per_name(tokens, parse, what, names, kind="name"):
     return lambda name: overrides.get(name, default)
 
 
+def seed_list(text):
+    """Seeds from '1,2,3' (a --seeds token's value)."""
+    return [int(s) for s in text.split(",")]
+
+
 def json_beside(folder, name):
     """A JSON file kept beside a folder of compact copies (commands.json, evaluations.json), or {}."""
     path = os.path.join(folder, name)
