@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cstdio>
 #include <random>
+#include <span>
 #include <vector>
 
 #include "engine/parallel.hpp"
@@ -118,13 +119,13 @@ double mujoco_control_steps_per_second(MujocoTask& t) {
 }
 #endif
 
-// What a solver batched across envs in SIMD lanes would waste on this step's problems: envs go
-// `lanes` to a group, and a group runs as many rows (padded) and as many Gauss-Seidel sweeps as its
-// largest env, a sweep costing rows^2 (each row's update spreads its column). Returns the useful
-// share of that work, sum rows^2 sweeps / (lanes x sum over groups of max rows^2 x max sweeps); with
-// `by_rows`, envs are first ordered by row count (known before the solve, a deterministic bucketing).
-double lane_useful_share(std::vector<std::pair<int, int>> rows_sweeps, int lanes, bool by_rows) {
-  if (by_rows) std::stable_sort(rows_sweeps.begin(), rows_sweeps.end(), [](auto x, auto y) { return x.first < y.first; });
+// What a solver batched across envs in SIMD lanes would waste on one step's problems (the envs'
+// (rows, sweeps)): envs go `lanes` to a group, and a group runs as many rows (padded) and as many
+// Gauss-Seidel sweeps as its largest env, a sweep costing rows^2 (each row's update spreads its
+// column). Returns the useful share of that work, sum rows^2 sweeps / (lanes x sum over groups of
+// max rows^2 x max sweeps). Ordering the envs first by row count (known before the solve) is a
+// deterministic bucketing; the caller passes them so ordered for that case.
+double lane_useful_share(std::span<const std::pair<int, int>> rows_sweeps, int lanes) {
   double useful = 0, done = 0;
   for (size_t g = 0; g < rows_sweeps.size(); g += lanes) {
     double max_rows = 0, max_sweeps = 0;
@@ -166,8 +167,8 @@ void BM_Env(benchmark::State& state) {
 #endif
   // per env and physics step, sampled after each step; residual: the solver's final row velocity error, m/s
   double contacts = 0, rows = 0, sweeps = 0, residual = 0;
-  double lane_share[3] = {0, 0, 0};  // 8 lanes, 16 lanes, 8 lanes by row count
-  std::vector<std::pair<int, int>> rows_sweeps(nenv);
+  // every timed step's (rows, sweeps) per env, for the lane shares computed after the timing
+  std::vector<std::pair<int, int>> rows_sweeps;
   const auto t0 = std::chrono::steady_clock::now();
   for (auto _ : state) {
     for (float& x : a) x = u(rng);
@@ -178,11 +179,8 @@ void BM_Env(benchmark::State& state) {
       rows += c.stats[e].rows;
       sweeps += c.stats[e].sweeps;
       residual += c.stats[e].residual;
-      rows_sweeps[e] = {c.stats[e].rows, c.stats[e].sweeps};
+      rows_sweeps.emplace_back(c.stats[e].rows, c.stats[e].sweeps);
     }
-    lane_share[0] += lane_useful_share(rows_sweeps, 8, false);
-    lane_share[1] += lane_useful_share(rows_sweeps, 16, false);
-    lane_share[2] += lane_useful_share(rows_sweeps, 8, true);
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 #ifdef SAFEHANDS_WITH_MUJOCO
@@ -201,6 +199,14 @@ void BM_Env(benchmark::State& state) {
   state.counters["rows"] = rows / samples;
   state.counters["sweeps"] = sweeps / samples;
   state.counters["residual"] = residual / samples;
+  double lane_share[3] = {0, 0, 0};  // 8 lanes, 16 lanes, 8 lanes by row count
+  for (size_t first = 0; first < rows_sweeps.size(); first += nenv) {
+    const std::span<std::pair<int, int>> step(rows_sweeps.data() + first, nenv);
+    lane_share[0] += lane_useful_share(step, 8);
+    lane_share[1] += lane_useful_share(step, 16);
+    std::stable_sort(step.begin(), step.end(), [](auto x, auto y) { return x.first < y.first; });
+    lane_share[2] += lane_useful_share(step, 8);
+  }
   const double steps = static_cast<double>(state.iterations());
   state.counters["pgs_lane_share_8"] = lane_share[0] / steps;
   state.counters["pgs_lane_share_16"] = lane_share[1] / steps;
