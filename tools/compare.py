@@ -45,11 +45,10 @@ import subprocess
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from study_runs import (SOLVE_SUCCESS, SOLVE_WINDOW, RunSet, evaluation, final, np, outcome_figure,  # noqa: E402
+from study_runs import (SOLVE_SUCCESS, SOLVE_WINDOW, TASKS, RunSet, evaluation, final, np, outcome_figure,  # noqa: E402
                         per_name, pooled_success, read_rows, seed_list, spread, time_to_solve, within_share)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-TASKS = ["hand_over", "close_door", "open_pen_cap", "close_pen_cap"]
 ALGOS = ["macpao", "mappo_l", "macpo", "happo"]
 LABELS = {"macpao": "MACPAO", "mappo_l": "MAPPO-L", "macpo": "MACPO", "happo": "HAPPO"}
 COLORS = {"macpao": "tab:red", "mappo_l": "tab:blue", "macpo": "tab:green", "happo": "tab:gray"}

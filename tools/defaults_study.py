@@ -28,7 +28,7 @@ import subprocess
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from study_runs import (SOLVE_SUCCESS, SOLVE_WINDOW, RunSet, final, outcome_figure, per_name,  # noqa: E402
+from study_runs import (SOLVE_SUCCESS, SOLVE_WINDOW, TASKS, RunSet, final, outcome_figure, per_name,  # noqa: E402
                         pooled_success, seed_list, spread, time_to_solve, within_share)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -128,7 +128,7 @@ def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--runs", default=os.path.join(ROOT, "runs/defaults"))
     p.add_argument("--out", default=None, help="the report's folder (default RUNS/report)")
-    p.add_argument("--task", default="hand_over", choices=["hand_over", "close_door", "open_pen_cap", "close_pen_cap"])
+    p.add_argument("--task", default="hand_over", choices=TASKS)
     p.add_argument("--budget", type=int, default=8_000_000, help="env-steps per run")
     p.add_argument("--seeds", nargs="+", default=["1", "2"],
                    help="seeds, and VARIANT=S,S,... for a variant of its own")

@@ -35,6 +35,7 @@ COLUMNS = ["iteration", "env_steps", "episodes", "ep_ret", "ep_cost_0", "ep_cost
            "lambda_1", "rollout_cost_0", "rollout_cost_1", "wall_seconds"]
 EPISODE_KEYS = {"ep_ret", "ep_cost_0", "ep_cost_1", "success_rate"}  # means over an iteration's episodes
 SOLVE_WINDOW, SOLVE_SUCCESS = 20, 0.5  # time-to-solve: iterations in a row, and their success rate
+TASKS = ["hand_over", "close_door", "open_pen_cap", "close_pen_cap"]  # `safehands train --task` values
 
 
 def read_rows(path):
