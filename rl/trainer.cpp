@@ -9,6 +9,7 @@
 #include "rl/finite_check.hpp"
 #include "rl/memory.hpp"
 #include "rl/sampling.hpp"
+#include "rl/side_by_side.hpp"
 
 namespace safehands::rl {
 
@@ -124,20 +125,22 @@ void Trainer::collect(IterationStats& stats) {
   int successes = 0;
   const std::int64_t nan_before = env_.nan_actions(), faults_before = env_.physics_faults();
   const std::uint64_t first_env = std::uint64_t(comm_.rank()) * N;  // this rank's first global env
+  // agent a's actions at step t: its policy's mean, a counter-based normal draw per action
+  // dimension, their log-probs; each agent writes only its own columns and actions
+  const auto act = [&](int a, int t) {
+    Agent& ag = agents[a];
+    const Eigen::MatrixXf& mean = ag.mean(buffer.obs_matrix(a, t, 1));
+    const Eigen::VectorXf& s = ag.dist.std();
+    Eigen::Map<Eigen::MatrixXf> action(buffer.action.data() + (size_t(a) * T + t) * N * ad, ad, N);
+    for (int n = 0; n < N; ++n)
+      for (int d = 0; d < ad; ++d)
+        action(d, n) = mean(d, n) + s[d] * float(counter_normal(config.seed, iteration_, t, first_env + n, a, d));
+    ag.dist.log_prob(mean, action, Eigen::Map<Eigen::MatrixXf>(buffer.logp.data() + (size_t(a) * T + t) * N * ad, ad, N));
+    for (int n = 0; n < N; ++n)
+      for (int d = 0; d < ad; ++d) actions[(size_t(n) * 2 + a) * ad + d] = action(d, n);
+  };
   for (int t = 0; t < T; ++t) {
-    for (int a = 0; a < 2; ++a) {
-      Agent& ag = agents[a];
-      const auto obs = buffer.obs_matrix(a, t, 1);
-      const Eigen::MatrixXf& mean = ag.mean(obs);
-      const Eigen::VectorXf& s = ag.dist.std();
-      Eigen::Map<Eigen::MatrixXf> act(buffer.action.data() + (size_t(a) * T + t) * N * ad, ad, N);
-      for (int n = 0; n < N; ++n)
-        for (int d = 0; d < ad; ++d)
-          act(d, n) = mean(d, n) + s[d] * float(counter_normal(config.seed, iteration_, t, first_env + n, a, d));
-      ag.dist.log_prob(mean, act, Eigen::Map<Eigen::MatrixXf>(buffer.logp.data() + (size_t(a) * T + t) * N * ad, ad, N));
-      for (int n = 0; n < N; ++n)
-        for (int d = 0; d < ad; ++d) actions[(size_t(n) * 2 + a) * ad + d] = act(d, n);
-    }
+    side_by_side([&] { act(0, t); }, [&] { act(1, t); });
     env_.step(actions);
     for (int n = 0; n < N; ++n) {
       buffer.reward[size_t(t) * N + n] = env_.reward()[n];
@@ -166,22 +169,21 @@ void Trainer::collect(IterationStats& stats) {
   // rollout's N (s_T, then the final states of the episodes cut by their time limit, N at a
   // time), the two sizes whose buffers the networks keep (Mlp::use_buffers_for).
   const size_t tn = size_t(T) * N;
-  for (int a = 0; a < 2; ++a) {
-    auto values = [&](bool cost, const Agent::ConstRef& states, float* out, int count) {
+  const auto critic_values = [&](int a, bool cost) {
+    auto values = [&](const Agent::ConstRef& states, float* out, int count) {
       const Eigen::MatrixXf& v = cost ? agents[a].value_c(states) : agents[a].value_r(states);
       std::copy_n(v.data(), count, out);
     };
-    for (bool cost : {false, true}) {
-      const auto value_at = [&](int t) { return cost ? buffer.value_c_at(a, t) : buffer.value_r_at(a, t); };
-      values(cost, buffer.state_matrix(0, T), value_at(0), T * N);
-      values(cost, buffer.state_matrix(T, 1), value_at(T), N);
-      // the bootstraps: the truncated states' storage holds T N columns, so every block of N
-      // lies inside it; the values of the columns past the last truncated state are not read
-      float* bootstrap = (cost ? buffer.truncated_value_c : buffer.truncated_value_r).data() + a * tn;
-      for (int k = 0; k < buffer.ntruncated; k += N)
-        values(cost, buffer.truncated_state_matrix(k, N), bootstrap + k, std::min(N, buffer.ntruncated - k));
-    }
-  }
+    const auto value_at = [&](int t) { return cost ? buffer.value_c_at(a, t) : buffer.value_r_at(a, t); };
+    values(buffer.state_matrix(0, T), value_at(0), T * N);
+    values(buffer.state_matrix(T, 1), value_at(T), N);
+    // the bootstraps: the truncated states' storage holds T N columns, so every block of N
+    // lies inside it; the values of the columns past the last truncated state are not read
+    float* bootstrap = (cost ? buffer.truncated_value_c : buffer.truncated_value_r).data() + a * tn;
+    for (int k = 0; k < buffer.ntruncated; k += N)
+      values(buffer.truncated_state_matrix(k, N), bootstrap + k, std::min(N, buffer.ntruncated - k));
+  };
+  for (int a = 0; a < 2; ++a) side_by_side([&] { critic_values(a, false); }, [&] { critic_values(a, true); });
   for (int a = 0; a < 2; ++a) {
     double sum = 0;
     for (size_t i = 0; i < size_t(T) * N; ++i) sum += buffer.cost[size_t(a) * T * N + i];

@@ -1,10 +1,9 @@
-#include <omp.h>
-
 #include <algorithm>
 #include <cmath>
 #include <numeric>
 #include <random>
 
+#include "rl/side_by_side.hpp"
 #include "rl/trainer.hpp"
 
 namespace safehands::rl {
@@ -98,20 +97,9 @@ void critic_steps(Agent& agent, RolloutBuffer& b, int a, bool with_cost, AgentSt
     stats.cost_value_loss = agent.critic_step(true, state, b.value_c_at(a, 0), b.ret_c.data() + size_t(a) * n, n);
   };
   if (!with_cost) return reward_step();
-  // The two critics share nothing but their input, so with two or more threads each takes one
-  // thread whole: the GEMMs of these shapes reach a larger share of a core alone than split
-  // over two. A step inside a section runs its GEMMs and layer loops on its own thread (OpenMP
-  // does not nest), so the result does not depend on which thread takes which critic. With one
-  // thread the if clause runs the two sections in order on it; so it does with ranks, whose
-  // gradient reductions are collectives that one thread at a time may enter (MPI's funneled
-  // mode), in the same order on every rank.
-#pragma omp parallel sections num_threads(2) if (omp_get_max_threads() > 1 && agent.comm->size() == 1)
-  {
-#pragma omp section
-    reward_step();
-#pragma omp section
-    cost_step();
-  }
+  // With ranks the two steps run in order: their gradient reductions are collectives that one
+  // thread at a time may enter (MPI's funneled mode), in the same order on every rank.
+  side_by_side(reward_step, cost_step, agent.comm->size() == 1);
 }
 
 void record_policy_stats(UpdateContext& ctx, int a, const Agent::ConstRef& logp_updated,
