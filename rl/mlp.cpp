@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 #include <type_traits>
 
@@ -174,14 +175,29 @@ void for_column_blocks(Eigen::Index rows, Eigen::Index cols, const F& fn) {
 template <class S, class F>
 S sum_in_fixed_order(const S* x, Eigen::Index n, const F& f) {
   constexpr int kLanes = 16;
-  S part[kLanes] = {};
+  // the partial sums as one vector (GCC's vector extension), so they stay in registers; f takes
+  // a vector or a scalar
+  typedef S Vec __attribute__((vector_size(kLanes * sizeof(S))));
+  Vec part = {};
   Eigen::Index k = 0;
-  for (; k + kLanes <= n; k += kLanes)
-    for (int l = 0; l < kLanes; ++l) part[l] += f(x[k + l]);
-  for (int l = 0; k + l < n; ++l) part[l] += f(x[k + l]);
-  for (int width = kLanes / 2; width > 0; width /= 2)
-    for (int l = 0; l < width; ++l) part[l] += part[l + width];
-  return part[0];
+  for (; k + kLanes <= n; k += kLanes) {
+    Vec v;
+    std::memcpy(&v, x + k, sizeof v);
+    part += f(v);
+  }
+  if (k < n) {  // the tail adds to its lanes only: a lane past it keeps its sum, signed zero too
+    Vec v = {}, lane;
+    std::memcpy(&v, x + k, size_t(n - k) * sizeof(S));
+    for (int l = 0; l < kLanes; ++l) lane[l] = S(l);
+    part = lane < S(n - k) ? part + f(v) : part;
+  }
+  // the fixed tree: lanes l and l + width, for width 8, 4, 2, 1
+  typedef S Half __attribute__((vector_size(8 * sizeof(S))));
+  typedef S Quarter __attribute__((vector_size(4 * sizeof(S))));
+  const Half h = __builtin_shufflevector(part, part, 0, 1, 2, 3, 4, 5, 6, 7) +
+                 __builtin_shufflevector(part, part, 8, 9, 10, 11, 12, 13, 14, 15);
+  const Quarter q = __builtin_shufflevector(h, h, 0, 1, 2, 3) + __builtin_shufflevector(h, h, 4, 5, 6, 7);
+  return (q[0] + q[2]) + (q[1] + q[3]);
 }
 
 // LayerNorm forward, per sample over features (Ba et al. 2016): xhat = (x - mean) / sqrt(var +
@@ -197,8 +213,8 @@ void normalize(Layer& l, const In& in, bool with_output) {
   for_column_blocks(rows, cols, [&](Eigen::Index c0, Eigen::Index count) {
     for (Eigen::Index j = c0; j < c0 + count; ++j) {
       const S* x = in.col(j).data();  // features are contiguous (inner stride 1)
-      const S mean = sum_in_fixed_order(x, rows, [](S v) { return v; }) / n;
-      const S var = sum_in_fixed_order(x, rows, [mean](S v) { return (v - mean) * (v - mean); }) / n;
+      const S mean = sum_in_fixed_order(x, rows, [](auto v) { return v; }) / n;
+      const S var = sum_in_fixed_order(x, rows, [mean](auto v) { return (v - mean) * (v - mean); }) / n;
       const S inv_std = S(1) / std::sqrt(var + l.eps);
       l.inv_std[j] = inv_std;
       l.xhat.col(j).array() = (in.col(j).array() - mean) * inv_std;
