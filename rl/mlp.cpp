@@ -175,8 +175,8 @@ void for_column_blocks(Eigen::Index rows, Eigen::Index cols, const F& fn) {
 template <class S, class F>
 S sum_in_fixed_order(const S* x, Eigen::Index n, const F& f) {
   constexpr int kLanes = 16;
-  // the partial sums as one vector (GCC's vector extension), so they stay in registers; f takes
-  // a vector or a scalar
+  // the partial sums as one vector (GCC's vector extension), so they stay in registers; f maps a
+  // vector of 16 values lane by lane
   typedef S Vec __attribute__((vector_size(kLanes * sizeof(S))));
   Vec part = {};
   Eigen::Index k = 0;
